@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file apf.h
+/// The equations of the improved artificial potential field (hunting-model.md 4.2-4.5,
+/// paper Eq 3-7, 15), as pure functions so that each can be tested by hand.
+#pragma once
+
+#include "corral/common/types.h"
+
+namespace corral::agents {
+
+/// Repulsion cap F_max (section 4.4).
+inline constexpr double kForceMax = 10.0;
+
+/// Eq 3 (gradient of the attractive potential), from the control point `xi` to `goal`:
+/// phi (goal - xi) within d_goal, phi d_goal (goal - xi) / d beyond when `threshold`;
+/// without the threshold (classic APF) always phi (goal - xi).
+Vec2 attraction(const Vec2& xi, const Vec2& goal, double phi, double d_goal_m, bool threshold);
+
+/// Eq 4, variable safety distance. `v_rel` is the hunter's velocity relative to the
+/// obstacle, `to_obstacle` the unit vector from hunter to obstacle. With `variable`
+/// false (classic APF) the fixed R_o + R_u + delta.
+double safety_distance(double R_o, double R_u, double delta, double k_v, double k_eta,
+                       double v_max, const Vec2& v_rel, const Vec2& to_obstacle, bool variable);
+
+/// f(d) of section 4.4: the magnitude of the gradient of Eq 5's potential,
+/// (mu / c) e^{-d/c} / (1 - e^{-(d - d_min)/c})^2, in a form that cannot overflow.
+double repulsion_gradient(double d, double d_min, double mu, double c);
+
+/// |F| of section 4.4: F_max at contact (d <= d_min), min(F_max, max(0, f(d) - f(R_safe)))
+/// for d_min < d < R_safe, 0 beyond.
+double obstacle_repulsion(double d, double d_min, double R_safe, double mu, double c);
+
+/// Eq 7 (first line) on the gap g between two bodies: F_max at contact,
+/// min(F_max, k (1/g - 1/g_safe)^2 / g^2) for 0 < g < g_safe, 0 beyond.
+double vehicle_repulsion(double gap_m, double gap_safe_m, double k);
+
+/// Section 4.5: planar velocity u of the control point (b ahead of the axle centre) to
+/// wheel speeds: v = cos(theta) u_x + sin(theta) u_y, omega = (-sin u_x + cos u_y) / b,
+/// v and omega clipped, then v_r = v + omega l / 2, v_l = v - omega l / 2 scaled together
+/// into the wheel limit.
+struct Wheels {
+  double v_r_mps = 0;
+  double v_l_mps = 0;
+};
+Wheels planar_to_wheels(const Vec2& u, double theta, double b_m, double wheel_base_m,
+                        double v_max_mps, double omega_max_radps, double wheel_max_mps);
+/// The same with cos(theta) and sin(theta) already at hand.
+Wheels planar_to_wheels(const Vec2& u, double cos_theta, double sin_theta, double b_m,
+                        double wheel_base_m, double v_max_mps, double omega_max_radps,
+                        double wheel_max_mps);
+
+}  // namespace corral::agents

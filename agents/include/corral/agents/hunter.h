@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file hunter.h
+/// One hunter's brain (hunting-model.md sections 2, 4 and 8 step 2): target-estimate
+/// keeping and sharing, search memory, consensus inputs, the strategy, the wheels.
+/// Pure: the oracle and `corral vehicle` call the same `step`.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "corral/agents/strategy.h"
+#include "corral/common/messages.h"
+#include "corral/common/scenario.h"
+#include "corral/common/topology.h"
+
+namespace corral::agents {
+
+/// The decision's output as a hunter uses it: the stage of tick k-1 and its own slot.
+struct Steering {
+  int stage = 0;                   ///< 0 search, 1 approach, 2 hunt
+  std::optional<double> slot_rad;  ///< its slot angle, if assigned
+  Vec2 slot_dir{1, 0};             ///< decision::slot_direction(*slot_rad)
+};
+
+struct HunterStep {
+  SharedState shared;    ///< for its out-neighbours and the decision
+  WheelCommand command;  ///< for the world
+  Mode mode = Mode::search;
+};
+
+/// The 3 m search grid over the arena (section 4.1), row-major from the min corner.
+class SearchGrid {
+ public:
+  static constexpr double kCell_m = 3.0;
+  SearchGrid(const Vec2& min, const Vec2& max);
+  int cell_of(const Vec2& p) const;
+  Vec2 centre(int cell) const;
+  int size() const { return nx_ * ny_; }
+  /// Marks the cell of p entered; when every cell has been entered the memory starts
+  /// over (this one counted).
+  void mark(const Vec2& p);
+  /// The nearest cell not yet entered (ties by lower index).
+  int next_goal(const Vec2& p) const;
+
+ private:
+  Vec2 min_, max_;
+  int nx_, ny_;
+  std::vector<char> visited_;
+  int left_;
+};
+
+class Hunter {
+ public:
+  Hunter(const Scenario& s, int id);
+  int id() const { return id_; }
+
+  /// A neighbour's sample, delivered under the rule of section 2 (due now). Keeps the
+  /// newest by source tick per neighbour, and the newest target estimate.
+  void receive(const SharedState& s);
+  /// Forgets a neighbour's samples (it was killed).
+  void forget(int neighbour);
+
+  /// Tick k: its observation, the decision's output of tick k-1 and the topology in
+  /// force. Returns its shared state for k and its wheel command.
+  HunterStep step(const Observation& obs, const Steering& steer, const Topology& topo);
+
+  const std::optional<TargetEstimate>& estimate() const { return estimate_; }
+
+ private:
+  std::optional<Vec2> own_xhat_at(std::int64_t tick) const;
+
+  Scenario s_;
+  int id_;
+  std::unique_ptr<Strategy> strategy_;
+  std::optional<TargetEstimate> estimate_;
+  std::vector<SharedState> neighbours_;  // newest delivered sample per neighbour, id order
+  SearchGrid grid_;
+  VortexMemory vortex_;
+  // Own error state by tick, for delay_model full (oldest first).
+  std::deque<std::pair<std::int64_t, std::optional<Vec2>>> xhat_history_;
+};
+
+}  // namespace corral::agents

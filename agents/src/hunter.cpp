@@ -1,0 +1,176 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "corral/agents/hunter.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "corral/agents/apf.h"
+
+namespace corral::agents {
+
+SearchGrid::SearchGrid(const Vec2& min, const Vec2& max) : min_(min), max_(max) {
+  nx_ = std::max(1, static_cast<int>(std::ceil((max.x() - min.x()) / kCell_m - 1e-9)));
+  ny_ = std::max(1, static_cast<int>(std::ceil((max.y() - min.y()) / kCell_m - 1e-9)));
+  visited_.assign(static_cast<std::size_t>(nx_) * ny_, 0);
+  left_ = nx_ * ny_;
+}
+
+int SearchGrid::cell_of(const Vec2& p) const {
+  const int cx = std::clamp(static_cast<int>(std::floor((p.x() - min_.x()) / kCell_m)), 0, nx_ - 1);
+  const int cy = std::clamp(static_cast<int>(std::floor((p.y() - min_.y()) / kCell_m)), 0, ny_ - 1);
+  return cy * nx_ + cx;
+}
+
+Vec2 SearchGrid::centre(int cell) const {
+  const int cx = cell % nx_, cy = cell / nx_;
+  // A partial last cell: its centre is kept inside the arena.
+  return Vec2(std::min(min_.x() + (cx + 0.5) * kCell_m, max_.x()),
+              std::min(min_.y() + (cy + 0.5) * kCell_m, max_.y()));
+}
+
+void SearchGrid::mark(const Vec2& p) {
+  const int here = cell_of(p);
+  if (!visited_[here]) {
+    visited_[here] = 1;
+    --left_;
+  }
+  if (left_ == 0 && size() > 1) {  // every cell entered: start over, this one counted
+    std::fill(visited_.begin(), visited_.end(), 0);
+    visited_[here] = 1;
+    left_ = size() - 1;
+  }
+}
+
+int SearchGrid::next_goal(const Vec2& p) const {
+  if (left_ == 0) return cell_of(p);  // a one-cell arena
+  int best = -1;
+  double best_d2 = kInf;
+  for (int c = 0; c < size(); ++c) {
+    if (visited_[c]) continue;
+    const double d2 = (centre(c) - p).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = c;
+    }
+  }
+  return best;
+}
+
+Hunter::Hunter(const Scenario& s, int id)
+    : s_(s), id_(id), strategy_(make_strategy(s)), grid_(s.arena.min, s.arena.max) {
+  vortex_.side.assign(s.obstacles.size(), 0);
+}
+
+void Hunter::receive(const SharedState& st) {
+  auto it = std::lower_bound(neighbours_.begin(), neighbours_.end(), st.id,
+                             [](const SharedState& a, int id) { return a.id < id; });
+  if (it != neighbours_.end() && it->id == st.id) {
+    if (st.tick > it->tick) *it = st;  // jitter: keep the newest by source tick
+  } else {
+    neighbours_.insert(it, st);
+  }
+  if (st.estimate && (!estimate_ || newer(*st.estimate, *estimate_))) estimate_ = st.estimate;
+}
+
+void Hunter::forget(int neighbour) {
+  neighbours_.erase(std::remove_if(neighbours_.begin(), neighbours_.end(),
+                                   [&](const SharedState& a) { return a.id == neighbour; }),
+                    neighbours_.end());
+}
+
+std::optional<Vec2> Hunter::own_xhat_at(std::int64_t tick) const {
+  for (auto it = xhat_history_.rbegin(); it != xhat_history_.rend(); ++it)
+    if (it->first == tick) return it->second;
+  return std::nullopt;
+}
+
+HunterStep Hunter::step(const Observation& obs, const Steering& steer, const Topology& topo) {
+  const std::int64_t k = obs.tick;
+  const ControllerSpec& c = s_.controller;
+  const double b = c.lookahead_m;
+  const Vec2 p = obs.pose.position();
+  const double cos_th = std::cos(obs.pose.theta), sin_th = std::sin(obs.pose.theta);
+  const Vec2 xi = p + b * Vec2(cos_th, sin_th);
+
+  // Its own sighting competes with what the neighbours told it (section 2).
+  if (obs.target) {
+    TargetEstimate own{obs.target->position, obs.target->velocity_mps, k, id_};
+    if (!estimate_ || newer(own, *estimate_)) estimate_ = own;
+  }
+
+  const bool has_slot = steer.slot_rad.has_value();
+  StrategyInput in;
+  in.obs = &obs;
+  in.id = id_;
+  in.xi = xi;
+  in.mode = mode_for(steer.stage, estimate_.has_value(), has_slot);
+
+  // The search memory follows the hunter whatever its mode.
+  grid_.mark(p);
+
+  Vec2 target_pos(0, 0);
+  if (estimate_) {
+    target_pos = estimate_->position;
+    if (c.predict_target)
+      target_pos += (static_cast<double>(k - estimate_->source_tick) * s_.dt_s) * estimate_->velocity_mps;
+    in.target_velocity = estimate_->velocity_mps;
+  }
+
+  // Error state (Eq 9) from its own estimate and slot.
+  std::optional<Vec2> xhat;
+  if (estimate_ && has_slot) {
+    const double R = s_.capture.radius_m;
+    xhat = xi - (target_pos + R * steer.slot_dir);
+  }
+  if (c.delay_model == DelayModel::full) {
+    xhat_history_.emplace_back(k, xhat);
+    const std::int64_t keep = topo.max_age_ticks() + 1;
+    while (!xhat_history_.empty() && xhat_history_.front().first < k - keep) xhat_history_.pop_front();
+  }
+
+  switch (in.mode) {
+    case Mode::search: in.goal_point = grid_.centre(grid_.next_goal(p)); break;
+    case Mode::approach: in.goal_point = target_pos; break;
+    case Mode::hunt: {
+      // Eq 15 bracket: sum over in-neighbours j with a delivered xhat_j, in id order.
+      Vec2 sum(0, 0);
+      std::int64_t d_min = -1;
+      for (const Topology::Edge* e : topo.in_edges(id_)) {
+        if (!topo.live(e->from)) continue;
+        const std::int64_t d = topo.delay_ticks(*e);
+        d_min = d_min < 0 ? d : std::min(d_min, d);
+        auto it = std::lower_bound(neighbours_.begin(), neighbours_.end(), e->from,
+                                   [](const SharedState& a, int id) { return a.id < id; });
+        if (it == neighbours_.end() || it->id != e->from || !it->xhat) continue;
+        Vec2 mine = *xhat;
+        if (c.delay_model == DelayModel::full) {
+          // One age per term: its own error state at the sample's source tick.
+          if (auto old = own_xhat_at(it->tick); old) mine = *old;
+        }
+        sum += mine - *it->xhat;
+      }
+      Vec2 pin = *xhat;  // b_i = 1: it holds an estimate
+      if (c.delay_model == DelayModel::full) {
+        if (auto old = own_xhat_at(k - (d_min < 0 ? 1 : d_min)); old) pin = *old;
+      }
+      in.consensus = sum + pin;
+      break;
+    }
+  }
+
+  HunterStep out;
+  out.mode = in.mode;
+  const Vec2 u = strategy_->command(in, vortex_);
+  const Wheels w = planar_to_wheels(u, cos_th, sin_th, b, s_.vehicle.wheel_base_m,
+                                    s_.vehicle.max_wheel_speed_mps, s_.vehicle.max_turn_rate_radps,
+                                    s_.vehicle.max_wheel_speed_mps);
+  out.command = WheelCommand{k, id_, w.v_r_mps, w.v_l_mps, u};
+  out.shared.tick = k;
+  out.shared.id = id_;
+  out.shared.pose = obs.pose;
+  out.shared.estimate = estimate_;
+  out.shared.xhat = xhat;
+  return out;
+}
+
+}  // namespace corral::agents

@@ -1,0 +1,8 @@
+# Pure core: standard library + Eigen only (style.md).
+add_library(corral_common_core
+  src/rng.cpp
+  src/scenario.cpp
+  src/topology.cpp)
+target_include_directories(corral_common_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(corral_common_core PUBLIC Eigen3::Eigen)

@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file messages.h
+/// What crosses between the world, the vehicles and the decision, as core types
+/// (hunting-model.md sections 2 and 8). The DDS processes translate IDL samples to and
+/// from these; no generated type ever reaches an algorithm (style.md 6).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "corral/common/types.h"
+
+namespace corral {
+
+/// An obstacle as sensed: its centre at the observation's tick (never accumulated).
+struct SensedObstacle {
+  int index = 0;  ///< position in the scenario's obstacle list
+  Vec2 center{0, 0};
+  double radius_m = 0;
+  Vec2 velocity_mps{0, 0};
+};
+
+/// Another vehicle within sensing range, for collision avoidance (the target has id 0).
+struct SensedVehicle {
+  int id = 0;
+  Pose pose;
+  double radius_m = 0;
+};
+
+/// A sighting of the target: position and its velocity over the last tick.
+struct Sighting {
+  Vec2 position{0, 0};
+  Vec2 velocity_mps{0, 0};
+};
+
+/// What the world sends vehicle `id` at tick `tick` (section 2). Lists in id / scenario order.
+struct Observation {
+  std::int64_t tick = 0;
+  int id = 0;
+  Pose pose;                      ///< own pose (with noise when set)
+  Vec2 velocity_mps{0, 0};        ///< own velocity over the last tick, zero at tick 0
+  std::optional<Sighting> target; ///< when within sensing range (and line of sight)
+  std::vector<SensedObstacle> obstacles;
+  std::vector<SensedVehicle> vehicles;
+};
+
+/// A hunter's target estimate: newest source tick wins, ties by lower origin id.
+struct TargetEstimate {
+  Vec2 position{0, 0};
+  Vec2 velocity_mps{0, 0};
+  std::int64_t source_tick = -1;
+  int origin_id = 0;
+};
+
+/// True when `a` is newer than `b` under the rule of section 2.
+inline bool newer(const TargetEstimate& a, const TargetEstimate& b) {
+  if (a.source_tick != b.source_tick) return a.source_tick > b.source_tick;
+  return a.origin_id < b.origin_id;
+}
+
+/// The state hunter `id` shares at tick `tick` with its out-neighbours and the decision.
+struct SharedState {
+  std::int64_t tick = 0;
+  int id = 0;
+  Pose pose;
+  std::optional<TargetEstimate> estimate;
+  std::optional<Vec2> xhat;  ///< error state (Eq 9); absent without estimate or slot
+};
+
+/// A vehicle's command for tick `tick`: wheel speeds and the planar command behind them.
+struct WheelCommand {
+  std::int64_t tick = 0;
+  int id = 0;
+  double v_r_mps = 0;
+  double v_l_mps = 0;
+  Vec2 u{0, 0};  ///< planar command after the final clip (m/s)
+};
+
+}  // namespace corral

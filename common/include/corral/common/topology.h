@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file topology.h
+/// The delayed communication graph of hunting-model.md section 2 (paper Fig 2): directed
+/// edges j -> i ("i receives from j") with delay, jitter and loss, the hunters' liveness,
+/// and the scenario events that change them. One object, used by every caller: the
+/// oracle, the world, each hunter and the decision apply the same events in the same
+/// order and so agree on every delivery.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "corral/common/scenario.h"
+
+namespace corral {
+
+struct EdgeParams {
+  double delay_s = 0.1;
+  double loss = 0.0;
+  double jitter_s = 0.0;
+};
+
+class Topology {
+ public:
+  struct Edge {
+    int from = 0;
+    int to = 0;
+    EdgeParams params;
+  };
+
+  /// Builds the graph of the scenario: `links` (or the ring over the hunters in listed
+  /// order), each link giving both directions, then `edges` adding or overriding.
+  explicit Topology(const Scenario& s);
+
+  /// Applies one event at tick `tick` (section 2): edge, all_edges, cut, restore, kill,
+  /// revive. Call for every event of a tick, in file order, before anything else of it.
+  void apply(const EventSpec& e, std::int64_t tick);
+
+  /// Sets the parameters of one edge (adding it) or of all edges; unset fields stay.
+  void set_edge(int from, int to, const EdgeParamsSpec& p);
+  void set_all_edges(const EdgeParamsSpec& p);
+  void cut(int id);
+  void restore(int id);
+  void kill(int id, std::int64_t tick);
+  void revive(int id, std::int64_t tick);
+
+  /// The tick from which i may use a sample j sends at `send_tick` over j -> i, or
+  /// nullopt when there is no such edge, either end is dead or cut, or the seeded loss
+  /// draw drops it. Delay, loss and jitter are those in force now (call at the send tick).
+  std::optional<std::int64_t> arrival(int from, int to, std::int64_t send_tick) const;
+  std::optional<std::int64_t> arrival(const Edge& e, std::int64_t send_tick) const;
+
+  /// Ticks of the hunters -> decision link: max(1, ticks(decision_delay)).
+  std::int64_t decision_delay_ticks() const { return decision_delay_ticks_; }
+
+  bool live(int id) const;
+  bool is_cut(int id) const;
+  /// Tick of the hunter's last revival (samples sent before it are not for it); -1 never.
+  std::int64_t revived_at(int id) const;
+  /// Live hunter ids in id order.
+  const std::vector<int>& live_ids() const { return live_ids_; }
+  /// All hunter ids in id order.
+  const std::vector<int>& ids() const { return ids_; }
+
+  /// Edges into i (a_ij = 1), in sender id order; for the consensus sum.
+  const std::vector<const Edge*>& in_edges(int i) const;
+  /// Edges out of j, in receiver id order.
+  const std::vector<const Edge*>& out_edges(int j) const;
+  const Edge* find(int from, int to) const;
+  const std::vector<Edge>& edges() const { return edges_; }
+  /// Delay in ticks of an edge now: max(1, ticks(delay)).
+  std::int64_t delay_ticks(const Edge& e) const;
+  /// Largest delay + jitter in ticks over all edges now (how old a usable sample can be).
+  std::int64_t max_age_ticks() const;
+
+ private:
+  int slot(int id) const;  // index into the per-hunter arrays
+  void rebuild_index();
+
+  std::uint64_t seed_;
+  EdgeParams default_params_;
+  double dt_s_;
+  std::int64_t decision_delay_ticks_;
+  std::vector<int> ids_;
+  std::vector<Edge> edges_;  // sorted by (to, from)
+  std::vector<std::vector<const Edge*>> in_;
+  std::vector<std::vector<const Edge*>> out_;
+  std::vector<char> live_;
+  std::vector<char> cut_;
+  std::vector<std::int64_t> revived_;
+  std::vector<int> live_ids_;
+  std::vector<int> index_of_;  // id -> slot, -1 when not a hunter
+};
+
+}  // namespace corral

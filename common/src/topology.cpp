@@ -1,0 +1,196 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "corral/common/topology.h"
+
+#include <algorithm>
+#include <cassert>
+
+#include "corral/common/rng.h"
+
+namespace corral {
+
+Topology::Topology(const Scenario& s)
+    : seed_(s.seed),
+      dt_s_(s.dt_s),
+      decision_delay_ticks_(corral::delay_ticks(s.topology.decision_delay_s, s.dt_s)) {
+  ids_ = s.hunter_ids();
+  std::sort(ids_.begin(), ids_.end());
+  const int max_id = ids_.empty() ? 0 : ids_.back();
+  index_of_.assign(static_cast<std::size_t>(max_id) + 1, -1);
+  for (std::size_t k = 0; k < ids_.size(); ++k) index_of_[ids_[k]] = static_cast<int>(k);
+  live_.assign(ids_.size(), 1);
+  cut_.assign(ids_.size(), 0);
+  revived_.assign(ids_.size(), -1);
+  live_ids_ = ids_;
+
+  default_params_ = EdgeParams{s.topology.delay_s, s.topology.loss, s.topology.jitter_s};
+  const EdgeParams def = default_params_;
+  auto add = [&](int from, int to) {
+    if (!find(from, to)) edges_.push_back(Edge{from, to, def});
+  };
+  if (s.topology.links) {
+    for (const auto& [a, b] : *s.topology.links) {
+      add(a, b);
+      add(b, a);
+    }
+  } else {
+    // The undirected ring over the hunters in the order the scenario lists them.
+    const std::size_t n = s.hunters.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      const int a = s.hunters[k].id;
+      const int b = s.hunters[(k + 1) % n].id;
+      if (a == b) continue;
+      add(a, b);
+      add(b, a);
+    }
+  }
+  rebuild_index();
+  for (const auto& e : s.topology.edges) set_edge(e.from, e.to, e.params);
+}
+
+int Topology::slot(int id) const {
+  if (id < 0 || id >= static_cast<int>(index_of_.size())) return -1;
+  return index_of_[id];
+}
+
+void Topology::rebuild_index() {
+  std::sort(edges_.begin(), edges_.end(), [](const Edge& a, const Edge& b) {
+    return a.to != b.to ? a.to < b.to : a.from < b.from;
+  });
+  in_.assign(ids_.size(), {});
+  out_.assign(ids_.size(), {});
+  for (const auto& e : edges_) {
+    in_[slot(e.to)].push_back(&e);
+    out_[slot(e.from)].push_back(&e);
+  }
+  for (auto& v : out_)
+    std::sort(v.begin(), v.end(), [](const Edge* a, const Edge* b) { return a->to < b->to; });
+}
+
+const Topology::Edge* Topology::find(int from, int to) const {
+  for (const auto& e : edges_)
+    if (e.from == from && e.to == to) return &e;
+  return nullptr;
+}
+
+static void merge(EdgeParams& p, const EdgeParamsSpec& s) {
+  if (s.delay_s) p.delay_s = *s.delay_s;
+  if (s.loss) p.loss = *s.loss;
+  if (s.jitter_s) p.jitter_s = *s.jitter_s;
+}
+
+void Topology::set_edge(int from, int to, const EdgeParamsSpec& p) {
+  for (auto& e : edges_) {
+    if (e.from == from && e.to == to) {
+      merge(e.params, p);
+      return;
+    }
+  }
+  // A new edge takes the topology section's defaults for the parameters not given.
+  Edge e{from, to, default_params_};
+  merge(e.params, p);
+  edges_.push_back(e);
+  rebuild_index();
+}
+
+void Topology::set_all_edges(const EdgeParamsSpec& p) {
+  for (auto& e : edges_) merge(e.params, p);
+}
+
+void Topology::cut(int id) {
+  if (int k = slot(id); k >= 0) cut_[k] = 1;
+}
+void Topology::restore(int id) {
+  if (int k = slot(id); k >= 0) cut_[k] = 0;
+}
+
+void Topology::kill(int id, std::int64_t) {
+  const int k = slot(id);
+  if (k < 0 || !live_[k]) return;
+  live_[k] = 0;
+  live_ids_.erase(std::find(live_ids_.begin(), live_ids_.end(), id));
+}
+
+void Topology::revive(int id, std::int64_t tick) {
+  const int k = slot(id);
+  if (k < 0 || live_[k]) return;
+  live_[k] = 1;
+  revived_[k] = tick;
+  live_ids_.insert(std::upper_bound(live_ids_.begin(), live_ids_.end(), id), id);
+}
+
+void Topology::apply(const EventSpec& e, std::int64_t tick) {
+  switch (e.kind) {
+    case EventKind::edge: set_edge(e.edge.from, e.edge.to, e.edge.params); break;
+    case EventKind::all_edges: set_all_edges(e.edge.params); break;
+    case EventKind::cut: cut(e.hunter); break;
+    case EventKind::restore: restore(e.hunter); break;
+    case EventKind::kill: kill(e.hunter, tick); break;
+    case EventKind::revive: revive(e.hunter, tick); break;
+  }
+}
+
+bool Topology::live(int id) const {
+  const int k = slot(id);
+  return k >= 0 && live_[k];
+}
+bool Topology::is_cut(int id) const {
+  const int k = slot(id);
+  return k >= 0 && cut_[k];
+}
+std::int64_t Topology::revived_at(int id) const {
+  const int k = slot(id);
+  return k >= 0 ? revived_[k] : -1;
+}
+
+const std::vector<const Topology::Edge*>& Topology::in_edges(int i) const {
+  static const std::vector<const Edge*> none;
+  const int k = slot(i);
+  return k >= 0 ? in_[k] : none;
+}
+const std::vector<const Topology::Edge*>& Topology::out_edges(int j) const {
+  static const std::vector<const Edge*> none;
+  const int k = slot(j);
+  return k >= 0 ? out_[k] : none;
+}
+
+std::int64_t Topology::delay_ticks(const Edge& e) const {
+  return corral::delay_ticks(e.params.delay_s, dt_s_);
+}
+
+std::int64_t Topology::max_age_ticks() const {
+  std::int64_t m = 1;
+  for (const auto& e : edges_)
+    m = std::max(m, delay_ticks(e) + ticks(e.params.jitter_s, dt_s_));
+  return m;
+}
+
+std::optional<std::int64_t> Topology::arrival(int from, int to, std::int64_t send_tick) const {
+  const Edge* e = find(from, to);
+  if (!e) return std::nullopt;
+  return arrival(*e, send_tick);
+}
+
+std::optional<std::int64_t> Topology::arrival(const Edge& edge, std::int64_t send_tick) const {
+  const Edge* e = &edge;
+  const int from = e->from, to = e->to;
+  const int kf = slot(from), kt = slot(to);
+  if (!live_[kf] || !live_[kt] || cut_[kf] || cut_[kt]) return std::nullopt;
+  const EdgeParams& p = e->params;
+  if (p.loss > 0.0) {
+    const double u = rng::uniform(rng::Key(seed_, rng::kLoss).with(from).with(to).with(send_tick));
+    if (u < p.loss) return std::nullopt;
+  }
+  std::int64_t when = send_tick + delay_ticks(*e);
+  const std::int64_t jitter = ticks(p.jitter_s, dt_s_);
+  if (jitter > 0) {
+    const double u =
+        rng::uniform(rng::Key(seed_, rng::kJitter).with(from).with(to).with(send_tick));
+    // A whole number of ticks in [0, jitter], uniform.
+    std::int64_t extra = static_cast<std::int64_t>(u * static_cast<double>(jitter + 1));
+    if (extra > jitter) extra = jitter;
+    when += extra;
+  }
+  return when;
+}
+
+}  // namespace corral

@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file slots.h
+/// Slot assignment around the target (hunting-model.md section 3, "Slots").
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "corral/common/types.h"
+#include "corral/common/scenario.h"
+
+namespace corral::decision {
+
+struct Slot {
+  int id = 0;
+  double phi_rad = 0.0;  ///< slot angle around the target
+  Vec2 dir{1, 0};        ///< slot_direction(phi_rad)
+};
+
+/// [cos phi, sin phi] of a slot angle: the one place it is computed, so that every
+/// process that receives phi gets the same bits.
+inline Vec2 slot_direction(double phi_rad) { return Vec2(std::cos(phi_rad), std::sin(phi_rad)); }
+
+/// One hunter's place in the assignment: its id and its reported position.
+struct SlotHunter {
+  int id = 0;
+  bool known = false;  ///< false: no state yet (ordered last, by id)
+  Vec2 position{0, 0};
+};
+
+/// Keeps the assignment between ticks: the order of hunters around the target and the
+/// best-fit offset, and the offset actually used after the obstacle search.
+class SlotPlanner {
+ public:
+  explicit SlotPlanner(const Scenario& s);
+
+  /// Orders `hunters` by bearing around `target` (ties by id), fits the offset (circular
+  /// mean of bearing - 2 pi q / n) and runs the obstacle search at tick k.
+  void assign(const Vec2& target, const std::vector<SlotHunter>& hunters, std::int64_t k);
+
+  /// Re-checks the slots at tick k against the obstacles and `target`; re-runs the
+  /// offset search (same order, same best fit) when one no longer clears.
+  void recheck(const Vec2& target, std::int64_t k);
+
+  void clear() {
+    order_.clear();
+    members_.clear();
+  }
+  bool assigned() const { return !order_.empty(); }
+  /// Hunter ids the assignment was made over, sorted.
+  std::vector<int> members() const;
+  /// True when the assignment was made over exactly `sorted_ids`.
+  bool same_members(const std::vector<int>& sorted_ids) const { return members_ == sorted_ids; }
+  /// Slots by id.
+  std::vector<Slot> slots() const;
+  const std::vector<Slot>& slots_ref() const { return slots_; }
+  double offset_rad() const { return offset_; }
+  double best_fit_rad() const { return best_fit_; }
+
+  /// True when a slot point at `phi` around `target` clears every obstacle at tick k:
+  /// farther than R_o + R_u + delta + k_eta from its centre.
+  bool clears(const Vec2& target, double phi, std::int64_t k) const;
+
+ private:
+  bool all_clear(const Vec2& target, double offset, std::int64_t k) const;
+  bool point_clear(const Vec2& p, std::int64_t k) const;
+  void set_offset(double offset);
+  void search_offset(const Vec2& target, std::int64_t k);
+
+  Scenario s_;
+  std::vector<int> order_;    // ids in slot order q = 0..n-1
+  std::vector<int> members_;  // the same ids, sorted
+  double best_fit_ = 0.0;
+  double offset_ = 0.0;
+  std::vector<Slot> slots_;  // for offset_, by id
+};
+
+}  // namespace corral::decision

@@ -1,0 +1,44 @@
+# Paper section 5.2: four hunters, a moving target, two obstacles in the way.
+# The paper gives the hunters' start positions and the obstacles; it never states the
+# target's start or motion, so corral chooses them (docs/MODEL-CHOICES.md): the target
+# starts at (1.5, 1.5) heading north and drives straight on at 0.1 m/s.
+name: paper-5.2
+seed: 1
+duration: 60.0
+dt: 0.05
+clock: realtime
+
+arena:
+  min: [-15.0, -15.0]
+  max: [15.0, 15.0]
+
+hunters:
+  - {id: 1, pose: [-7.5, -5.0, 0.3]}
+  - {id: 2, pose: [2.5, -7.5, 1.2]}
+  - {id: 3, pose: [10.0, 10.0, -2.0]}
+  - {id: 4, pose: [-3.0, 4.0, -0.5]}
+
+target:
+  pose: [1.5, 1.5, 1.5707963267948966]
+  behavior: constant_velocity
+  speed: 0.1
+
+obstacles:
+  - {center: [-1.0, -1.0], radius: 0.5, detection_radius: 2.5}
+  - {center: [7.0, 7.0], radius: 0.5, detection_radius: 2.5}
+
+topology:
+  delay: 0.1
+  decision_delay: 0.05
+
+strategy: improved_apf
+
+capture:
+  radius: 0.8
+  tolerance: 0.15
+  hold: 0.5
+
+randomize:
+  position_jitter: 1.0
+  heading: true
+  target_heading: true

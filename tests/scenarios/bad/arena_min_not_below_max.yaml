@@ -1,0 +1,14 @@
+# expect: 14:8: arena.max: must exceed arena.min in x and in y
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+arena:
+  min: [-10, 5]
+  max: [10, 5]

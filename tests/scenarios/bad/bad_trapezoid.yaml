@@ -1,0 +1,14 @@
+# expect: 14:8: decision.sets.M: must satisfy a <= b <= c <= d, got [3, 2, 8, 10]
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+decision:
+  sets:
+    M: [3, 2, 8, 10]

@@ -1,0 +1,10 @@
+# expect: 2:1: missing required key 'dt'
+name: bad
+seed: 1
+duration: 30.0
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]

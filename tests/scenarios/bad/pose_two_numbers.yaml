@@ -1,0 +1,11 @@
+# expect: 11:9: target.pose: must be a sequence of 3 numbers [x, y, theta], got 2 entries
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0]

@@ -1,0 +1,13 @@
+# expect: 13:10: controller.kappa: must be a number, got '4.0' (a quoted string)
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+controller:
+  kappa: "4.0"

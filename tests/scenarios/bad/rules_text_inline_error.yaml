@@ -1,0 +1,16 @@
+# expect: 16:23: decision.rules_text: unknown output 'approch'
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+decision:
+  rules_text: |
+    all L -> search
+    any S -> hunt
+    no S and any M -> approch

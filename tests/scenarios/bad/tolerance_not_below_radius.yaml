@@ -1,0 +1,14 @@
+# expect: 14:14: capture.tolerance: must be in (0, radius) = (0, 0.5), got 0.5
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+capture:
+  radius: 0.5
+  tolerance: 0.5

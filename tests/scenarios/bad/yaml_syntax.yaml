@@ -1,0 +1,13 @@
+# expect: 13:1: YAML syntax error: end of sequence flow not found
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+obstacles: [{center: [1, 1], radius: 0.5, detection_radius: 1.0}
+strategy: classic_apf

@@ -1,0 +1,628 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file loader_test.cpp
+/// The strict scenario loader against shared/docs/scenario-format.md: every bad file in
+/// tests/scenarios/bad/ fails with its expected FILE:LINE:COLUMN message, defaults are
+/// filled in, overrides apply (or fail naming the --set argument), and to_yaml reads back
+/// to an equal Scenario.
+#include "corral/scenario/loader.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "corral/decision/fuzzy.h"
+#include "corral/scenario/json.h"
+
+namespace corral::scenario {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kScenarios = fs::path(CORRAL_SOURCE_DIR) / "tests" / "scenarios";
+
+/// The smallest valid scenario: only the required keys.
+const char* const kMinimal = R"(name: minimal
+seed: 7
+duration: 20.0
+dt: 0.1
+hunters:
+  - {id: 1, pose: [-4.0, -2.0, 0.0]}
+  - {id: 2, pose: [3.0, -1.0, 1.0]}
+  - {id: 3, pose: [0.5, 6.0, -1.0]}
+target:
+  pose: [1.0, 2.0, 0.5]
+)";
+
+/// The message of the ScenarioError that f throws ("" when it throws none).
+template <typename F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// --- equality: field by field, exact (to_yaml writes %.17g, which reads back exactly)
+
+void expect_same(const EdgeParamsSpec& a, const EdgeParamsSpec& b, const std::string& what) {
+  EXPECT_EQ(a.delay_s, b.delay_s) << what;
+  EXPECT_EQ(a.loss, b.loss) << what;
+  EXPECT_EQ(a.jitter_s, b.jitter_s) << what;
+}
+
+void expect_same(const FuzzySet& a, const FuzzySet& b, const std::string& what) {
+  EXPECT_EQ(a.a, b.a) << what;
+  EXPECT_EQ(a.b, b.b) << what;
+  EXPECT_EQ(a.c, b.c) << what;
+  EXPECT_EQ(a.d, b.d) << what;
+}
+
+void expect_same(const Pose& a, const Pose& b, const std::string& what) {
+  EXPECT_EQ(a.x, b.x) << what;
+  EXPECT_EQ(a.y, b.y) << what;
+  EXPECT_EQ(a.theta, b.theta) << what;
+}
+
+/// Equal scenarios. `arena.given` is not compared: to_yaml writes the arena explicitly
+/// (so a derived arena reads back as given, with the same box).
+void expect_same(const Scenario& a, const Scenario& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.duration_s, b.duration_s);
+  EXPECT_EQ(a.dt_s, b.dt_s);
+  EXPECT_EQ(a.clock, b.clock);
+  EXPECT_EQ(a.arena.min, b.arena.min);
+  EXPECT_EQ(a.arena.max, b.arena.max);
+  ASSERT_EQ(a.hunters.size(), b.hunters.size());
+  for (std::size_t i = 0; i < a.hunters.size(); ++i) {
+    EXPECT_EQ(a.hunters[i].id, b.hunters[i].id) << i;
+    expect_same(a.hunters[i].pose, b.hunters[i].pose, "hunter " + std::to_string(i));
+  }
+  expect_same(a.target.pose, b.target.pose, "target");
+  EXPECT_EQ(a.target.behavior, b.target.behavior);
+  EXPECT_EQ(a.target.speed_mps, b.target.speed_mps);
+  EXPECT_EQ(a.target.waypoints, b.target.waypoints);
+  ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
+  for (std::size_t i = 0; i < a.obstacles.size(); ++i) {
+    EXPECT_EQ(a.obstacles[i].center, b.obstacles[i].center) << i;
+    EXPECT_EQ(a.obstacles[i].radius_m, b.obstacles[i].radius_m) << i;
+    EXPECT_EQ(a.obstacles[i].detection_radius_m, b.obstacles[i].detection_radius_m) << i;
+    EXPECT_EQ(a.obstacles[i].velocity_mps, b.obstacles[i].velocity_mps) << i;
+  }
+  const TopologySpec &ta = a.topology, &tb = b.topology;
+  EXPECT_EQ(ta.delay_s, tb.delay_s);
+  EXPECT_EQ(ta.loss, tb.loss);
+  EXPECT_EQ(ta.jitter_s, tb.jitter_s);
+  EXPECT_EQ(ta.decision_delay_s, tb.decision_delay_s);
+  EXPECT_EQ(ta.links, tb.links);
+  ASSERT_EQ(ta.edges.size(), tb.edges.size());
+  for (std::size_t i = 0; i < ta.edges.size(); ++i) {
+    EXPECT_EQ(ta.edges[i].from, tb.edges[i].from) << i;
+    EXPECT_EQ(ta.edges[i].to, tb.edges[i].to) << i;
+    expect_same(ta.edges[i].params, tb.edges[i].params, "edge " + std::to_string(i));
+  }
+  EXPECT_EQ(a.strategy, b.strategy);
+  EXPECT_EQ(a.capture.radius_m, b.capture.radius_m);
+  EXPECT_EQ(a.capture.tolerance_m, b.capture.tolerance_m);
+  EXPECT_EQ(a.capture.hold_s, b.capture.hold_s);
+  EXPECT_EQ(a.randomize.position_jitter_m, b.randomize.position_jitter_m);
+  EXPECT_EQ(a.randomize.heading, b.randomize.heading);
+  EXPECT_EQ(a.randomize.target_heading, b.randomize.target_heading);
+  EXPECT_EQ(a.noise.position_m, b.noise.position_m);
+  EXPECT_EQ(a.noise.heading_rad, b.noise.heading_rad);
+  EXPECT_EQ(a.noise.sighting_m, b.noise.sighting_m);
+  EXPECT_EQ(a.noise.wheel_mps, b.noise.wheel_mps);
+  ASSERT_EQ(a.events.size(), b.events.size());
+  for (std::size_t i = 0; i < a.events.size(); ++i) {
+    const EventSpec &ea = a.events[i], &eb = b.events[i];
+    EXPECT_EQ(ea.at_s, eb.at_s) << i;
+    EXPECT_EQ(ea.kind, eb.kind) << i;
+    EXPECT_EQ(ea.hunter, eb.hunter) << i;
+    EXPECT_EQ(ea.edge.from, eb.edge.from) << i;
+    EXPECT_EQ(ea.edge.to, eb.edge.to) << i;
+    expect_same(ea.edge.params, eb.edge.params, "event " + std::to_string(i));
+  }
+  const VehicleSpec &va = a.vehicle, &vb = b.vehicle;
+  EXPECT_EQ(va.wheel_base_m, vb.wheel_base_m);
+  EXPECT_EQ(va.radius_m, vb.radius_m);
+  EXPECT_EQ(va.max_wheel_speed_mps, vb.max_wheel_speed_mps);
+  EXPECT_EQ(va.max_turn_rate_radps, vb.max_turn_rate_radps);
+  EXPECT_EQ(va.sensing_range_m, vb.sensing_range_m);
+  EXPECT_EQ(va.line_of_sight, vb.line_of_sight);
+  const ControllerSpec &ca = a.controller, &cb = b.controller;
+  EXPECT_EQ(ca.w_p, cb.w_p);
+  EXPECT_EQ(ca.w_c, cb.w_c);
+  EXPECT_EQ(ca.kappa, cb.kappa);
+  EXPECT_EQ(ca.phi, cb.phi);
+  EXPECT_EQ(ca.d_goal_m, cb.d_goal_m);
+  EXPECT_EQ(ca.mu, cb.mu);
+  EXPECT_EQ(ca.c_m, cb.c_m);
+  EXPECT_EQ(ca.delta_m, cb.delta_m);
+  EXPECT_EQ(ca.k_v_s, cb.k_v_s);
+  EXPECT_EQ(ca.k_eta_m, cb.k_eta_m);
+  EXPECT_EQ(ca.vortex, cb.vortex);
+  EXPECT_EQ(ca.k_vehicle, cb.k_vehicle);
+  EXPECT_EQ(ca.gap_safe_m, cb.gap_safe_m);
+  EXPECT_EQ(ca.lookahead_m, cb.lookahead_m);
+  EXPECT_EQ(ca.delay_model, cb.delay_model);
+  EXPECT_EQ(ca.predict_target, cb.predict_target);
+  expect_same(a.decision.S, b.decision.S, "S");
+  expect_same(a.decision.M, b.decision.M, "M");
+  expect_same(a.decision.L, b.decision.L, "L");
+  EXPECT_EQ(a.decision.hunt_hold, b.decision.hunt_hold);
+  EXPECT_EQ(a.decision.rules, b.decision.rules);
+  EXPECT_EQ(a.decision.rules_text, b.decision.rules_text);
+}
+
+/// Given s, when written with to_yaml and read back, then the result equals s, and
+/// writing that again gives the same text (to_yaml is a fixed point).
+void expect_round_trip(const Scenario& s) {
+  const std::string yaml = to_yaml(s);
+  Scenario back;
+  ASSERT_NO_THROW(back = load_string(yaml, "to_yaml")) << yaml;
+  expect_same(s, back);
+  EXPECT_EQ(to_yaml(back), yaml);
+}
+
+// ---------------------------------------------------------------------------------------
+// Bad scenario files
+
+struct Expectation {
+  std::string prefix;    ///< "FILE:LINE:COLUMN: "
+  std::string fragment;  ///< must occur in the message after the prefix
+};
+
+/// Reads "# expect: [FILE:]LINE:COLUMN: fragment" from the first line. Without FILE the
+/// position is in the scenario file itself; FILE is relative to the scenario's folder
+/// (for errors inside a rule file). Without a position (YAML syntax errors are where the
+/// parser says) only the fragment is checked.
+Expectation expectation_of(const fs::path& file) {
+  std::ifstream in(file);
+  std::string first;
+  std::getline(in, first);
+  const std::string tag = "# expect: ";
+  if (first.rfind(tag, 0) != 0) ADD_FAILURE() << file << ": first line is not '" << tag << "...'";
+  const std::string body = first.substr(std::min(first.size(), tag.size()));
+  static const std::regex with_pos(R"(^(?:([^:\s]+):)?(\d+):(\d+): (.*)$)");
+  std::smatch m;
+  if (!std::regex_match(body, m, with_pos)) return {file.string() + ":", body};
+  const std::string origin =
+      m[1].matched ? (file.parent_path() / m[1].str()).string() : file.string();
+  return {origin + ":" + m[2].str() + ":" + m[3].str() + ": ", m[4].str()};
+}
+
+TEST(BadScenarios, EachFailsWithItsMessage) {
+  // Given every *.yaml directly in bad/ (not rules/ or other subfolders),
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(kScenarios / "bad")) {
+    if (e.is_regular_file() && e.path().extension() == ".yaml") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  ASSERT_GE(files.size(), 24u);
+  for (const fs::path& file : files) {
+    SCOPED_TRACE(file.filename().string());
+    const Expectation want = expectation_of(file);
+    // when loaded, then it fails with exactly one line "FILE:LINE:COLUMN: message".
+    const std::string what = error_of([&] { load_file(file.string()); });
+    ASSERT_FALSE(what.empty()) << "loaded without error";
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    EXPECT_EQ(what.rfind(want.prefix, 0), 0u) << what << "\n  expected prefix: " << want.prefix;
+    EXPECT_NE(what.find(want.fragment, want.prefix.size()), std::string::npos)
+        << what << "\n  expected fragment: " << want.fragment;
+    if (want.prefix == file.string() + ":") {
+      // Position not stated: it still has one.
+      EXPECT_TRUE(std::regex_search(what, std::regex("^[^:]+:\\d+:\\d+: "))) << what;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Good scenarios
+
+TEST(Defaults, MinimalScenarioGetsEveryDefault) {
+  // Given only the required keys, when loaded,
+  const Scenario s = load_string(kMinimal, "minimal.yaml");
+  // then the given ones are read,
+  EXPECT_EQ(s.name, "minimal");
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.duration_s, 20.0);
+  EXPECT_EQ(s.dt_s, 0.1);
+  ASSERT_EQ(s.hunters.size(), 3u);
+  EXPECT_EQ(s.hunter_ids(), (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(s.hunters[1].pose.x, 3.0);
+  EXPECT_EQ(s.hunters[1].pose.theta, 1.0);
+  EXPECT_EQ(s.target.pose.y, 2.0);
+  // and every other field is the struct's default.
+  Scenario d;
+  d.name = s.name;
+  d.seed = s.seed;
+  d.duration_s = s.duration_s;
+  d.dt_s = s.dt_s;
+  d.hunters = s.hunters;
+  d.target.pose = s.target.pose;
+  d.decision.rules_text = decision::default_rules_text();
+  derive_arena(d);
+  expect_same(s, d);
+  EXPECT_FALSE(s.topology.links.has_value());  // the ring
+  EXPECT_TRUE(s.obstacles.empty());
+  EXPECT_TRUE(s.events.empty());
+  EXPECT_EQ(s.decision.rules, "default");
+  EXPECT_EQ(s.decision.L.c, kInf);
+}
+
+TEST(Arena, DerivedFromStartsObstaclesAndWaypointsPlusFiveMetres) {
+  // Given no arena, a waypoint furthest east and an obstacle furthest south,
+  const std::string text = std::string(kMinimal) +
+                           "  behavior: waypoints\n"
+                           "  speed: 0.2\n"
+                           "  waypoints: [[9.0, 1.0], [0.0, 0.0]]\n"
+                           "obstacles:\n"
+                           "  - {center: [2.0, -8.0], radius: 0.5, detection_radius: 2.0}\n";
+  // when loaded, then the arena is their bounding box grown by 5 m on every side.
+  const Scenario s = load_string(text, "arena.yaml");
+  EXPECT_FALSE(s.arena.given);
+  EXPECT_EQ(s.arena.min, Vec2(-4.0 - 5.0, -8.0 - 5.0));
+  EXPECT_EQ(s.arena.max, Vec2(9.0 + 5.0, 6.0 + 5.0));
+}
+
+TEST(Arena, GivenIsKept) {
+  const std::string text = std::string(kMinimal) + "arena: {min: [-20, -30], max: [40, 50]}\n";
+  const Scenario s = load_string(text, "arena.yaml");
+  EXPECT_TRUE(s.arena.given);
+  EXPECT_EQ(s.arena.min, Vec2(-20, -30));
+  EXPECT_EQ(s.arena.max, Vec2(40, 50));
+}
+
+TEST(Load, PaperScenarioFileAndBuiltInDefaultAgree) {
+  const Scenario file =
+      load_file((fs::path(CORRAL_SOURCE_DIR) / "deploy" / "scenarios" / "paper-5.2.yaml").string());
+  const Scenario builtin = load_default();
+  expect_same(file, builtin);
+  EXPECT_EQ(builtin.name, "paper-5.2");
+  EXPECT_EQ(builtin.hunters.size(), 4u);
+  EXPECT_EQ(builtin.target.behavior, TargetBehavior::constant_velocity);
+  EXPECT_EQ(builtin.obstacles.size(), 2u);
+  EXPECT_TRUE(builtin.arena.given);
+}
+
+TEST(Load, FullScenarioReadsEveryKey) {
+  const Scenario s = load_file((kScenarios / "full.yaml").string());
+  EXPECT_EQ(s.clock, ClockMode::lockstep);
+  EXPECT_EQ(s.hunters.size(), 4u);
+  EXPECT_EQ(s.target.behavior, TargetBehavior::waypoints);
+  EXPECT_EQ(s.target.waypoints.size(), 4u);
+  ASSERT_EQ(s.obstacles.size(), 2u);
+  EXPECT_EQ(s.obstacles[1].velocity_mps, Vec2(0.0, -0.02));
+  ASSERT_TRUE(s.topology.links.has_value());
+  EXPECT_EQ(s.topology.links->size(), 5u);
+  ASSERT_EQ(s.topology.edges.size(), 2u);
+  EXPECT_EQ(s.topology.edges[0].params.loss, 0.1);
+  EXPECT_FALSE(s.topology.edges[1].params.delay_s.has_value());
+  EXPECT_EQ(s.topology.edges[1].params.jitter_s, 0.02);
+  ASSERT_EQ(s.events.size(), 6u);
+  const std::vector<EventKind> kinds = {EventKind::edge, EventKind::all_edges,
+                                        EventKind::cut,  EventKind::restore,
+                                        EventKind::kill, EventKind::revive};
+  for (std::size_t i = 0; i < kinds.size(); ++i) EXPECT_EQ(s.events[i].kind, kinds[i]) << i;
+  EXPECT_EQ(s.events[0].edge.from, 1);
+  EXPECT_EQ(s.events[0].edge.to, 2);
+  EXPECT_EQ(s.events[1].edge.params.delay_s, 0.15);
+  EXPECT_FALSE(s.events[1].edge.params.loss.has_value());
+  EXPECT_EQ(s.events[4].hunter, 4);
+  EXPECT_EQ(s.noise.sighting_m, 0.02);
+  EXPECT_FALSE(s.randomize.heading);
+  EXPECT_EQ(s.decision.L.d, kInf);
+}
+
+TEST(Load, HeadingIsWrapped) {
+  std::string text = kMinimal;
+  text.replace(text.find("[1.0, 2.0, 0.5]"), 15, "[1.0, 2.0, 4.0]");
+  const Scenario s = load_string(text, "wrap.yaml");
+  EXPECT_DOUBLE_EQ(s.target.pose.theta, 4.0 - 2.0 * kPi);
+}
+
+TEST(Load, ExactMessages) {
+  // A few messages in full, so their wording is pinned down.
+  const std::string bad_kappa = std::string(kMinimal) + "controller:\n  kappa: 0\n";
+  EXPECT_EQ(error_of([&] { load_string(bad_kappa, "paper.yaml"); }),
+            "paper.yaml:12:10: controller.kappa: must be in (0, 100], got 0");
+  std::string dup = kMinimal;
+  dup.replace(dup.find("id: 2"), 5, "id: 3");
+  EXPECT_EQ(error_of([&] { load_string(dup, "dup.yaml"); }),
+            "dup.yaml:8:10: hunters[2].id: duplicate id 3 (first at line 7)");
+  EXPECT_EQ(error_of([] { load_string("", "empty.yaml"); }),
+            "empty.yaml:1:1: empty scenario (no YAML document)");
+  EXPECT_EQ(error_of([] { load_string("- 1\n- 2\n", "list.yaml"); }),
+            "list.yaml:1:1: a scenario must be a mapping of keys, got a sequence");
+  EXPECT_EQ(error_of([] { load_file("/nonexistent/x.yaml"); }),
+            "/nonexistent/x.yaml: cannot read the scenario file (no such file)");
+}
+
+TEST(Load, InfinityOnlyWhereAllowed) {
+  // .inf is allowed for a set's c and d (and "+.inf"), never elsewhere.
+  const std::string ok =
+      std::string(kMinimal) +
+      "decision:\n  sets:\n    M: [2, 3, +.inf, .Inf]\n    L: [8, 10, 11, .INF]\n";
+  const Scenario s = load_string(ok, "inf.yaml");
+  EXPECT_EQ(s.decision.M.c, kInf);
+  EXPECT_EQ(s.decision.L.c, 11.0);
+  const std::string nan_d =
+      std::string(kMinimal) + "decision:\n  sets:\n    L: [8, 10, .inf, .nan]\n";
+  EXPECT_NE(
+      error_of([&] { load_string(nan_d, "x.yaml"); }).find("decision.sets.L[3]: must be finite"),
+      std::string::npos);
+  const std::string inf_speed = std::string(kMinimal) + "  speed: .inf\n";
+  EXPECT_NE(
+      error_of([&] { load_string(inf_speed, "x.yaml"); }).find("target.speed: must be finite"),
+      std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------
+// Rule tables
+
+/// A temporary folder holding a scenario and a rule file.
+class RulesFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("corral_loader_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_ / "tables");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  void write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name, std::ios::binary) << text;
+  }
+  fs::path dir_;
+};
+
+TEST_F(RulesFile, PathIsRelativeToTheScenarioAndTextIsStoredAndRoundTrips) {
+  // Given a scenario that names a rule file beside it (explicit terms on hunter ids),
+  const std::string table = "1 is S and 2 is S -> hunt\nall L -> search\nany M -> approach\n";
+  write("tables/mine.rules", table);
+  write("s.yaml", std::string(kMinimal) + "decision:\n  rules: tables/mine.rules\n");
+  // when loaded, then the table's text is stored,
+  const Scenario s = load_file((dir_ / "s.yaml").string());
+  EXPECT_EQ(s.decision.rules, "tables/mine.rules");
+  EXPECT_EQ(s.decision.rules_text, table);
+  // and to_yaml inlines it, so it reads back equal without the file.
+  const std::string yaml = to_yaml(s);
+  EXPECT_NE(yaml.find("rules_text: |\n    1 is S and 2 is S -> hunt\n"), std::string::npos) << yaml;
+  fs::remove(dir_ / "tables/mine.rules");
+  expect_round_trip(s);
+}
+
+TEST_F(RulesFile, ErrorInRuleFileNamesTheRuleFile) {
+  write("tables/bad.rules", "all L -> search\n\n  any X -> hunt\n");
+  write("s.yaml", std::string(kMinimal) + "decision:\n  rules: tables/bad.rules\n");
+  const std::string what = error_of([&] { load_file((dir_ / "s.yaml").string()); });
+  EXPECT_EQ(what.rfind((dir_ / "tables/bad.rules").string() + ":3:7: ", 0), 0u) << what;
+}
+
+TEST(Rules, InlineTextWinsOverRulesAndErrorsMapToFileLines) {
+  // rules_text (corral's own key) wins over `rules`: the missing file is never read.
+  const std::string text = std::string(kMinimal) +
+                           "decision:\n"
+                           "  rules: not/there.rules\n"
+                           "  rules_text: |\n"
+                           "    all L -> search\n"
+                           "    any S -> hunt\n";
+  const Scenario s = load_string(text, "inline.yaml");
+  EXPECT_EQ(s.decision.rules_text, "all L -> search\nany S -> hunt\n");
+  expect_round_trip(s);
+  // An error in a literal block is reported at its line and column in the file: the
+  // position the rule parser gives, shifted by the block's start and indentation.
+  const std::string table = "all L -> search\n  any Q -> hunt\n";
+  int line = 0, column = 0;
+  try {
+    decision::RuleTable::parse(table, {1, 2, 3});
+  } catch (const decision::RuleError& e) {
+    line = e.line;
+    column = e.column;
+  }
+  ASSERT_EQ(line, 2);
+  const std::string bad = std::string(kMinimal) +
+                          "decision:\n"
+                          "  rules_text: |\n"
+                          "    all L -> search\n"
+                          "      any Q -> hunt\n";
+  const std::string want = "block.yaml:" + std::to_string(12 + line) + ":" +
+                           std::to_string(4 + column) + ": decision.rules_text: ";
+  EXPECT_EQ(error_of([&] { load_string(bad, "block.yaml"); }).rfind(want, 0), 0u);
+}
+
+TEST(Rules, DefaultTextIsWrittenAsDefault) {
+  Scenario s = load_string(kMinimal, "m.yaml");
+  const std::string yaml = to_yaml(s);
+  EXPECT_NE(yaml.find("  rules: default\n"), std::string::npos);
+  EXPECT_EQ(yaml.find("rules_text"), std::string::npos);
+}
+
+TEST(Rules, OddTextsRoundTrip) {
+  // Texts a literal block cannot hold as they are (leading blanks, no final newline,
+  // several final newlines, a carriage return) still come back exactly.
+  Scenario s = load_string(kMinimal, "m.yaml");
+  for (const std::string text : {"all L -> search", "  all L -> search\n", "all L -> search\n\n\n",
+                                 "all L -> search\r\nany S -> hunt\n",
+                                 "# c\nall L -> search # why\n\n  \nany S -> hunt\n"}) {
+    s.decision.rules_text = text;
+    SCOPED_TRACE(text);
+    expect_round_trip(s);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Overrides
+
+TEST(Overrides, ParseOverride) {
+  const Override o = parse_override("controller.kappa=3");
+  EXPECT_EQ(o.key, "controller.kappa");
+  EXPECT_EQ(o.value, "3");
+  const Override eq = parse_override("name=a=b");  // the first '=' splits
+  EXPECT_EQ(eq.key, "name");
+  EXPECT_EQ(eq.value, "a=b");
+  EXPECT_EQ(parse_override("name=").value, "");
+  EXPECT_EQ(error_of([] { parse_override("controller.kappa"); }),
+            "--set controller.kappa: expected KEY=VALUE (no '=')");
+  EXPECT_EQ(error_of([] { parse_override("=3"); }), "--set =3: empty KEY in KEY=VALUE");
+  EXPECT_EQ(error_of([] { parse_override("controller..kappa=3"); }),
+            "--set controller..kappa=3: empty component in the key path");
+}
+
+std::vector<Override> sets(std::initializer_list<const char*> args) {
+  std::vector<Override> out;
+  for (const char* a : args) out.push_back(parse_override(a));
+  return out;
+}
+
+TEST(Overrides, ApplyBeforeValidation) {
+  // Given overrides of existing keys, missing keys and whole sections, sequence entries
+  // by index, and YAML values,
+  const Scenario s =
+      load_default(sets({"controller.kappa=3", "topology.delay=0.3", "hunters.0.pose=[1, 2, 0]",
+                         "hunters.3.pose.2=0.25", "randomize.heading=false", "noise.position=0.1",
+                         "decision.sets.L=[8, 10, .inf, .inf]", "seed=99", "name=renamed",
+                         "obstacles=[]", "events=[{at: 3, kill: 2}]", "topology.links=[]"}));
+  // when loaded, then each took effect.
+  EXPECT_EQ(s.controller.kappa, 3.0);
+  EXPECT_EQ(s.topology.delay_s, 0.3);
+  EXPECT_EQ(s.topology.decision_delay_s, 0.05);  // neighbours untouched
+  expect_same(s.hunters[0].pose, Pose{1, 2, 0}, "hunter 1");
+  EXPECT_EQ(s.hunters[3].pose.theta, 0.25);
+  EXPECT_EQ(s.hunters[3].pose.x, -3.0);
+  EXPECT_FALSE(s.randomize.heading);
+  EXPECT_EQ(s.noise.position_m, 0.1);
+  EXPECT_EQ(s.seed, 99u);
+  EXPECT_EQ(s.name, "renamed");
+  EXPECT_TRUE(s.obstacles.empty());
+  ASSERT_EQ(s.events.size(), 1u);
+  EXPECT_EQ(s.events[0].hunter, 2);
+  ASSERT_TRUE(s.topology.links.has_value());
+  EXPECT_TRUE(s.topology.links->empty());
+  // A later override of the same key wins.
+  EXPECT_EQ(load_default(sets({"dt=0.1", "dt=0.02"})).dt_s, 0.02);
+}
+
+TEST(Overrides, OverrideOnFileSettingsIsAppliedToTheTree) {
+  // An override can also fix a file that would not load as written.
+  const std::string bad = std::string(kMinimal) + "controller:\n  kappa: 0\n";
+  EXPECT_EQ(load_string(bad, "x.yaml", sets({"controller.kappa=2"})).controller.kappa, 2.0);
+}
+
+TEST(Overrides, ErrorsNameTheArgument) {
+  auto err = [](const char* arg) { return error_of([&] { load_default(sets({arg})); }); };
+  EXPECT_EQ(err("controller.kappa=abc"),
+            "--set controller.kappa=abc: controller.kappa: must be a number, got 'abc'");
+  EXPECT_EQ(err("controller.kappa="),
+            "--set controller.kappa=: controller.kappa: must be a number, got null");
+  EXPECT_EQ(err("hunters.0.pose=[1, 2]"),
+            "--set hunters.0.pose=[1, 2]: hunters[0].pose: must be a sequence of 3 numbers "
+            "[x, y, theta], got 2 entries");
+  // Keys the contract does not know, at any depth, also in a section the file omits.
+  EXPECT_EQ(err("controller.kapa=3")
+                .rfind("--set controller.kapa=3: unknown key 'kapa' in "
+                       "controller (known: w_p, w_c, kappa",
+                       0),
+            0u);
+  EXPECT_EQ(err("colour=red").rfind("--set colour=red: unknown key 'colour' (known: name,", 0), 0u);
+  EXPECT_EQ(
+      err("noise.colour.x=1").rfind("--set noise.colour.x=1: unknown key 'colour' in noise", 0),
+      0u);
+  // Paths that cannot exist: an index past the end, a key on a sequence or a number.
+  EXPECT_EQ(err("hunters.4.pose=[0, 0, 0]"),
+            "--set hunters.4.pose=[0, 0, 0]: hunters is a sequence of 4 entries: '4' is not an "
+            "index in [0, 4)");
+  EXPECT_EQ(err("hunters.first=1"),
+            "--set hunters.first=1: hunters is a sequence of 4 entries: 'first' is not an index "
+            "in [0, 4)");
+  EXPECT_EQ(err("seed.x=1"), "--set seed.x=1: seed is a single value '1', it has no 'x'");
+  EXPECT_EQ(err("topology.delay=[1, 2"),
+            "--set topology.delay=[1, 2: cannot read the value as YAML: end of sequence flow "
+            "not found");
+  // A consequence elsewhere of an override still names the override when it is where
+  // the problem sits, and the file otherwise.
+  EXPECT_EQ(err("hunters.1.id=1"),
+            "--set hunters.1.id=1: hunters[1].id: duplicate id 1 (first at line 16)");
+  EXPECT_EQ(err("hunters.0.id=2")
+                .rfind("(built-in paper-5.2.yaml):17:10: hunters[1].id: "
+                       "duplicate id 2 (first at --set hunters.0.id=2)",
+                       0),
+            0u);
+}
+
+// ---------------------------------------------------------------------------------------
+// Writing
+
+TEST(RoundTrip, PaperScenario) {
+  expect_round_trip(load_file(
+      (fs::path(CORRAL_SOURCE_DIR) / "deploy" / "scenarios" / "paper-5.2.yaml").string()));
+}
+
+TEST(RoundTrip, FullScenario) { expect_round_trip(load_file((kScenarios / "full.yaml").string())); }
+
+TEST(RoundTrip, MinimalScenarioWithDerivedArena) {
+  expect_round_trip(load_string(kMinimal, "m.yaml"));
+}
+
+TEST(RoundTrip, AwkwardValues) {
+  // Numbers that need all 17 digits, a name that needs quoting, empty links.
+  Scenario s = load_string(kMinimal, "m.yaml");
+  s.name = "a: \"b\" # c\n\tdé";
+  s.duration_s = 1.0 / 3.0 * 100.0;
+  s.hunters[0].pose.x = 0.1 + 0.2;
+  s.hunters[1].pose.y = -1e-300;
+  s.target.pose.theta = -kPi + 1e-15;
+  s.seed = 18446744073709551615u;
+  s.topology.links = std::vector<std::pair<int, int>>{};
+  s.hunters[2].pose.x = 1e21;
+  expect_round_trip(s);
+}
+
+TEST(RoundTrip, NumbersAreWrittenWith17Digits) {
+  const std::string yaml = to_yaml(load_default());
+  EXPECT_NE(yaml.find("dt: 0.050000000000000003\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("L: [8, 10, .inf, .inf]"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("arena:\n  min: [-15, -15]\n  max: [15, 15]\n"), std::string::npos);
+}
+
+TEST(Json, SameKeysAndInfAsString) {
+  const Scenario s = load_file((kScenarios / "full.yaml").string());
+  const nlohmann::json j = to_json(s);
+  for (const char* key : {"name", "seed", "duration", "dt", "clock", "arena", "hunters", "target",
+                          "obstacles", "topology", "strategy", "capture", "randomize", "noise",
+                          "events", "vehicle", "controller", "decision"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["name"], "full-every-key");
+  EXPECT_EQ(j["seed"], 42u);
+  EXPECT_EQ(j["clock"], "lockstep");
+  EXPECT_EQ(j["hunters"][2]["id"], 3);
+  EXPECT_EQ(j["hunters"][2]["pose"][0], 7.0);
+  EXPECT_EQ(j["decision"]["sets"]["L"][2], "inf");
+  EXPECT_EQ(j["decision"]["sets"]["L"][1], 10.0);
+  EXPECT_EQ(j["decision"]["rules_text"], decision::default_rules_text());
+  EXPECT_EQ(j["events"][0]["edge"]["to"], 2);
+  EXPECT_EQ(j["events"][3]["restore"], 3);
+  EXPECT_FALSE(j["events"][1]["all_edges"].contains("loss"));  // unchanged by the event
+  // A listed edge has its parameters resolved against the topology defaults.
+  EXPECT_EQ(j["topology"]["edges"][1]["delay"], 0.1);
+  EXPECT_EQ(j["topology"]["edges"][1]["jitter"], 0.02);
+  EXPECT_EQ(j["controller"]["vortex"], true);
+  // Omitted links resolve to the ring in the listed order.
+  const nlohmann::json ring = to_json(load_default())["topology"]["links"];
+  EXPECT_EQ(ring, nlohmann::json::parse("[[1, 2], [2, 3], [3, 4], [4, 1]]"));
+  // It is valid JSON (no NaN or infinity): dump and parse give it back.
+  EXPECT_EQ(nlohmann::json::parse(j.dump()), j);
+}
+
+}  // namespace
+}  // namespace corral::scenario

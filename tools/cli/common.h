@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file common.h
+/// Shared pieces of the `corral` subcommands: exit codes, signals, scenario loading.
+#pragma once
+
+#include <atomic>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "corral/common/scenario.h"
+#include "corral/scenario/loader.h"
+
+namespace corral::cli {
+
+/// Exit status (scenario-format.md "Exit status").
+enum Exit : int { kOk = 0, kNotCaptured = 1, kBadInput = 2, kFault = 3, kInterrupted = 130 };
+
+/// The subcommand's exit status, set by its callback.
+extern int g_exit;
+
+/// Bad input or set-up found by a command: printed as one line, exit 2.
+struct BadInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Set by SIGINT / SIGTERM.
+extern std::atomic<bool> g_stop;
+void install_signal_handlers();
+
+/// The command line as typed, for run.json.
+extern std::vector<std::string> g_argv;
+std::string command_line();
+
+/// Loads SCENARIO (or the compiled-in default when empty) with the --set overrides.
+/// @throws scenario::ScenarioError
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets);
+
+/// A fresh output folder: `out` when given (created), else runs/NAME-YYYYmmdd-HHMMSS.
+std::string make_out_dir(const std::string& out, const std::string& name);
+
+/// True when standard error is a terminal (progress bars).
+bool stderr_is_tty();
+
+}  // namespace corral::cli

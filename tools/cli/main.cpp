@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: Apache-2.0
+// corral: cooperative hunting by teams of unmanned ground vehicles.
+// One program, one subcommand per role or tool (`corral sim`, `corral check`, ...).
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <unistd.h>
+
+#include "common.h"
+
+namespace corral::cli {
+
+std::atomic<bool> g_stop{false};
+int g_exit = 0;
+std::vector<std::string> g_argv;
+
+static void on_signal(int) { g_stop.store(true); }
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+std::string command_line() {
+  std::string s;
+  for (const auto& a : g_argv) {
+    if (!s.empty()) s += ' ';
+    const bool quote = a.find_first_of(" \t'\"$") != std::string::npos || a.empty();
+    s += quote ? "'" + a + "'" : a;
+  }
+  return s;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
+  std::vector<scenario::Override> ov;
+  for (const auto& s : sets) ov.push_back(scenario::parse_override(s));
+  return path.empty() ? scenario::load_default(ov) : scenario::load_file(path, ov);
+}
+
+std::string make_out_dir(const std::string& out, const std::string& name) {
+  namespace fs = std::filesystem;
+  if (!out.empty()) {
+    fs::create_directories(out);
+    return out;
+  }
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+  std::string safe;
+  for (char c : name) safe += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.') ? c : '_';
+  std::string base = "runs/" + safe + "-" + stamp;
+  std::string dir = base;
+  for (int n = 2; fs::exists(dir); ++n) dir = base + "-" + std::to_string(n);
+  fs::create_directories(dir);
+  return dir;
+}
+
+bool stderr_is_tty() { return ::isatty(2) == 1; }
+
+void add_sim(CLI::App& app);
+void add_check(CLI::App& app);
+void add_bench_sim(CLI::App& app);
+
+}  // namespace corral::cli
+
+int main(int argc, char** argv) {
+  using namespace corral::cli;
+  g_argv.assign(argv, argv + argc);
+  CLI::App app{
+      "corral " CORRAL_VERSION
+      ": cooperative hunting (encirclement of a moving target) by teams of unmanned ground\n"
+      "vehicles, after the fuzzy-rule improved-APF strategy of Zhang et al. 2022, over Fast DDS.\n"
+      "Run `corral COMMAND --help` for a command's options."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("corral ") + CORRAL_VERSION);
+  add_sim(app);
+  add_check(app);
+  add_bench_sim(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kBadInput;  // a bad option is bad input (status 2)
+  } catch (const corral::scenario::ScenarioError& e) {
+    std::cerr << "corral: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const BadInput& e) {
+    std::cerr << "corral: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "corral: error: " << e.what() << "\n";
+    return kFault;
+  }
+  return g_exit;
+}

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file loader.h
+/// The strict scenario loader (yaml-cpp), exactly per shared/docs/scenario-format.md.
+/// The one place YAML is read. Every error names FILE:LINE:COLUMN.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "corral/common/scenario.h"
+
+namespace corral::scenario {
+
+/// A bad scenario: `what()` is the full "FILE:LINE:COLUMN: message" line.
+struct ScenarioError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// One `--set KEY=VALUE` override: a dotted key path (e.g. `controller.kappa`,
+/// `topology.delay`, `hunters.2.pose`) and a YAML value text (e.g. `3`, `[1, 2, 0]`).
+struct Override {
+  std::string key;
+  std::string value;
+};
+/// Parses "KEY=VALUE". @throws ScenarioError on a malformed argument.
+Override parse_override(const std::string& arg);
+
+/// Loads and validates a scenario file, applying overrides (validated like the file;
+/// an error in an override names it as `--set KEY=VALUE`). Relative `decision.rules`
+/// paths resolve against the file's folder. @throws ScenarioError.
+Scenario load_file(const std::string& path, const std::vector<Override>& overrides = {});
+
+/// Same from text; `origin` names it in messages; `base_dir` resolves a rules path.
+Scenario load_string(const std::string& text, const std::string& origin,
+                     const std::vector<Override>& overrides = {},
+                     const std::string& base_dir = ".");
+
+/// The compiled-in default scenario (deploy/scenarios/paper-5.2.yaml).
+const std::string& default_scenario_text();
+Scenario load_default(const std::vector<Override>& overrides = {});
+
+/// The resolved scenario as YAML (every default filled in, numbers in round-trip
+/// precision, the rule table inline), such that load_string(to_yaml(s)) == s.
+std::string to_yaml(const Scenario& s);
+
+}  // namespace corral::scenario

@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file sim.h
+/// The in-process reference simulator, the oracle: every vehicle, the decision and the
+/// world in one loop, following the tick order of hunting-model.md section 8 with the
+/// same core functions the distributed processes call.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <ostream>
+
+#include "corral/common/scenario.h"
+#include "corral/world/outcome.h"
+
+namespace corral::sim {
+
+struct SimOptions {
+  std::ostream* csv = nullptr;                 ///< trajectory CSV, when wanted
+  std::function<void(std::int64_t, std::uint64_t)> on_tick_hash;  ///< --trace-hash
+  const std::atomic<bool>* stop = nullptr;     ///< set by a signal: stop, interrupted
+};
+
+struct SimStats {
+  double wall_s = 0.0;
+  std::int64_t hunter_steps = 0;
+};
+
+struct SimResult {
+  world::Outcome outcome;
+  SimStats stats;
+};
+
+SimResult run_oracle(const Scenario& s, const SimOptions& opt = {});
+
+/// Hash of the state of one tick: every vehicle's pose bits and every command's bits,
+/// FNV-1a; what --trace-hash prints so that a divergence names its first tick.
+class TickHasher {
+ public:
+  void add(double v);
+  void add(std::int64_t v);
+  std::uint64_t value() const { return h_; }
+  void reset() { h_ = 0xcbf29ce484222325ULL; }
+
+ private:
+  std::uint64_t h_ = 0xcbf29ce484222325ULL;
+};
+
+}  // namespace corral::sim

@@ -1,0 +1,166 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "corral/sim/sim.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <optional>
+#include <vector>
+
+#include "corral/agents/hunter.h"
+#include "corral/agents/inbox.h"
+#include "corral/common/topology.h"
+#include "corral/decision/decision.h"
+#include "corral/world/events.h"
+#include "corral/world/target.h"
+#include "corral/world/trajectory.h"
+#include "corral/world/world.h"
+
+namespace corral::sim {
+
+void TickHasher::add(double v) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  add(static_cast<std::int64_t>(bits));
+}
+
+void TickHasher::add(std::int64_t v) {
+  auto u = static_cast<std::uint64_t>(v);
+  for (int i = 0; i < 8; ++i) {
+    h_ = (h_ ^ (u & 0xff)) * 0x100000001b3ULL;
+    u >>= 8;
+  }
+}
+
+SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  world::World w(s);
+  Topology topo(s);
+  decision::Decision dec(s);
+  world::TargetBehaviour target(s);
+  world::OutcomeTracker tracker(s);
+  const world::EventSchedule schedule(s);
+  std::optional<world::TrajectoryWriter> csv;
+  if (opt.csv) csv.emplace(*opt.csv);
+
+  // Per hunter, by vehicle index (index 0 is the target).
+  const auto& vs = w.vehicles();
+  const std::size_t nv = vs.size();
+  std::vector<std::optional<agents::Hunter>> hunters(nv);
+  std::vector<agents::Inbox> inbox(nv);
+  for (std::size_t i = 1; i < nv; ++i) hunters[i].emplace(s, vs[i].id);
+
+  std::vector<Observation> obs(nv);
+  std::vector<WheelCommand> cmds(nv);
+  std::vector<const WheelCommand*> cmd_ptr(nv, nullptr);
+  std::vector<SharedState> shared(nv);
+  std::vector<WheelCommand> hunter_cmds;
+  decision::DecisionOutput steering;  // the output of tick k-1 (none before the first)
+  TickHasher hasher;
+  SimResult res;
+
+  for (std::int64_t k = 0;; ++k) {
+    // Events of tick k, before anything else of it, in file order (section 2).
+    for (const EventSpec* e : schedule.at(k)) {
+      topo.apply(*e, k);
+      w.apply_event(*e);
+      const int i = w.index_of(e->hunter);
+      if (e->kind == EventKind::kill && i > 0) {
+        hunters[i].reset();
+        for (std::size_t j = 1; j < nv; ++j) {
+          inbox[j].forget(e->hunter);
+          if (hunters[j]) hunters[j]->forget(e->hunter);
+        }
+        dec.forget(e->hunter);
+      } else if (e->kind == EventKind::revive && i > 0 && !hunters[i]) {
+        hunters[i].emplace(s, e->hunter);  // empty memory
+        inbox[i].clear();
+      }
+    }
+
+    // Step 1: the state at tick k, collisions and capture.
+    const bool ended = tracker.evaluate(w);
+    const bool stop = opt.stop && opt.stop->load(std::memory_order_relaxed);
+    if (ended || stop) {
+      if (csv)
+        for (std::size_t i = 0; i < nv; ++i)
+          csv->row(k, static_cast<double>(k) * s.dt_s, vs[i].id, vs[i].pose, nullptr,
+                   i == 0 ? "" : decision::to_string(steering.stage));
+      if (stop && !ended) {
+        tracker.outcome().interrupted = true;
+        tracker.outcome().end_tick = k;
+      }
+      break;
+    }
+
+    // Step 2: every live hunter, then the target.
+    agents::Steering steer;
+    steer.stage = static_cast<int>(steering.stage);
+    std::fill(cmd_ptr.begin(), cmd_ptr.end(), nullptr);
+    hunter_cmds.clear();
+    for (std::size_t i = 1; i < nv; ++i) {
+      if (!hunters[i]) continue;
+      agents::Hunter& h = *hunters[i];
+      inbox[i].deliver(k, [&](const SharedState& st) { h.receive(st); });
+      w.observe(vs[i].id, obs[i]);
+      const decision::Slot* slot = steering.find_slot(vs[i].id);
+      steer.slot_rad = slot ? std::optional<double>(slot->phi_rad) : std::nullopt;
+      if (slot) steer.slot_dir = slot->dir;
+      agents::HunterStep hs = h.step(obs[i], steer, topo);
+      cmds[i] = hs.command;
+      cmd_ptr[i] = &cmds[i];
+      shared[i] = std::move(hs.shared);
+      hunter_cmds.push_back(cmds[i]);
+      ++res.stats.hunter_steps;
+    }
+    for (std::size_t i = 1; i < nv; ++i) {
+      if (!hunters[i]) continue;
+      for (const Topology::Edge* e : topo.out_edges(vs[i].id))
+        if (auto due = topo.arrival(*e, k)) inbox[w.index_of(e->to)].post(*due, shared[i]);
+      dec.receive(shared[i]);
+    }
+    w.observe(kTargetId, obs[0]);
+    cmds[0] = target.step(obs[0]);
+    cmd_ptr[0] = &cmds[0];
+
+    // Step 3: the decision's output of tick k steers tick k+1.
+    const decision::DecisionOutput& out = dec.step(k, topo.live_ids());
+
+    // Metrics and the trajectory of tick k (the stage that steered it: output k-1).
+    tracker.add_commands(hunter_cmds, static_cast<int>(steering.stage));
+    tracker.add_disagreement(world::consensus_disagreement(w, topo, steering, s));
+    if (csv)
+      for (std::size_t i = 0; i < nv; ++i)
+        csv->row(k, static_cast<double>(k) * s.dt_s, vs[i].id, vs[i].pose, cmd_ptr[i],
+                 i == 0 ? "" : decision::to_string(steering.stage));
+    if (opt.on_tick_hash) {
+      hasher.reset();
+      hasher.add(k);
+      for (std::size_t i = 0; i < nv; ++i) {
+        hasher.add(vs[i].pose.x);
+        hasher.add(vs[i].pose.y);
+        hasher.add(vs[i].pose.theta);
+        if (cmd_ptr[i]) {
+          hasher.add(cmd_ptr[i]->v_r_mps);
+          hasher.add(cmd_ptr[i]->v_l_mps);
+        }
+      }
+      opt.on_tick_hash(k, hasher.value());
+    }
+
+    // Step 4: integrate to tick k+1.
+    w.step(cmd_ptr);
+    steering = out;
+  }
+
+  std::vector<int> lost;
+  for (int id : topo.ids())
+    if (!topo.live(id) || topo.is_cut(id)) lost.push_back(id);
+  tracker.finish(w, lost);
+  if (csv) csv->flush();
+  res.outcome = tracker.outcome();
+  res.stats.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace corral::sim

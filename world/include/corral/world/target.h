@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file target.h
+/// The target's behaviours (hunting-model.md section 2): static, constant_velocity,
+/// waypoints, evasive. The desired velocity becomes wheel speeds by section 4.5.
+#pragma once
+
+#include <cstddef>
+
+#include "corral/common/messages.h"
+#include "corral/common/scenario.h"
+
+namespace corral::world {
+
+/// Distance at which the next waypoint is taken (section 2).
+inline constexpr double kWaypointReach_m = 0.2;
+
+class TargetBehaviour {
+ public:
+  explicit TargetBehaviour(const Scenario& s);
+  /// The desired planar velocity at tick obs.tick (advances the waypoint index).
+  Vec2 desired_velocity(const Observation& obs);
+  /// The wheel command of tick obs.tick.
+  WheelCommand step(const Observation& obs);
+  std::size_t waypoint() const { return next_; }
+
+ private:
+  Scenario s_;
+  std::size_t next_ = 0;
+};
+
+}  // namespace corral::world

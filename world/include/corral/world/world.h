@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file world.h
+/// Ground truth: every vehicle's pose, the obstacles, integration and the observation
+/// function (hunting-model.md sections 1, 2, 8). Pure: the oracle and the world process
+/// call the same functions.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "corral/common/messages.h"
+#include "corral/common/scenario.h"
+
+namespace corral::world {
+
+struct Vehicle {
+  int id = 0;  ///< 0: the target
+  Pose pose;   ///< at the current tick
+  Pose prev;   ///< at the tick before (== pose at tick 0)
+  bool live = true;
+  double radius_m = 0.18;
+};
+
+class World {
+ public:
+  /// Vehicles in id order: the target (id 0) first, then the hunters by id.
+  explicit World(const Scenario& s);
+
+  const Scenario& scenario() const { return s_; }
+  std::int64_t tick() const { return tick_; }
+  const std::vector<Vehicle>& vehicles() const { return vehicles_; }
+  /// Index into vehicles() of a vehicle id, or -1.
+  int index_of(int id) const;
+
+  /// Centre of obstacle `i` at tick k: centre + k dt velocity (never accumulated).
+  Vec2 obstacle_center(std::size_t i, std::int64_t k) const;
+
+  /// kill: the hunter stops where it is (its body stays); revive: it moves again.
+  void apply_event(const EventSpec& e);
+
+  /// The observation of vehicle `id` at the current tick (section 2), into `out` (its
+  /// vectors are reused, so a steady run allocates nothing).
+  void observe(int id, Observation& out) const;
+
+  /// Integrates every vehicle from tick k to k+1 with the wheel speeds held over the
+  /// tick (section 8 step 4). `cmds` is indexed like vehicles(); dead vehicles and
+  /// missing commands (nullptr) do not move. Commands are limited to the wheel limit,
+  /// then executed with wheel noise when set.
+  void step(const std::vector<const WheelCommand*>& cmds);
+
+ private:
+  bool line_of_sight(const Vec2& a, const Vec2& b) const;
+  double noise(int observer, int subject, int component, double sigma) const;
+
+  Scenario s_;
+  std::int64_t tick_ = 0;
+  std::vector<Vehicle> vehicles_;
+  std::vector<int> index_of_;  // id -> index
+};
+
+}  // namespace corral::world

@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "corral/world/outcome.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace corral::world {
+
+double largest_angular_gap(const Vec2& centre, const std::vector<Vec2>& points) {
+  std::vector<double> a;
+  a.reserve(points.size());
+  for (const auto& p : points) a.push_back(std::atan2(p.y() - centre.y(), p.x() - centre.x()));
+  if (a.empty()) return 2.0 * kPi;
+  std::sort(a.begin(), a.end());
+  double gap = a.front() + 2.0 * kPi - a.back();
+  for (std::size_t k = 1; k < a.size(); ++k) gap = std::max(gap, a[k] - a[k - 1]);
+  return gap;
+}
+
+bool capture_condition(const Vec2& target, const std::vector<Vec2>& hunters, double radius_m,
+                       double tolerance_m) {
+  if (hunters.size() < 3) return false;
+  for (const auto& h : hunters) {
+    const double d = (h - target).norm();
+    if (d < radius_m - tolerance_m || d > radius_m + tolerance_m) return false;
+  }
+  return largest_angular_gap(target, hunters) < kPi;
+}
+
+double consensus_disagreement(const World& w, const Topology& topo,
+                              const decision::DecisionOutput& steering, const Scenario& s) {
+  const auto& live = topo.live_ids();
+  if (steering.slots.size() != live.size() || live.empty()) return 0.0;
+  const Vec2 target = w.vehicles()[0].pose.position();
+  const double b = s.controller.lookahead_m, R = s.capture.radius_m;
+  // True error state of every vehicle with a slot, by vehicle index.
+  thread_local std::vector<Vec2> xhat;
+  thread_local std::vector<char> has;
+  xhat.assign(w.vehicles().size(), Vec2(0, 0));
+  has.assign(w.vehicles().size(), 0);
+  for (const auto& slot : steering.slots) {
+    const int idx = w.index_of(slot.id);
+    if (idx <= 0) continue;
+    const Pose& p = w.vehicles()[idx].pose;
+    const Vec2 xi(p.x + b * std::cos(p.theta), p.y + b * std::sin(p.theta));
+    xhat[idx] = xi - (target + R * slot.dir);
+    has[idx] = 1;
+  }
+  double sum = 0.0;
+  for (int i : live) {
+    const int ii = w.index_of(i);
+    if (!has[ii]) return 0.0;
+    Vec2 acc(0, 0);
+    for (const Topology::Edge* e : topo.in_edges(i)) {
+      const int jj = w.index_of(e->from);
+      if (topo.live(e->from) && has[jj]) acc += xhat[ii] - xhat[jj];
+    }
+    sum += acc.squaredNorm();
+  }
+  return s.controller.w_p * s.controller.w_p * sum * s.dt_s;
+}
+
+OutcomeTracker::OutcomeTracker(const Scenario& s)
+    : s_(s),
+      hold_ticks_(std::max<std::int64_t>(1, ticks(s.capture.hold_s, s.dt_s))),
+      last_tick_(ticks(s.duration_s, s.dt_s)) {
+  for (const auto& h : s.hunters) out_.path_length_m[h.id] = 0.0;
+  path_m_.assign(s.hunters.size() + 1, 0.0);
+}
+
+bool OutcomeTracker::evaluate(const World& w) {
+  const std::int64_t k = w.tick();
+  const auto& vs = w.vehicles();
+  const std::size_t nv = vs.size();
+  const std::size_t no = s_.obstacles.size();
+  // Pair slots: hunter x (vehicle or obstacle).
+  if (contact_.empty()) contact_.assign(nv * (nv + no), 0);
+
+  // Path length: distance moved from the tick before.
+  if (k > 0)
+    for (std::size_t i = 1; i < nv; ++i)
+      path_m_[i] += (vs[i].pose.position() - vs[i].prev.position()).norm();
+
+  // Collisions: a hunter's body overlapping an obstacle, another hunter (killed ones
+  // included) or the target; an event is a pair entering contact.
+  for (std::size_t i = 1; i < nv; ++i) {
+    const Vec2 p = vs[i].pose.position();
+    for (std::size_t j = 0; j < nv; ++j) {
+      if (j == i || (j >= 1 && j < i)) continue;  // each hunter pair once; target always
+      const bool touch = (vs[j].pose.position() - p).norm() < vs[i].radius_m + vs[j].radius_m;
+      char& c = contact_[i * (nv + no) + j];
+      if (touch && !c) {
+        ++out_.collisions;
+        out_.collision_events.push_back({k, vs[i].id, vs[j].id, false});
+      }
+      c = touch;
+    }
+    for (std::size_t o = 0; o < no; ++o) {
+      const double d = (w.obstacle_center(o, k) - p).norm();
+      const double clearance = d - s_.obstacles[o].radius_m - vs[i].radius_m;
+      if (!out_.min_clearance_m || clearance < *out_.min_clearance_m) out_.min_clearance_m = clearance;
+      const bool touch = clearance < 0.0;
+      char& c = contact_[i * (nv + no) + nv + o];
+      if (touch && !c) {
+        ++out_.collisions;
+        out_.collision_events.push_back({k, vs[i].id, static_cast<int>(o), true});
+      }
+      c = touch;
+    }
+  }
+
+  // Capture condition over live hunters.
+  scratch_.clear();
+  for (std::size_t i = 1; i < nv; ++i)
+    if (vs[i].live) scratch_.push_back(vs[i].pose.position());
+  const bool cond = capture_condition(vs[0].pose.position(), scratch_, s_.capture.radius_m,
+                                      s_.capture.tolerance_m);
+  held_ = cond ? held_ + 1 : 0;
+  if (held_ >= hold_ticks_) {
+    out_.captured = true;
+    out_.capture_tick = k - held_ + 1;
+    out_.end_tick = k;
+    done_ = true;
+  } else if (k >= last_tick_) {
+    out_.end_tick = k;
+    done_ = true;
+  }
+  return done_;
+}
+
+void OutcomeTracker::add_commands(const std::vector<WheelCommand>& hunter_cmds, int stage) {
+  for (const auto& c : hunter_cmds) out_.control_effort += c.u.squaredNorm() * s_.dt_s;
+  // Counted in ticks and multiplied, so the time is k dt exactly (section 0).
+  if (stage >= 0 && stage < 3)
+    out_.stage_time_s[stage] = static_cast<double>(++stage_ticks_[stage]) * s_.dt_s;
+}
+
+void OutcomeTracker::finish(const World& w, const std::vector<int>& lost) {
+  out_.lost = lost;
+  for (std::size_t i = 1; i < w.vehicles().size() && i < path_m_.size(); ++i)
+    out_.path_length_m[w.vehicles()[i].id] = path_m_[i];
+}
+
+}  // namespace corral::world

@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "corral/world/target.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "corral/agents/apf.h"
+
+namespace corral::world {
+
+namespace {
+constexpr double kWallGapFloor_m = 0.1;      // evasive: (1 / max(gap, 0.1))^2 from walls
+constexpr double kObstacleGapFloor_m = 0.05; // evasive: 1 / max(gap, 0.05) from obstacles
+constexpr double kObstacleReach_m = 1.0;     // evasive: obstacles within 1 m of the surface
+}  // namespace
+
+TargetBehaviour::TargetBehaviour(const Scenario& s) : s_(s) {}
+
+Vec2 TargetBehaviour::desired_velocity(const Observation& obs) {
+  const TargetSpec& t = s_.target;
+  const Vec2 p = obs.pose.position();
+  switch (t.behavior) {
+    case TargetBehavior::static_target: return Vec2(0, 0);
+    case TargetBehavior::constant_velocity:
+      return t.speed_mps * Vec2(std::cos(t.pose.theta), std::sin(t.pose.theta));
+    case TargetBehavior::waypoints: {
+      if (t.waypoints.empty()) return Vec2(0, 0);
+      // Take the next waypoint when within reach; at most one lap per tick.
+      for (std::size_t n = 0; n < t.waypoints.size(); ++n) {
+        if ((t.waypoints[next_] - p).norm() > kWaypointReach_m) break;
+        next_ = (next_ + 1) % t.waypoints.size();
+      }
+      const Vec2 e = t.waypoints[next_] - p;
+      const double d = e.norm();
+      return d > 0.0 ? Vec2(t.speed_mps * e / d) : Vec2(0, 0);
+    }
+    case TargetBehavior::evasive: {
+      Vec2 sum(0, 0);
+      for (const SensedVehicle& h : obs.vehicles) {
+        const Vec2 away = p - h.pose.position();
+        const double d2 = away.squaredNorm();
+        if (d2 > 0.0) sum += away / d2;
+      }
+      const auto wall = [](double gap) {
+        const double g = 1.0 / std::max(gap, kWallGapFloor_m);
+        return g * g;
+      };
+      sum.x() += wall(p.x() - s_.arena.min.x()) - wall(s_.arena.max.x() - p.x());
+      sum.y() += wall(p.y() - s_.arena.min.y()) - wall(s_.arena.max.y() - p.y());
+      for (const SensedObstacle& o : obs.obstacles) {
+        const Vec2 away = p - o.center;
+        const double d = away.norm();
+        const double gap = d - o.radius_m;
+        if (gap > kObstacleReach_m || d <= 0.0) continue;
+        sum += (1.0 / std::max(gap, kObstacleGapFloor_m)) * (away / d);
+      }
+      const double n = sum.norm();
+      return n > 0.0 ? Vec2(t.speed_mps * sum / n) : Vec2(0, 0);
+    }
+  }
+  return Vec2(0, 0);
+}
+
+WheelCommand TargetBehaviour::step(const Observation& obs) {
+  const Vec2 u = desired_velocity(obs);
+  const auto w = agents::planar_to_wheels(u, obs.pose.theta, s_.controller.lookahead_m,
+                                          s_.vehicle.wheel_base_m, s_.vehicle.max_wheel_speed_mps,
+                                          s_.vehicle.max_turn_rate_radps,
+                                          s_.vehicle.max_wheel_speed_mps);
+  return WheelCommand{obs.tick, kTargetId, w.v_r_mps, w.v_l_mps, u};
+}
+
+}  // namespace corral::world

@@ -1,0 +1,154 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "corral/world/world.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "corral/common/rng.h"
+#include "corral/world/kinematics.h"
+
+namespace corral::world {
+
+World::World(const Scenario& s) : s_(s) {
+  Vehicle t;
+  t.id = kTargetId;
+  t.pose = s.target.pose;
+  t.pose.theta = wrap_angle(t.pose.theta);
+  t.prev = t.pose;
+  t.radius_m = s.vehicle.radius_m;
+  vehicles_.push_back(t);
+  std::vector<HunterSpec> hs = s.hunters;
+  std::sort(hs.begin(), hs.end(), [](const HunterSpec& a, const HunterSpec& b) { return a.id < b.id; });
+  int max_id = 0;
+  for (const auto& h : hs) {
+    Vehicle v;
+    v.id = h.id;
+    v.pose = h.pose;
+    v.pose.theta = wrap_angle(v.pose.theta);
+    v.prev = v.pose;
+    v.radius_m = s.vehicle.radius_m;
+    vehicles_.push_back(v);
+    max_id = std::max(max_id, h.id);
+  }
+  index_of_.assign(static_cast<std::size_t>(max_id) + 1, -1);
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) index_of_[vehicles_[i].id] = static_cast<int>(i);
+}
+
+int World::index_of(int id) const {
+  if (id < 0 || id >= static_cast<int>(index_of_.size())) return -1;
+  return index_of_[id];
+}
+
+Vec2 World::obstacle_center(std::size_t i, std::int64_t k) const {
+  const auto& o = s_.obstacles[i];
+  const double t = static_cast<double>(k) * s_.dt_s;
+  return Vec2(o.center.x() + t * o.velocity_mps.x(), o.center.y() + t * o.velocity_mps.y());
+}
+
+void World::apply_event(const EventSpec& e) {
+  const int i = index_of(e.hunter);
+  if (i <= 0) return;
+  if (e.kind == EventKind::kill) vehicles_[i].live = false;
+  if (e.kind == EventKind::revive) vehicles_[i].live = true;
+}
+
+double World::noise(int observer, int subject, int component, double sigma) const {
+  if (sigma <= 0.0) return 0.0;
+  return sigma * rng::normal(
+                     rng::Key(s_.seed, rng::kNoise).with(observer).with(subject).with(tick_).with(component));
+}
+
+bool World::line_of_sight(const Vec2& a, const Vec2& b) const {
+  // Blocked when the segment a-b passes through an obstacle's body.
+  const Vec2 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  for (std::size_t i = 0; i < s_.obstacles.size(); ++i) {
+    const Vec2 c = obstacle_center(i, tick_);
+    double t = len2 > 0.0 ? (c - a).dot(ab) / len2 : 0.0;
+    t = std::clamp(t, 0.0, 1.0);
+    const Vec2 closest = a + t * ab;
+    if ((closest - c).norm() < s_.obstacles[i].radius_m) return false;
+  }
+  return true;
+}
+
+// Noise components of one (observer, subject) pair.
+enum : int { kNoiseX = 0, kNoiseY = 1, kNoiseTheta = 2, kNoiseSightX = 3, kNoiseSightY = 4 };
+
+void World::observe(int id, Observation& out) const {
+  const int self = index_of(id);
+  const Vehicle& me = vehicles_[self];
+  const NoiseSpec& nz = s_.noise;
+  const double inv_dt = 1.0 / s_.dt_s;
+  out.tick = tick_;
+  out.id = id;
+  out.pose = me.pose;
+  out.pose.x += noise(id, id, kNoiseX, nz.position_m);
+  out.pose.y += noise(id, id, kNoiseY, nz.position_m);
+  if (nz.heading_rad > 0.0) out.pose.theta = wrap_angle(out.pose.theta + noise(id, id, kNoiseTheta, nz.heading_rad));
+  out.velocity_mps = tick_ == 0 ? Vec2(0, 0)
+                                : Vec2((me.pose.x - me.prev.x) * inv_dt, (me.pose.y - me.prev.y) * inv_dt);
+  const Vec2 p = me.pose.position();
+  const double range = s_.vehicle.sensing_range_m;
+  const bool los = s_.vehicle.line_of_sight;
+
+  out.target.reset();
+  out.vehicles.clear();
+  for (const Vehicle& v : vehicles_) {
+    if (v.id == id) continue;
+    const Vec2 q = v.pose.position();
+    if ((q - p).norm() > range) continue;
+    if (los && !line_of_sight(p, q)) continue;
+    if (v.id == kTargetId) {
+      Sighting sg;
+      sg.position = Vec2(q.x() + noise(id, 0, kNoiseSightX, nz.sighting_m),
+                         q.y() + noise(id, 0, kNoiseSightY, nz.sighting_m));
+      sg.velocity_mps = tick_ == 0 ? Vec2(0, 0)
+                                   : Vec2((v.pose.x - v.prev.x) * inv_dt, (v.pose.y - v.prev.y) * inv_dt);
+      out.target = sg;
+    }
+    SensedVehicle sv;
+    sv.id = v.id;
+    sv.pose = v.pose;
+    sv.pose.x += noise(id, v.id, kNoiseX, nz.position_m);
+    sv.pose.y += noise(id, v.id, kNoiseY, nz.position_m);
+    if (nz.heading_rad > 0.0) sv.pose.theta = wrap_angle(sv.pose.theta + noise(id, v.id, kNoiseTheta, nz.heading_rad));
+    sv.radius_m = v.radius_m;
+    out.vehicles.push_back(sv);
+  }
+
+  out.obstacles.clear();
+  for (std::size_t i = 0; i < s_.obstacles.size(); ++i) {
+    const auto& o = s_.obstacles[i];
+    const Vec2 c = obstacle_center(i, tick_);
+    if ((p - c).norm() > o.detection_radius_m) continue;
+    SensedObstacle so;
+    so.index = static_cast<int>(i);
+    so.center = c;
+    so.radius_m = o.radius_m;
+    so.velocity_mps = o.velocity_mps;
+    out.obstacles.push_back(so);
+  }
+}
+
+void World::step(const std::vector<const WheelCommand*>& cmds) {
+  const double wheel_max = s_.vehicle.max_wheel_speed_mps;
+  const double sigma = s_.noise.wheel_mps;
+  for (std::size_t i = 0; i < vehicles_.size(); ++i) {
+    Vehicle& v = vehicles_[i];
+    v.prev = v.pose;
+    const WheelCommand* c = i < cmds.size() ? cmds[i] : nullptr;
+    if (!v.live || !c) continue;
+    double vr = c->v_r_mps, vl = c->v_l_mps;
+    limit_wheels(vr, vl, wheel_max);
+    if (sigma > 0.0) {
+      const rng::Key k = rng::Key(s_.seed, rng::kNoise).with(v.id).with(-1).with(tick_);
+      vr += sigma * rng::normal(rng::Key(k).with(0));
+      vl += sigma * rng::normal(rng::Key(k).with(1));
+    }
+    v.pose = integrate_arc(v.pose, vr, vl, s_.vehicle.wheel_base_m, s_.dt_s);
+  }
+  ++tick_;
+}
+
+}  // namespace corral::world
