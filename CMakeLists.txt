@@ -15,11 +15,14 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # -march=native, no fused multiply-add contraction. -O2 keeps IEEE semantics.
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-parameter)
+add_compile_definitions(CORRAL_VERSION_STRING="${PROJECT_VERSION}")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
 
 # A text file compiled in as `const std::string& FN()` in NS.
 function(corral_embed target file fn ns)
@@ -37,6 +40,8 @@ add_subdirectory(common)
 add_subdirectory(world)
 add_subdirectory(decision)
 add_subdirectory(agents)
+add_subdirectory(idl)
+add_subdirectory(bus)
 add_subdirectory(tools)
 
 include(CTest)

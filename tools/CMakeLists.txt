@@ -5,7 +5,7 @@ add_library(corral_scenario
 target_include_directories(corral_scenario PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/scenario/include>)
 target_link_libraries(corral_scenario PUBLIC corral_common_core corral_decision_core
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+  PUBLIC nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
 corral_embed(corral_scenario ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml
   default_scenario_text corral::scenario)
 
@@ -22,7 +22,18 @@ target_link_libraries(corral_sim PUBLIC corral_world_core corral_agents_core
 add_executable(corral
   cli/main.cpp
   cli/cmd_sim.cpp
-  cli/cmd_check.cpp)
+  cli/cmd_check.cpp
+  cli/cmd_roles.cpp
+  cli/cmd_launch.cpp
+  cli/cmd_bench_dds.cpp)
 target_link_libraries(corral PRIVATE corral_sim corral_scenario)
 target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}")
 install(TARGETS corral RUNTIME DESTINATION bin)
+
+# The process shells (thin: DDS entities and the loop over the core calls).
+add_library(corral_processes
+  ${PROJECT_SOURCE_DIR}/world/process/world_process.cpp
+  ${PROJECT_SOURCE_DIR}/decision/process/decision_process.cpp
+  ${PROJECT_SOURCE_DIR}/agents/process/vehicle_process.cpp)
+target_link_libraries(corral_processes PUBLIC corral_bus corral_sim corral_scenario)
+target_link_libraries(corral PRIVATE corral_processes)

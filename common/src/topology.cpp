@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <functional>
 
 #include "corral/common/rng.h"
 
@@ -64,6 +65,25 @@ void Topology::rebuild_index() {
   }
   for (auto& v : out_)
     std::sort(v.begin(), v.end(), [](const Edge* a, const Edge* b) { return a->to < b->to; });
+  edge_ticks_.resize(edges_.size());
+  for (std::size_t i = 0; i < edges_.size(); ++i) refresh_ticks(i);
+}
+
+void Topology::refresh_ticks(std::size_t i) {
+  const Edge& e = edges_[i];
+  EdgeTicks& t = edge_ticks_[i];
+  t.from_slot = slot(e.from);
+  t.to_slot = slot(e.to);
+  t.delay = corral::delay_ticks(e.params.delay_s, dt_s_);
+  t.jitter = ticks(e.params.jitter_s, dt_s_);
+}
+
+const Topology::EdgeTicks* Topology::ticks_of(const Edge& e) const {
+  if (edges_.empty()) return nullptr;
+  const std::less<const Edge*> before;
+  const Edge* first = edges_.data();
+  if (before(&e, first) || !before(&e, first + edges_.size())) return nullptr;
+  return &edge_ticks_[static_cast<std::size_t>(&e - first)];
 }
 
 const Topology::Edge* Topology::find(int from, int to) const {
@@ -79,9 +99,11 @@ static void merge(EdgeParams& p, const EdgeParamsSpec& s) {
 }
 
 void Topology::set_edge(int from, int to, const EdgeParamsSpec& p) {
-  for (auto& e : edges_) {
+  for (std::size_t i = 0; i < edges_.size(); ++i) {
+    Edge& e = edges_[i];
     if (e.from == from && e.to == to) {
       merge(e.params, p);
+      refresh_ticks(i);
       return;
     }
   }
@@ -93,7 +115,10 @@ void Topology::set_edge(int from, int to, const EdgeParamsSpec& p) {
 }
 
 void Topology::set_all_edges(const EdgeParamsSpec& p) {
-  for (auto& e : edges_) merge(e.params, p);
+  for (std::size_t i = 0; i < edges_.size(); ++i) {
+    merge(edges_[i].params, p);
+    refresh_ticks(i);
+  }
 }
 
 void Topology::cut(int id) {
@@ -154,13 +179,13 @@ const std::vector<const Topology::Edge*>& Topology::out_edges(int j) const {
 }
 
 std::int64_t Topology::delay_ticks(const Edge& e) const {
+  if (const EdgeTicks* t = ticks_of(e)) return t->delay;
   return corral::delay_ticks(e.params.delay_s, dt_s_);
 }
 
 std::int64_t Topology::max_age_ticks() const {
   std::int64_t m = 1;
-  for (const auto& e : edges_)
-    m = std::max(m, delay_ticks(e) + ticks(e.params.jitter_s, dt_s_));
+  for (const EdgeTicks& t : edge_ticks_) m = std::max(m, t.delay + t.jitter);
   return m;
 }
 
@@ -171,17 +196,22 @@ std::optional<std::int64_t> Topology::arrival(int from, int to, std::int64_t sen
 }
 
 std::optional<std::int64_t> Topology::arrival(const Edge& edge, std::int64_t send_tick) const {
-  const Edge* e = &edge;
-  const int from = e->from, to = e->to;
-  const int kf = slot(from), kt = slot(to);
+  if (const EdgeTicks* t = ticks_of(edge))
+    return arrival(edge, t->from_slot, t->to_slot, t->delay, t->jitter, send_tick);
+  return arrival(edge, slot(edge.from), slot(edge.to), corral::delay_ticks(edge.params.delay_s, dt_s_),
+                 ticks(edge.params.jitter_s, dt_s_), send_tick);
+}
+
+std::optional<std::int64_t> Topology::arrival(const Edge& e, int kf, int kt, std::int64_t delay,
+                                              std::int64_t jitter, std::int64_t send_tick) const {
+  const int from = e.from, to = e.to;
   if (!live_[kf] || !live_[kt] || cut_[kf] || cut_[kt]) return std::nullopt;
-  const EdgeParams& p = e->params;
+  const EdgeParams& p = e.params;
   if (p.loss > 0.0) {
     const double u = rng::uniform(rng::Key(seed_, rng::kLoss).with(from).with(to).with(send_tick));
     if (u < p.loss) return std::nullopt;
   }
-  std::int64_t when = send_tick + delay_ticks(*e);
-  const std::int64_t jitter = ticks(p.jitter_s, dt_s_);
+  std::int64_t when = send_tick + delay;
   if (jitter > 0) {
     const double u =
         rng::uniform(rng::Key(seed_, rng::kJitter).with(from).with(to).with(send_tick));

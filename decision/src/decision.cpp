@@ -5,21 +5,47 @@
 
 namespace corral::decision {
 
+namespace {
+
+/// Every run of a batch builds a Decision from the same rule text and hunters, and
+/// parsing is a pure function of the two: the last table parsed on this thread is reused.
+RuleTable parse_rules(const std::string& text, const std::vector<int>& hunter_ids) {
+  struct Last {
+    std::string text;
+    std::vector<int> ids;
+    std::optional<RuleTable> table;
+  };
+  thread_local Last last;
+  if (!last.table || last.text != text || last.ids != hunter_ids) {
+    last.table.reset();
+    last.table = RuleTable::parse(text, hunter_ids);  // a RuleError leaves nothing cached
+    last.text = text;
+    last.ids = hunter_ids;
+  }
+  return *last.table;
+}
+
+}  // namespace
+
 Decision::Decision(const Scenario& s)
     : s_(s),
-      table_(RuleTable::parse(s.decision.rules_text.empty() ? default_rules_text() : s.decision.rules_text,
-                              s.hunter_ids())),
+      table_(parse_rules(s.decision.rules_text.empty() ? default_rules_text() : s.decision.rules_text,
+                         s.hunter_ids())),
       d_dec_(corral::delay_ticks(s.topology.decision_delay_s, s.dt_s)),
       planner_(s) {
   ids_ = s.hunter_ids();
   std::sort(ids_.begin(), ids_.end());
   pending_.resize(ids_.size());
   current_.resize(ids_.size());
+  const int max_id = ids_.empty() ? 0 : std::max(0, ids_.back());
+  index_of_.assign(static_cast<std::size_t>(max_id) + 1, -1);
+  for (std::size_t k = 0; k < ids_.size(); ++k)
+    if (ids_[k] >= 0) index_of_[static_cast<std::size_t>(ids_[k])] = static_cast<int>(k);
 }
 
 int Decision::slot_index(int id) const {
-  auto it = std::lower_bound(ids_.begin(), ids_.end(), id);
-  return (it != ids_.end() && *it == id) ? static_cast<int>(it - ids_.begin()) : -1;
+  if (id < 0 || id >= static_cast<int>(index_of_.size())) return -1;
+  return index_of_[static_cast<std::size_t>(id)];
 }
 
 void Decision::receive(const SharedState& st) {
@@ -39,10 +65,10 @@ const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& liv
   const std::int64_t usable = k - d_dec_;
   for (std::size_t h = 0; h < ids_.size(); ++h) {
     auto& q = pending_[h];
-    while (!q.empty() && q.front().tick <= usable) {
-      if (!current_[h] || q.front().tick > current_[h]->tick) current_[h] = q.front();
-      q.pop_front();
-    }
+    std::size_t used = 0;
+    for (; used < q.size() && q[used].tick <= usable; ++used)
+      if (!current_[h] || q[used].tick > current_[h]->tick) current_[h] = q[used];
+    if (used > 0) q.erase(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(used));
   }
 
   const Stage previous = out_.tick >= 0 ? out_.stage : Stage::search;

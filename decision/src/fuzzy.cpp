@@ -7,6 +7,7 @@
 #include <cctype>
 #include <climits>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -35,7 +36,10 @@ const char* to_string(Label l) {
 // ---------------------------------------------------------------------------------------
 // Membership
 
-double trapezoid(const FuzzySet& set, double x) {
+namespace {
+
+// The body of trapezoid(), inlined into fuzzify's three calls.
+inline double trap(const FuzzySet& set, double x) {
   if (std::isnan(x)) return 0.0;
   if (x < set.a || x > set.d) return 0.0;
   if (x >= set.b && x <= set.c) return 1.0;  // also x == a == b and x = +inf with c = +inf
@@ -51,9 +55,12 @@ double trapezoid(const FuzzySet& set, double x) {
   return (set.d - x) / (set.d - set.c);
 }
 
+}  // namespace
+
+double trapezoid(const FuzzySet& set, double x) { return trap(set, x); }
+
 Memberships fuzzify(const DecisionSpec& spec, double distance_m) {
-  return {trapezoid(spec.S, distance_m), trapezoid(spec.M, distance_m),
-          trapezoid(spec.L, distance_m)};
+  return {trap(spec.S, distance_m), trap(spec.M, distance_m), trap(spec.L, distance_m)};
 }
 
 // ---------------------------------------------------------------------------------------
@@ -298,6 +305,34 @@ Constraint constrain(const Rule& rule, const std::vector<int>& ids) {
 /// max over admitted assignments of min over hunters of mu_{A_i}(i); 0 if none.
 /// Identical `any` labels collapse into one bit: one hunter with label X meets them all,
 /// exactly as in the expansion, so the DP has at most 2^3 states.
+/// The DP of strength() with its number of states fixed at compile time (1, 2, 4 or 8).
+template <unsigned States>
+double strength_dp(const Constraint& c, const std::vector<Memberships>& mu,
+                   const unsigned (&req_bit)[kLabelCount]) {
+  double value[States];
+  double next[States];
+  for (unsigned m = 0; m < States; ++m) value[m] = 0.0;
+  value[0] = 1.0;  // the empty assignment; min(1, mu) = mu, so this is exact
+  for (std::size_t i = 0; i < mu.size(); ++i) {
+    for (unsigned m = 0; m < States; ++m) next[m] = 0.0;
+    const unsigned allowed = c.allowed[i];
+    for (int l = 0; l < kLabelCount; ++l) {
+      if ((allowed & (1u << static_cast<unsigned>(l))) == 0u) continue;
+      const double m_l = mu[i][static_cast<std::size_t>(l)];
+      const unsigned rb = req_bit[l];
+      for (unsigned m = 0; m < States; ++m) {
+        const double v = std::min(value[m], m_l);
+        if (v > next[m | rb]) next[m | rb] = v;
+      }
+    }
+    for (unsigned m = 0; m < States; ++m) value[m] = next[m];
+  }
+  return value[States - 1];
+}
+
+/// max over admitted assignments of min over hunters of mu_{A_i}(i); 0 if none.
+/// Identical `any` labels collapse into one bit: one hunter with label X meets them all,
+/// exactly as in the expansion, so the DP has at most 2^3 states.
 double strength(const Constraint& c, const std::vector<Memberships>& mu) {
   // The `any` labels, renumbered 0..q-1: value[m] is the best min so far over partial
   // assignments that meet the required labels in m. 0 doubles as "unreachable" since
@@ -307,24 +342,12 @@ double strength(const Constraint& c, const std::vector<Memberships>& mu) {
   unsigned q = 0;
   for (int l = 0; l < kLabelCount; ++l)
     if (c.required & (1u << static_cast<unsigned>(l))) req_bit[l] = 1u << q++;
-  const unsigned states = 1u << q;
-  std::array<double, 1u << kLabelCount> value{};
-  value[0] = 1.0;  // the empty assignment; min(1, mu) = mu, so this is exact
-  for (std::size_t i = 0; i < mu.size(); ++i) {
-    std::array<double, 1u << kLabelCount> next{};
-    const unsigned allowed = c.allowed[i];
-    for (int l = 0; l < kLabelCount; ++l) {
-      if ((allowed & (1u << static_cast<unsigned>(l))) == 0u) continue;
-      const double m_l = mu[i][static_cast<std::size_t>(l)];
-      const unsigned rb = req_bit[l];
-      for (unsigned m = 0; m < states; ++m) {
-        const double v = std::min(value[m], m_l);
-        if (v > next[m | rb]) next[m | rb] = v;
-      }
-    }
-    value = next;
+  switch (q) {
+    case 0: return strength_dp<1>(c, mu, req_bit);
+    case 1: return strength_dp<2>(c, mu, req_bit);
+    case 2: return strength_dp<4>(c, mu, req_bit);
+    default: return strength_dp<8>(c, mu, req_bit);
   }
-  return value[states - 1];
 }
 
 void check_ids(const std::vector<int>& ids, const char* who) {
@@ -358,6 +381,15 @@ void RuleTable::evaluate(const std::vector<int>& ids, const std::vector<Membersh
     cached_.clear();
     for (const Rule& r : rules_) cached_.push_back(constrain(r, ids));
     cached_ids_ = ids;
+    memo_valid_ = false;
+  }
+  // Bitwise equal memberships over the same hunters: the same evaluation.
+  if (memo_valid_ && memo_mu_.size() == mu.size() &&
+      (mu.empty() || std::memcmp(mu.data(), memo_mu_.data(), mu.size() * sizeof(Memberships)) == 0)) {
+    e.strength = memo_.strength;
+    e.strongest_rule = memo_.strongest_rule;
+    e.rule_strength = memo_.rule_strength;
+    return;
   }
   e.strength = {0, 0, 0};
   e.strongest_rule = {-1, -1, -1};
@@ -372,6 +404,11 @@ void RuleTable::evaluate(const std::vector<int>& ids, const std::vector<Membersh
       e.strongest_rule[k] = static_cast<int>(r);
     }
   }
+  memo_mu_ = mu;
+  memo_.strength = e.strength;
+  memo_.strongest_rule = e.strongest_rule;
+  memo_.rule_strength = e.rule_strength;
+  memo_valid_ = true;
 }
 
 RuleTable RuleTable::expand(const std::vector<int>& ids) const {

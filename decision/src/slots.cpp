@@ -9,16 +9,27 @@ namespace corral::decision {
 namespace {
 constexpr double kStepRad = 5.0 * kPi / 180.0;  // offset search step (section 3)
 constexpr int kMaxSteps = 36;                    // +-36 steps of 5 degrees
+constexpr int kCandidates = 1 + 2 * kMaxSteps;   // the best fit, then +1, -1, ..., +36, -36
 }  // namespace
 
-SlotPlanner::SlotPlanner(const Scenario& s) : s_(s) {}
+SlotPlanner::SlotPlanner(const Scenario& s) : s_(s) {
+  keep_m_.reserve(s_.obstacles.size());
+  for (const auto& o : s_.obstacles)
+    keep_m_.push_back(o.radius_m + s_.vehicle.radius_m + s_.controller.delta_m + s_.controller.k_eta_m);
+  centre_.resize(s_.obstacles.size());
+  forget_candidates();
+}
 
 std::vector<int> SlotPlanner::members() const { return members_; }
 
 std::vector<Slot> SlotPlanner::slots() const { return slots_; }
 
 void SlotPlanner::set_offset(double offset) {
+  // The search settles on the same offset tick after tick; the slots are a function of
+  // (offset, order) only, so they are kept (the same bits, the sign of zero included).
+  if (slots_valid_ && offset == offset_ && std::signbit(offset) == std::signbit(offset_)) return;
   offset_ = offset;
+  slots_valid_ = true;
   slots_.clear();
   const std::size_t n = order_.size();
   for (std::size_t q = 0; q < n; ++q) {
@@ -35,33 +46,84 @@ bool SlotPlanner::clears(const Vec2& target, double phi, std::int64_t k) const {
 
 bool SlotPlanner::point_clear(const Vec2& p, std::int64_t k) const {
   const double t = static_cast<double>(k) * s_.dt_s;
-  for (const auto& o : s_.obstacles) {
+  for (std::size_t i = 0; i < s_.obstacles.size(); ++i) {
+    const auto& o = s_.obstacles[i];
     const Vec2 c(o.center.x() + t * o.velocity_mps.x(), o.center.y() + t * o.velocity_mps.y());
-    const double keep = o.radius_m + s_.vehicle.radius_m + s_.controller.delta_m + s_.controller.k_eta_m;
-    if ((p - c).norm() < keep) return false;
+    if ((p - c).norm() < keep_m_[i]) return false;
   }
   return true;
 }
 
-bool SlotPlanner::all_clear(const Vec2& target, double offset, std::int64_t k) const {
+void SlotPlanner::obstacles_at(std::int64_t k) {
+  if (centre_tick_ == k) return;
+  // The same expression as point_clear, once per tick instead of once per point.
+  const double t = static_cast<double>(k) * s_.dt_s;
+  for (std::size_t i = 0; i < s_.obstacles.size(); ++i) {
+    const auto& o = s_.obstacles[i];
+    centre_[i] = Vec2(o.center.x() + t * o.velocity_mps.x(), o.center.y() + t * o.velocity_mps.y());
+  }
+  centre_tick_ = k;
+}
+
+void SlotPlanner::forget_candidates() {
+  slots_valid_ = false;
+  cand_ready_.assign(kCandidates, 0);
+  cand_offset_.resize(kCandidates);
+  cand_dir_.resize(static_cast<std::size_t>(kCandidates) * order_.size());
+}
+
+const Vec2* SlotPlanner::candidate_dirs(int c) {
   const std::size_t n = order_.size();
+  Vec2* dirs = cand_dir_.data() + static_cast<std::size_t>(c) * n;
+  if (cand_ready_[c]) return dirs;
+  // Candidate 0 is the best fit; 2m - 1 and 2m are m steps up and down (section 3 order).
+  double off = best_fit_;
+  if (c > 0) {
+    const int m = (c + 1) / 2;
+    const int sign = (c % 2 == 1) ? +1 : -1;
+    off = wrap_angle(best_fit_ + sign * m * kStepRad);
+  }
+  cand_offset_[c] = off;
   for (std::size_t q = 0; q < n; ++q)
-    if (!clears(target, offset + 2.0 * kPi * static_cast<double>(q) / static_cast<double>(n), k)) return false;
+    dirs[q] = slot_direction(off + 2.0 * kPi * static_cast<double>(q) / static_cast<double>(n));
+  cand_ready_[c] = 1;
+  return dirs;
+}
+
+bool SlotPlanner::candidate_clear(const Vec2& target, int c, Blocker& hint) {
+  const std::size_t n = order_.size(), no = centre_.size();
+  if (n == 0 || no == 0) return true;
+  const double R = s_.capture.radius_m;
+  const Vec2* dirs = candidate_dirs(c);
+  const auto blocked = [&](std::size_t q, std::size_t i) {
+    const Vec2 p = target + R * dirs[q];
+    return (p - centre_[i]).norm() < keep_m_[i];
+  };
+  if (hint.slot < n && hint.obstacle < no && blocked(hint.slot, hint.obstacle)) return false;
+  for (std::size_t q = 0; q < n; ++q) {
+    for (std::size_t i = 0; i < no; ++i) {
+      if (q == hint.slot && i == hint.obstacle) continue;  // checked above
+      if (blocked(q, i)) {
+        hint = {q, i};
+        return false;
+      }
+    }
+  }
   return true;
 }
 
 void SlotPlanner::search_offset(const Vec2& target, std::int64_t k) {
   // The best fit first, then +1, -1, +2, -2, ... steps of 5 degrees up to +-36; none
   // clears: the best fit stays.
-  if (!all_clear(target, best_fit_, k)) {
-    for (int m = 1; m <= kMaxSteps; ++m) {
-      for (int sign : {+1, -1}) {
-        const double off = wrap_angle(best_fit_ + sign * m * kStepRad);
-        if (all_clear(target, off, k)) {
-          set_offset(off);
-          return;
-        }
-      }
+  obstacles_at(k);
+  // The last blocker on each side of the best fit: turning the offset by one step moves
+  // every slot point by 5 degrees, so the point that blocked the previous candidate on
+  // that side most likely blocks this one too.
+  Blocker hint[2];
+  for (int c = 0; c < kCandidates; ++c) {
+    if (candidate_clear(target, c, hint[c % 2])) {
+      set_offset(cand_offset_[c]);
+      return;
     }
   }
   set_offset(best_fit_);
@@ -99,16 +161,23 @@ void SlotPlanner::assign(const Vec2& target, const std::vector<SlotHunter>& hunt
     sy += std::sin(a);
   }
   best_fit_ = (sx == 0.0 && sy == 0.0) ? 0.0 : std::atan2(sy, sx);
+  forget_candidates();  // new order and best fit: new candidates
   search_offset(target, k);
 }
 
 void SlotPlanner::recheck(const Vec2& target, std::int64_t k) {
   if (order_.empty()) return;
   const double R = s_.capture.radius_m;
-  bool clear = true;
-  for (const Slot& sl : slots_) clear = clear && point_clear(target + R * sl.dir, k);
-  if (clear) return;
-  search_offset(target, k);
+  obstacles_at(k);
+  for (const Slot& sl : slots_) {
+    const Vec2 p = target + R * sl.dir;
+    for (std::size_t i = 0; i < centre_.size(); ++i) {
+      if ((p - centre_[i]).norm() < keep_m_[i]) {
+        search_offset(target, k);  // one no longer clears
+        return;
+      }
+    }
+  }
 }
 
 }  // namespace corral::decision

@@ -1,7 +1,7 @@
 # Paper section 5.2: four hunters, a moving target, two obstacles in the way.
 # The paper gives the hunters' start positions and the obstacles; it never states the
-# target's start or motion, so corral chooses them (docs/MODEL-CHOICES.md): the target
-# starts at (1.5, 1.5) heading north and drives straight on at 0.1 m/s.
+# target's start or motion, so corral chooses them (docs/MODEL-CHOICES.md, Scenarios): it
+# starts at (0, 2), 3.6 m from hunter 4, heading north, and drives straight on at 0.1 m/s.
 name: paper-5.2
 seed: 1
 duration: 60.0
@@ -19,7 +19,7 @@ hunters:
   - {id: 4, pose: [-3.0, 4.0, -0.5]}
 
 target:
-  pose: [1.5, 1.5, 1.5707963267948966]
+  pose: [0.0, 2.0, 1.5707963267948966]
   behavior: constant_velocity
   speed: 0.1
 

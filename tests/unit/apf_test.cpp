@@ -381,7 +381,9 @@ TEST(Strategy, VehicleRepulsionHandValue) {
   obs.vehicles.push_back(SensedVehicle{0, Pose{-5 + 0.54, -5, 0}, kRu});
   VortexMemory mem;
   const Vec2 u = st->command(input(obs, 1, Mode::approach, Vec2(-5 + 0.05, -5)), mem);
-  EXPECT_NEAR(u.x(), -3125.0 / 6561.0, 1e-9);  // 1e-9: 0.54 - 0.36 rounds at 1e-16 in g
+  // 1e-12: g = 0.54 - 0.36 carries ~1e-15 of rounding and |dF/dg| = 2 k a (1/g + a) / g^3
+  // = 2 * 0.05 * 0.5556 * 6.111 / 0.005832 = 58 there, so F is off by < 1e-13.
+  EXPECT_NEAR(u.x(), -3125.0 / 6561.0, 1e-12);
   EXPECT_NEAR(u.y(), 0.0, 1e-12);
 }
 

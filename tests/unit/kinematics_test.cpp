@@ -7,12 +7,13 @@
 /// Tolerances:
 /// - sinc against a long-double reference: 4 ulp of the result (sin is faithfully rounded
 ///   by glibc, the division adds half an ulp; the Taylor branch truncates below 2e-28).
-/// - integrate_arc against RK4 with 10^4 substeps: 1e-12 m / rad. RK4's truncation error
-///   for h = dt / 10^4 <= 5e-5 s and |omega| <= 6.1 rad/s is below (h omega)^4 ~ 1e-17 of
-///   the step; the remaining error is rounding over 10^4 additions, at most
-///   10^4 * 1.1e-16 * |displacement| <= 4e-13 for displacements below 0.35 m, so 1e-12 is
-///   the tightest bound that is certain. A naive (v / omega)(sin(theta + omega dt) -
-///   sin(theta)) form would be off by ~eps v / omega ~ 1e-8 at omega ~ 4e-9 and fail.
+/// - integrate_arc against RK4 with 10^4 substeps: 1e-12 relative to the displacement
+///   (plus 1e-15 m absolute for pure rotation, where it is 0), and 1e-12 rad on theta.
+///   RK4's truncation error for h = dt / 10^4 <= 5e-5 s and |omega| <= 6.1 rad/s is below
+///   (h omega)^4 ~ 1e-17 of the step; what remains is the reference's own rounding over
+///   10^4 additions, observed at most 1.7e-13 relative (straight line, dt = 0.5), so
+///   1e-12 relative keeps a margin of 6. A naive (v / omega)(sin(theta + omega dt) -
+///   sin(theta)) form would be off by ~eps v / omega ~ 1e-8 m at omega ~ 4e-9 and fail.
 /// - hand values: 1e-15 (a few ulp of numbers below 1).
 #include "corral/world/kinematics.h"
 
@@ -146,8 +147,8 @@ std::array<double, 3> rk4_displacement(double theta0, double v_r, double v_l, do
 TEST(IntegrateArc, MatchesFineRk4ReferenceIncludingOmegaToZero) {
   // Given several wheel pairs, including omega -> 0 (v_r - v_l = 1e-9 and 1e-6, i.e.
   // omega = 4.3e-9 and 4.3e-6 rad/s), headings and dt = 0.05 and 0.5 s.
-  // When integrated with the exact arc. Then the displacement and heading match RK4
-  // with 10^4 substeps to 1e-12 (see the file comment).
+  // When integrated with the exact arc. Then the displacement matches RK4 with 10^4
+  // substeps to 1e-12 relative and the heading to 1e-12 rad (see the file comment).
   struct Wheels {
     double r, l;
   };
@@ -164,8 +165,9 @@ TEST(IntegrateArc, MatchesFineRk4ReferenceIncludingOmegaToZero) {
         const auto ref = rk4_displacement(theta, wh.r, wh.l, kWheelBase, dt, 10000);
         SCOPED_TRACE(testing::Message() << "v_r=" << wh.r << " v_l=" << wh.l
                                         << " theta=" << theta << " dt=" << dt);
-        EXPECT_NEAR(q.x - p.x, ref[0], 1e-12);
-        EXPECT_NEAR(q.y - p.y, ref[1], 1e-12);
+        const double tol = 1e-12 * std::hypot(ref[0], ref[1]) + 1e-15;
+        EXPECT_NEAR(q.x - p.x, ref[0], tol);
+        EXPECT_NEAR(q.y - p.y, ref[1], tol);
         EXPECT_NEAR(wrap_angle(q.theta - ref[2]), 0.0, 1e-12);
       }
     }
@@ -255,7 +257,7 @@ TEST(Ticks, WholeTicksDespiteFloatingError) {
   EXPECT_EQ(ticks(0.5, 0.05), 10);  // the default capture hold
   EXPECT_EQ(ticks(0.12, 0.05), 3);  // 2.4 -> ceil 3 (the first tick at or after)
   EXPECT_EQ(ticks(0.0, 0.05), 0);
-  // 1.1e-9 ticks of overshoot from rounding is absorbed: D = (2 + 1e-10) dt -> 2.
+  // An overshoot below the 1e-9-tick guard is absorbed: D = (2 + 1e-10) dt -> 2.
   EXPECT_EQ(ticks(0.05 * (2.0 + 1e-10), 0.05), 2);
   // A real overshoot of 1e-6 ticks is not: -> 3.
   EXPECT_EQ(ticks(0.05 * (2.0 + 1e-6), 0.05), 3);

@@ -341,6 +341,12 @@ TEST(Load, ExactMessages) {
             "dup.yaml:8:10: hunters[2].id: duplicate id 3 (first at line 7)");
   EXPECT_EQ(error_of([] { load_string("", "empty.yaml"); }),
             "empty.yaml:1:1: empty scenario (no YAML document)");
+  // yaml-cpp 0.7 loops forever in LoadAll on a document that starts with a stray ','
+  // (jbeder/yaml-cpp#1040); the loader must stop with a syntax error instead.
+  EXPECT_EQ(error_of([] { load_string("# c\n  ,\nname: x\n", "comma.yaml"); }),
+            "comma.yaml:2:3: YAML syntax error: unexpected ','");
+  EXPECT_EQ(error_of([] { load_string("name: x\n---\n, y\n", "comma.yaml"); }),
+            "comma.yaml:3:1: YAML syntax error: unexpected ','");
   EXPECT_EQ(error_of([] { load_string("- 1\n- 2\n", "list.yaml"); }),
             "list.yaml:1:1: a scenario must be a mapping of keys, got a sequence");
   EXPECT_EQ(error_of([] { load_file("/nonexistent/x.yaml"); }),
@@ -545,6 +551,9 @@ TEST(Overrides, ErrorsNameTheArgument) {
             "--set hunters.first=1: hunters is a sequence of 4 entries: 'first' is not an index "
             "in [0, 4)");
   EXPECT_EQ(err("seed.x=1"), "--set seed.x=1: seed is a single value '1', it has no 'x'");
+  EXPECT_EQ(err("name=,"), "--set name=,: cannot read the value as YAML: unexpected ','");
+  EXPECT_EQ(err("name=a\n---\nb"),
+            "--set name=a\\n---\\nb: cannot read the value as YAML: more than one document");
   EXPECT_EQ(err("topology.delay=[1, 2"),
             "--set topology.delay=[1, 2: cannot read the value as YAML: end of sequence flow "
             "not found");

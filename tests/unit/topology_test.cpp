@@ -341,6 +341,28 @@ TEST(Topology, CutLosesEverythingToAndFromAndRestoreGivesItBack) {
   EXPECT_EQ(t.find(3, 1)->params.delay_s, 0.1);
 }
 
+TEST(Topology, RestoreGivesBackThePreCutParametersEvenAfterAnEventDuringTheCut) {
+  // SPEC: hunting-model.md section 2, Events: "`restore` gives those edges back the
+  // parameters they had before the cut". Read literally: an `all_edges` event while 1
+  // is cut does not change what the restore gives 1's edges back (delay 0.1 s, 2 ticks),
+  // while the edges not touching 1 keep the new delay (0.5 s, 10 ticks).
+  Topology t(scenario4());
+  EventSpec cut, all, restore;
+  cut.kind = EventKind::cut;
+  cut.hunter = 1;
+  all.kind = EventKind::all_edges;
+  all.edge.params.delay_s = 0.5;
+  restore.kind = EventKind::restore;
+  restore.hunter = 1;
+  t.apply(cut, 10);
+  t.apply(all, 12);
+  t.apply(restore, 15);
+  EXPECT_EQ(t.arrival(4, 2, 15), 25);  // not touching 1: the new delay
+  EXPECT_EQ(t.find(3, 1)->params.delay_s, 0.1);
+  EXPECT_EQ(t.arrival(3, 1, 15), 17);
+  EXPECT_EQ(t.arrival(1, 4, 15), 17);
+}
+
 TEST(Topology, KillAndRevive) {
   Topology t(scenario4());
   // When `kill 4` applies at tick 30.

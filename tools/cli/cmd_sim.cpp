@@ -214,6 +214,7 @@ void add_sim(CLI::App& app) {
   cmd->add_flag("--trace-hash", a->trace_hash, "print a hash of the state per tick ('trace TICK HASH')");
   cmd->add_flag("--no-csv", a->no_csv, "do not write the trajectory CSV");
   cmd->callback([a, cmd] {
+    install_signal_handlers();
     if (a->trials > 0 && a->trial >= 0) throw BadInput("--trials and --trial exclude each other");
     if (a->trials > 0 && a->trace_hash) throw BadInput("--trace-hash needs a single run");
     g_exit = a->trials > 0 ? run_batch(*a) : run_single(*a);

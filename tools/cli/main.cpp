@@ -65,6 +65,9 @@ bool stderr_is_tty() { return ::isatty(2) == 1; }
 void add_sim(CLI::App& app);
 void add_check(CLI::App& app);
 void add_bench_sim(CLI::App& app);
+void add_roles(CLI::App& app);
+void add_launch(CLI::App& app);
+void add_bench_lockstep(CLI::App& app);
 
 }  // namespace corral::cli
 
@@ -81,6 +84,9 @@ int main(int argc, char** argv) {
   add_sim(app);
   add_check(app);
   add_bench_sim(app);
+  add_roles(app);
+  add_launch(app);
+  add_bench_lockstep(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -11,6 +11,7 @@
 /// of the offending node, or the `--set` argument that put it there.
 #include "corral/scenario/loader.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -234,6 +235,88 @@ Range open_closed(double lo, double hi) { return {lo, hi, true, false}; }
 Range closed_open(double lo, double hi) { return {lo, hi, false, true}; }
 Range open_open(double lo, double hi) { return {lo, hi, true, true}; }
 Range at_least(double lo) { return {lo, kInf, false, false}; }
+
+// ---------------------------------------------------------------------------------------
+// Documents
+
+/// What a document starts with: its first node's position, and whether it is nothing
+/// but a null (for the stuck-parser check in scan_documents).
+class Outline : public YAML::EventHandler {
+ public:
+  YAML::Mark first;
+  int nodes = 0;
+  bool lone_null() const { return nodes == 1 && null_; }
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { node(m, true); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { node(m, false); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    node(m, false);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    node(m, false);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    node(m, false);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void node(const YAML::Mark& m, bool null) {
+    if (nodes++ == 0) {
+      first = m;
+      null_ = null;
+    }
+  }
+  bool null_ = false;
+};
+
+std::string position(const std::string& origin, const YAML::Mark& m) {
+  return origin + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": ";
+}
+
+/// How many YAML documents a text holds (0, 1 or 2 meaning "more than one"), or where the
+/// parser got stuck.
+struct DocumentScan {
+  std::size_t documents = 0;
+  YAML::Mark second;                ///< where the second document starts
+  std::optional<YAML::Mark> stuck;  ///< where the parser stopped making progress
+  std::string stuck_on;             ///< the character there, quoted
+};
+
+/// Counts the documents without YAML::LoadAll: in yaml-cpp 0.7, a document that starts
+/// with a token the parser cannot use (a stray ',' for one) makes HandleNextDocument
+/// return an empty document at the same place forever, so LoadAll never ends and eats all
+/// memory (jbeder/yaml-cpp#1040, fixed upstream in 2024 by #1319, after 0.8.0). Here at
+/// most three documents are read, and two lone nulls at one position are that stuck
+/// state. @throws YAML::ParserException as the parser does.
+DocumentScan scan_documents(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentScan scan;
+  std::optional<Outline> previous;
+  constexpr std::size_t kEnough = 3;  // one, a second one, and the stuck check
+  for (std::size_t n = 0; n < kEnough; ++n) {
+    Outline doc;
+    if (!parser.HandleNextDocument(doc)) break;
+    if (previous && previous->lone_null() && doc.lone_null() &&
+        previous->first.pos == doc.first.pos) {
+      const auto pos = static_cast<std::size_t>(std::max(doc.first.pos, 0));
+      scan.stuck = doc.first;
+      scan.stuck_on = pos < text.size() ? quote(std::string(1, text[pos])) : "end of input";
+      return scan;
+    }
+    if (++scan.documents == 2) scan.second = doc.first;
+    previous = doc;
+  }
+  scan.documents = std::min<std::size_t>(scan.documents, 2);
+  return scan;
+}
 
 // ---------------------------------------------------------------------------------------
 // The loader
@@ -548,7 +631,10 @@ void Loader::apply(YAML::Node& root, const Override& o) {
   };
   YAML::Node value;
   try {
-    value = YAML::Load(o.value);
+    const DocumentScan scan = scan_documents(o.value);
+    if (scan.stuck) bad_override("cannot read the value as YAML: unexpected " + scan.stuck_on);
+    if (scan.documents > 1) bad_override("cannot read the value as YAML: more than one document");
+    value = YAML::Load(o.value);  // no document at all (an empty VALUE) gives null
   } catch (const YAML::Exception& e) {
     bad_override("cannot read the value as YAML: " + e.msg);
   }
@@ -1048,25 +1134,26 @@ void Loader::rule_error_inline(const Ref& r, const decision::RuleError& e) const
 
 Scenario load_tree(const std::string& text, const std::string& origin,
                    const std::vector<Override>& overrides, const std::string& base_dir) {
-  std::vector<YAML::Node> docs;
+  YAML::Node root;
   try {
-    docs = YAML::LoadAll(text);
+    const DocumentScan scan = scan_documents(text);
+    if (scan.stuck) {
+      throw ScenarioError(one_line(position(origin, *scan.stuck) +
+                                   "YAML syntax error: unexpected " + scan.stuck_on));
+    }
+    if (scan.documents == 0)
+      throw ScenarioError(origin + ":1:1: empty scenario (no YAML document)");
+    if (scan.documents > 1) {
+      throw ScenarioError(position(origin, scan.second) +
+                          "a second YAML document; a scenario file holds exactly one");
+    }
+    root = YAML::Load(text);  // the one document
   } catch (const YAML::ParserException& e) {
-    throw ScenarioError(one_line(origin + ":" + std::to_string(e.mark.line + 1) + ":" +
-                                 std::to_string(e.mark.column + 1) +
-                                 ": YAML syntax error: " + e.msg));
+    throw ScenarioError(one_line(position(origin, e.mark) + "YAML syntax error: " + e.msg));
   } catch (const YAML::Exception& e) {
     throw ScenarioError(one_line(origin + ":1:1: cannot read YAML: " + e.msg));
   }
-  if (docs.empty()) throw ScenarioError(origin + ":1:1: empty scenario (no YAML document)");
-  if (docs.size() > 1) {
-    const YAML::Mark m = docs[1].Mark();
-    throw ScenarioError(origin + ":" + std::to_string(m.is_null() ? 1 : m.line + 1) + ":" +
-                        std::to_string(m.is_null() ? 1 : m.column + 1) +
-                        ": a second YAML document; a scenario file holds exactly one");
-  }
   Loader loader(origin, text, base_dir);
-  YAML::Node root = docs[0];
   for (const Override& o : overrides) loader.apply(root, o);
   return loader.load(root);
 }

@@ -107,3 +107,27 @@ void write_atomic(const std::filesystem::path& path, const std::string& text) {
 std::string dump_line(const json& j) { return j.dump(); }
 
 }  // namespace corral::sim
+
+namespace corral::sim {
+
+void print_summary(std::FILE* f, const Scenario& s, const world::Outcome& o, const std::string& dir) {
+  std::fprintf(f, "%s (%s, seed %llu): %s", s.name.c_str(), to_string(s.strategy),
+               static_cast<unsigned long long>(s.seed),
+               o.interrupted ? "INTERRUPTED" : o.captured ? "CAPTURED" : "NOT CAPTURED");
+  if (o.captured)
+    std::fprintf(f, " at t = %.2f s (%lld cycles)", static_cast<double>(*o.capture_tick) * s.dt_s,
+                 static_cast<long long>(*o.capture_tick));
+  std::fprintf(f, ", %lld collision%s, %lld ticks", static_cast<long long>(o.collisions),
+               o.collisions == 1 ? "" : "s", static_cast<long long>(o.ticks()));
+  if (o.min_clearance_m) std::fprintf(f, ", min clearance %.3f m", *o.min_clearance_m);
+  std::fprintf(f, "\n  stage time: search %.2f s, approach %.2f s, hunt %.2f s; control effort %.3f\n",
+               o.stage_time_s[0], o.stage_time_s[1], o.stage_time_s[2], o.control_effort);
+  if (!o.lost.empty()) {
+    std::fprintf(f, "  lost hunters:");
+    for (int id : o.lost) std::fprintf(f, " %d", id);
+    std::fprintf(f, "\n");
+  }
+  std::fprintf(f, "  output: %s\n", dir.c_str());
+}
+
+}  // namespace corral::sim

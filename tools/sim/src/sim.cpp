@@ -55,7 +55,17 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
   std::vector<const WheelCommand*> cmd_ptr(nv, nullptr);
   std::vector<SharedState> shared(nv);
   std::vector<WheelCommand> hunter_cmds;
-  decision::DecisionOutput steering;  // the output of tick k-1 (none before the first)
+  // The output of tick k-1 (none before the first: tick -1, search, no slots) is the
+  // decision's last output until dec.step(k) replaces it, so it is read in place rather
+  // than copied every tick; everything of tick k that needs it runs before that call.
+  const decision::DecisionOutput& steering = dec.last();
+  // Vehicle index by id, for the receivers of each sample.
+  std::vector<int> index_of;
+  for (std::size_t i = 0; i < nv; ++i) {
+    const auto id = static_cast<std::size_t>(vs[i].id);
+    if (id >= index_of.size()) index_of.resize(id + 1, -1);
+    index_of[id] = static_cast<int>(i);
+  }
   TickHasher hasher;
   SimResult res;
 
@@ -116,23 +126,25 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
     for (std::size_t i = 1; i < nv; ++i) {
       if (!hunters[i]) continue;
       for (const Topology::Edge* e : topo.out_edges(vs[i].id))
-        if (auto due = topo.arrival(*e, k)) inbox[w.index_of(e->to)].post(*due, shared[i]);
+        if (auto due = topo.arrival(*e, k)) inbox[index_of[static_cast<std::size_t>(e->to)]].post(*due, shared[i]);
       dec.receive(shared[i]);
     }
     w.observe(kTargetId, obs[0]);
     cmds[0] = target.step(obs[0]);
     cmd_ptr[0] = &cmds[0];
 
-    // Step 3: the decision's output of tick k steers tick k+1.
-    const decision::DecisionOutput& out = dec.step(k, topo.live_ids());
-
-    // Metrics and the trajectory of tick k (the stage that steered it: output k-1).
+    // Metrics and the trajectory of tick k (the stage that steered it: output k-1). They
+    // read only the world, the commands and output k-1, so they come before step 3.
     tracker.add_commands(hunter_cmds, static_cast<int>(steering.stage));
     tracker.add_disagreement(world::consensus_disagreement(w, topo, steering, s));
     if (csv)
       for (std::size_t i = 0; i < nv; ++i)
         csv->row(k, static_cast<double>(k) * s.dt_s, vs[i].id, vs[i].pose, cmd_ptr[i],
                  i == 0 ? "" : decision::to_string(steering.stage));
+
+    // Step 3: the decision's output of tick k steers tick k+1 (from here on `steering`
+    // is output k).
+    (void)dec.step(k, topo.live_ids());
     if (opt.on_tick_hash) {
       hasher.reset();
       hasher.add(k);
@@ -150,7 +162,6 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
 
     // Step 4: integrate to tick k+1.
     w.step(cmd_ptr);
-    steering = out;
   }
 
   std::vector<int> lost;

@@ -78,6 +78,21 @@ class Topology {
   int slot(int id) const;  // index into the per-hunter arrays
   void rebuild_index();
 
+  // What arrival() needs of an edge, kept beside edges_ (same index) and refreshed
+  // whenever an edge changes, so that the per-sample path does no lookup or division.
+  struct EdgeTicks {
+    int from_slot = -1;
+    int to_slot = -1;
+    std::int64_t delay = 1;   // max(1, ticks(delay))
+    std::int64_t jitter = 0;  // ticks(jitter)
+  };
+  void refresh_ticks(std::size_t i);
+  /// The cached ticks of `e` when it is one of edges_ (null for an Edge from elsewhere).
+  const EdgeTicks* ticks_of(const Edge& e) const;
+  std::optional<std::int64_t> arrival(const Edge& e, int from_slot, int to_slot, std::int64_t delay,
+                                      std::int64_t jitter, std::int64_t send_tick) const;
+  std::vector<EdgeTicks> edge_ticks_;
+
   std::uint64_t seed_;
   EdgeParams default_params_;
   double dt_s_;

@@ -66,7 +66,10 @@ class Decision {
   RuleTable table_;
   std::int64_t d_dec_;
   std::vector<int> ids_;                             // all hunter ids, id order
-  std::vector<std::deque<SharedState>> pending_;     // by hunter slot, in send order
+  std::vector<int> index_of_;                        // id -> slot in ids_, -1 when none
+  // By hunter slot, in send order; each step consumes a prefix. A vector rather than a
+  // deque: it holds one or two states, and a steady run then allocates nothing.
+  std::vector<std::vector<SharedState>> pending_;
   std::vector<std::optional<SharedState>> current_;  // newest usable
   SlotPlanner planner_;
   DecisionOutput out_;

@@ -137,6 +137,12 @@ class RuleTable {
   // the same live hunters tick after tick.
   mutable std::vector<int> cached_ids_;
   mutable std::vector<Constraint> cached_;
+  // The last evaluation over cached_ids_: the decision's memberships are often the same
+  // bits tick after tick (every hunter far, or every hunter near its slot), and the result
+  // is a pure function of (ids, memberships), so a repeat is answered from here.
+  mutable std::vector<Memberships> memo_mu_;
+  mutable Evaluation memo_;
+  mutable bool memo_valid_ = false;
 };
 
 /// The stage from the strengths: the strongest output, ties to the later stage, except

@@ -46,6 +46,7 @@ class SlotPlanner {
   void clear() {
     order_.clear();
     members_.clear();
+    forget_candidates();
   }
   bool assigned() const { return !order_.empty(); }
   /// Hunter ids the assignment was made over, sorted.
@@ -63,10 +64,24 @@ class SlotPlanner {
   bool clears(const Vec2& target, double phi, std::int64_t k) const;
 
  private:
-  bool all_clear(const Vec2& target, double offset, std::int64_t k) const;
   bool point_clear(const Vec2& p, std::int64_t k) const;
   void set_offset(double offset);
   void search_offset(const Vec2& target, std::int64_t k);
+  // The search's candidate c (0: the best fit, then +1, -1, +2, ... steps): its offset and
+  // the directions of its n slot points, computed on first use after an assignment.
+  const Vec2* candidate_dirs(int c);
+  /// True when every slot point of candidate c clears every obstacle. `hint` (slot,
+  /// obstacle) is checked first and updated to the pair that blocked: the answer is an
+  /// AND of independent checks, so their order only changes how soon a blocked candidate
+  /// is rejected.
+  struct Blocker {
+    std::size_t slot = 0;
+    std::size_t obstacle = 0;
+  };
+  bool candidate_clear(const Vec2& target, int c, Blocker& hint);
+  void forget_candidates();
+  // Obstacle centres and keep-out distances at tick k, for the points checked at k.
+  void obstacles_at(std::int64_t k);
 
   Scenario s_;
   std::vector<int> order_;    // ids in slot order q = 0..n-1
@@ -74,6 +89,16 @@ class SlotPlanner {
   double best_fit_ = 0.0;
   double offset_ = 0.0;
   std::vector<Slot> slots_;  // for offset_, by id
+  bool slots_valid_ = false;  // slots_ were made for offset_ and the current order_
+
+  // The offset search tries the same candidates tick after tick (best_fit_ and order_ only
+  // change on assign), so their slot directions are computed once per assignment.
+  std::vector<double> cand_offset_;  // per candidate
+  std::vector<Vec2> cand_dir_;       // per candidate, n directions
+  std::vector<char> cand_ready_;     // per candidate: cand_dir_ filled
+  std::vector<double> keep_m_;       // per obstacle: R_o + R_u + delta + k_eta
+  std::vector<Vec2> centre_;         // per obstacle, at centre_tick_
+  std::int64_t centre_tick_ = -1;
 };
 
 }  // namespace corral::decision

@@ -4,6 +4,7 @@
 /// batch statistics.
 #pragma once
 
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -33,6 +34,9 @@ std::string batch_table(const Scenario& s, const std::vector<world::Outcome>& tr
 
 /// Writes `text` to `path` atomically (a temporary name in the same folder, then rename).
 void write_atomic(const std::filesystem::path& path, const std::string& text);
+
+/// The short human summary of one run (corral sim and corral world print the same).
+void print_summary(std::FILE* f, const Scenario& s, const world::Outcome& o, const std::string& dir);
 
 /// A JSON line in the form of the contract (round-trip numbers, one line).
 std::string dump_line(const nlohmann::json& j);

@@ -1,0 +1,266 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file bus.h
+/// The thin DDS layer every corral process uses: one participant per process, typed
+/// writers and readers with corral's QoS, a process-wide signal that the main loop waits
+/// on (listeners only queue samples; no work happens in a callback, style.md 5).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+namespace corral::bus {
+
+namespace dds = eprosima::fastdds::dds;
+
+/// A DDS set-up error (an entity came back null, a profile file did not load): a
+/// start-up error, exit 2 when it is the user's input, 3 otherwise.
+struct BusError : std::runtime_error {
+  bool bad_input;
+  BusError(const std::string& what, bool bad_input_ = false)
+      : std::runtime_error(what), bad_input(bad_input_) {}
+};
+
+struct BusOptions {
+  int domain = 0;
+  std::string profile;           ///< Fast DDS XML profiles file; its default participant profile
+  std::string discovery_server;  ///< HOST:PORT, a Fast DDS discovery server (client mode)
+  std::string name;              ///< participant name, e.g. "corral vehicle 3"
+};
+
+/// What a topic needs: durability, depth.
+struct TopicQos {
+  bool transient_local = true;
+  int depth = 64;
+};
+
+/// Wakes the process's main loop when anything arrives or matches.
+class Signal {
+ public:
+  void notify() {
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      ++gen_;
+    }
+    cv_.notify_all();
+  }
+  /// Waits until pred() holds (checked under no lock: preds read thread-safe queues),
+  /// or the deadline passes. Returns pred().
+  template <class Pred>
+  bool wait_until(std::chrono::steady_clock::time_point deadline, Pred pred) {
+    for (;;) {
+      std::uint64_t g;
+      {
+        std::lock_guard<std::mutex> l(mu_);
+        g = gen_;
+      }
+      if (pred()) return true;
+      std::unique_lock<std::mutex> l(mu_);
+      if (gen_ == g && cv_.wait_until(l, deadline) == std::cv_status::timeout && gen_ == g)
+        return pred();
+    }
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::uint64_t gen_ = 0;
+};
+
+class Participant;
+
+/// A writer of T (a fastddsgen type) with its PubSubType P.
+template <class T>
+class Writer : public dds::DataWriterListener {
+ public:
+  void write(T& sample) {
+    if (writer_->write(&sample) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      ++failed_;
+  }
+  int matched() const { return matched_.load(); }
+  long failed() const { return failed_.load(); }
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+    matched_.store(s.current_count);
+    if (signal_) signal_->notify();
+  }
+  dds::DataWriter* raw() { return writer_; }
+
+ private:
+  friend class Participant;
+  dds::DataWriter* writer_ = nullptr;
+  Signal* signal_ = nullptr;
+  std::atomic<int> matched_{0};
+  std::atomic<long> failed_{0};
+};
+
+/// A reader of T: samples are taken in the listener and queued for the main loop.
+template <class T>
+class Reader : public dds::DataReaderListener {
+ public:
+  void on_data_available(dds::DataReader* r) override {
+    T sample;
+    dds::SampleInfo info;
+    bool any = false;
+    while (r->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::lock_guard<std::mutex> l(mu_);
+      q_.push_back(sample);
+      ++received_;
+      any = true;
+    }
+    if (any && signal_) signal_->notify();
+  }
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+    matched_.store(s.current_count);
+    if (signal_) signal_->notify();
+  }
+  /// Moves every queued sample to `out` (appending); returns how many.
+  std::size_t drain(std::vector<T>& out) {
+    std::lock_guard<std::mutex> l(mu_);
+    const std::size_t n = q_.size();
+    for (auto& s : q_) out.push_back(std::move(s));
+    q_.clear();
+    return n;
+  }
+  bool empty() const {
+    std::lock_guard<std::mutex> l(mu_);
+    return q_.empty();
+  }
+  int matched() const { return matched_.load(); }
+  /// Samples taken from DDS so far (a DDS-level counter).
+  long received() const { return received_.load(); }
+
+ private:
+  friend class Participant;
+  mutable std::mutex mu_;
+  std::deque<T> q_;
+  Signal* signal_ = nullptr;
+  std::atomic<int> matched_{0};
+  std::atomic<long> received_{0};
+};
+
+/// One DomainParticipant with a publisher and a subscriber, its topics and entities.
+class Participant {
+ public:
+  explicit Participant(const BusOptions& opt);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  Signal& signal() { return signal_; }
+  dds::DomainParticipant* raw() { return participant_; }
+
+  /// Registers type P (a fastddsgen PubSubType) once.
+  template <class P>
+  void register_type() {
+    dds::TypeSupport ts(new P());
+    if (registered_.count(ts.get_type_name())) return;
+    if (ts.register_type(participant_) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      throw BusError("cannot register type " + ts.get_type_name());
+    registered_.insert({ts.get_type_name(), true});
+  }
+
+  template <class T, class P>
+  std::unique_ptr<Writer<T>> writer(const std::string& topic, const TopicQos& q = {}) {
+    register_type<P>();
+    auto w = std::make_unique<Writer<T>>();
+    w->signal_ = &signal_;
+    w->writer_ = publisher_->create_datawriter(get_topic<P>(topic), writer_qos(q), w.get(),
+                                                dds::StatusMask::publication_matched());
+    if (!w->writer_) throw BusError("cannot create a writer on " + topic);
+    return w;
+  }
+
+  /// A reader; with `filter` (a DDS content-filter expression such as "tick_k >= %0" and
+  /// its parameters), samples that fail it never reach the reader.
+  template <class T, class P>
+  std::unique_ptr<Reader<T>> reader(const std::string& topic, const TopicQos& q = {},
+                                    const std::string& filter = {},
+                                    const std::vector<std::string>& params = {}) {
+    register_type<P>();
+    auto r = std::make_unique<Reader<T>>();
+    r->signal_ = &signal_;
+    dds::TopicDescription* desc = get_topic<P>(topic);
+    if (!filter.empty()) {
+      const std::string name = topic + "|filtered|" + std::to_string(++filtered_count_);
+      desc = participant_->create_contentfilteredtopic(name, static_cast<dds::Topic*>(desc), filter, params);
+      if (!desc) throw BusError("cannot create a content filter on " + topic + ": " + filter);
+    }
+    dds::DataReader* dr = subscriber_->create_datareader(
+        desc, reader_qos(q), r.get(),
+        dds::StatusMask::data_available() << dds::StatusMask::subscription_matched());
+    if (!dr) throw BusError("cannot create a reader on " + topic);
+    readers_.push_back(dr);
+    return r;
+  }
+
+  /// Deletes every entity (call before the readers and writers are destroyed).
+  void close();
+
+ private:
+  template <class P>
+  dds::Topic* get_topic(const std::string& name) {
+    auto it = topics_.find(name);
+    if (it != topics_.end()) return it->second;
+    dds::TypeSupport ts(new P());
+    dds::Topic* t = participant_->create_topic(name, ts.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (!t) throw BusError("cannot create topic " + name);
+    topics_[name] = t;
+    return t;
+  }
+  dds::DataWriterQos writer_qos(const TopicQos& q) const;
+  dds::DataReaderQos reader_qos(const TopicQos& q) const;
+
+  Signal signal_;
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, dds::Topic*> topics_;
+  std::map<std::string, bool> registered_;
+  std::vector<dds::DataReader*> readers_;
+  int filtered_count_ = 0;
+  bool closed_ = false;
+};
+
+/// Deletes the participant's entities when it goes out of scope. Declare it after the
+/// readers and writers of a scope, so that no listener is called once they are gone.
+struct CloseGuard {
+  Participant& p;
+  ~CloseGuard() { p.close(); }
+};
+
+/// Topic names (idl/corral.idl lists who writes each).
+std::string obs_topic(int id);
+std::string cmd_topic(int id);
+std::string state_topic(int id);
+inline const char* kDecisionTopic = "corral/decision";
+inline const char* kScenarioTopic = "corral/scenario";
+inline const char* kControlTopic = "corral/control";
+inline const char* kClockTopic = "corral/clock";
+inline const char* kStatusTopic = "corral/status";
+inline const char* kReportTopic = "corral/report";
+
+/// Wall clock in ns (system clock: comparable across synchronised hosts).
+std::int64_t wall_ns();
+
+}  // namespace corral::bus

@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file process.h
+/// The entry points of corral's processes (each a thin shell over the core libraries),
+/// and what they share: arguments, exit codes, the keyed sample buffer.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "corral/bus/bus.h"
+#include "corral/common/scenario.h"
+
+namespace corral::bus {
+
+/// Exit status (scenario-format.md).
+enum ProcessExit : int { kExitOk = 0, kExitNotCaptured = 1, kExitBadInput = 2, kExitFault = 3, kExitSignal = 130 };
+
+struct ProcessArgs {
+  BusOptions bus;
+  std::string scenario;               ///< --scenario FILE ("" : the world's / the default)
+  std::vector<std::string> sets;      ///< world: --set overrides
+  std::optional<ClockMode> clock;     ///< world: --clock
+  double rate = 1.0;                  ///< world: --rate
+  int max_missed = 5;                 ///< world: realtime ticks before wheels are zeroed
+  std::string out;                    ///< world: output folder
+  bool json = false;                  ///< world: print result.json last
+  bool trace_hash = false;            ///< world: per-tick state hash
+  int id = 0;                         ///< vehicle: hunter id
+  std::chrono::seconds startup_timeout{60};
+  std::chrono::seconds stall_timeout{30};  ///< lockstep: no progress for this long is a fault
+  std::string command_line;
+  const std::atomic<bool>* stop = nullptr;
+};
+
+int run_world(const ProcessArgs& a);
+int run_decision(const ProcessArgs& a);
+int run_vehicle(const ProcessArgs& a);
+int run_target(const ProcessArgs& a);
+
+/// The hunters that may ever send to hunter `id` over the scenario's topology (the
+/// initial edges and every `edge` event), each with the first tick its edge exists.
+std::map<int, std::int64_t> potential_in_edges(const Scenario& s, int id);
+/// The same for receivers of `id`.
+std::map<int, std::int64_t> potential_out_edges(const Scenario& s, int id);
+
+/// Samples keyed by (sender, tick).
+template <class T>
+using Keyed = std::map<std::pair<int, std::int64_t>, T>;
+
+/// Prints one line to stderr prefixed by the role, e.g. "corral vehicle 3: ...".
+void log_line(const std::string& who, const std::string& text);
+
+}  // namespace corral::bus

@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "corral/bus/bus.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <chrono>
+#include <mutex>
+
+#include "corralTypeObject.h"
+
+namespace corral::bus {
+
+using eprosima::fastrtps::types::ReturnCode_t;
+namespace rtps = eprosima::fastrtps::rtps;
+
+std::string obs_topic(int id) { return "corral/obs/" + std::to_string(id); }
+std::string cmd_topic(int id) { return "corral/cmd/" + std::to_string(id); }
+std::string state_topic(int id) { return "corral/state/" + std::to_string(id); }
+
+std::int64_t wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+namespace {
+
+/// corral's compiled-in participant: UDP on the loopback only, discovery by unicast to
+/// the local ports (no multicast leaves the host), a short lease so that a dead process
+/// is noticed quickly. deploy/dds/loopback.xml is the same as a profile file.
+dds::DomainParticipantQos loopback_qos() {
+  dds::DomainParticipantQos q = dds::PARTICIPANT_QOS_DEFAULT;
+  q.transport().use_builtin_transports = false;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->interfaceWhiteList.push_back("127.0.0.1");
+  udp->maxInitialPeersRange = 120;  // up to 120 participants per domain on this host
+  q.transport().user_transports.push_back(udp);
+  rtps::Locator_t lo;
+  rtps::IPLocator::setIPv4(lo, 127, 0, 0, 1);
+  q.wire_protocol().builtin.initialPeersList.push_back(lo);
+  q.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(lo);
+  q.wire_protocol().default_unicast_locator_list.push_back(lo);
+  q.wire_protocol().builtin.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(3, 0);
+  q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
+      eprosima::fastrtps::Duration_t(0, 500000000);
+  return q;
+}
+
+}  // namespace
+
+Participant::Participant(const BusOptions& opt) {
+  // TypeObjects, for the SQL content filters of the topology (once per process).
+  static std::once_flag types_once;
+  std::call_once(types_once, [] { registercorralTypes(); });
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos q;
+  if (!opt.profile.empty()) {
+    if (factory->load_XML_profiles_file(opt.profile) != ReturnCode_t::RETCODE_OK)
+      throw BusError(opt.profile + ": not a valid Fast DDS XML profiles file", true);
+    factory->get_default_participant_qos(q);
+  } else {
+    q = loopback_qos();
+  }
+  if (!opt.discovery_server.empty()) {
+    const auto colon = opt.discovery_server.rfind(':');
+    if (colon == std::string::npos)
+      throw BusError("--discovery-server " + opt.discovery_server + ": expected HOST:PORT", true);
+    const std::string host = opt.discovery_server.substr(0, colon);
+    int port = 0;
+    try {
+      port = std::stoi(opt.discovery_server.substr(colon + 1));
+    } catch (...) {
+      port = 0;
+    }
+    if (port <= 0 || port > 65535)
+      throw BusError("--discovery-server " + opt.discovery_server + ": bad port", true);
+    eprosima::fastdds::rtps::RemoteServerAttributes server;
+    server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");  // fastdds discovery -i 0
+    rtps::Locator_t loc;
+    rtps::IPLocator::setIPv4(loc, host);
+    loc.port = static_cast<std::uint32_t>(port);
+    server.metatrafficUnicastLocatorList.push_back(loc);
+    q.wire_protocol().builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
+    q.wire_protocol().builtin.discovery_config.m_DiscoveryServers.push_back(server);
+  }
+  q.name(opt.name.empty() ? "corral" : opt.name);
+  participant_ = factory->create_participant(static_cast<dds::DomainId_t>(opt.domain), q);
+  if (!participant_) throw BusError("cannot create a DDS participant on domain " + std::to_string(opt.domain));
+  publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) throw BusError("cannot create a DDS publisher or subscriber");
+}
+
+Participant::~Participant() { close(); }
+
+void Participant::close() {
+  if (closed_ || !participant_) return;
+  closed_ = true;
+  participant_->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  participant_ = nullptr;
+}
+
+dds::DataWriterQos Participant::writer_qos(const TopicQos& t) const {
+  dds::DataWriterQos q = publisher_->get_default_datawriter_qos();
+  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = t.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = t.depth;
+  q.resource_limits().max_samples = t.depth;
+  q.resource_limits().max_instances = 1;
+  q.resource_limits().max_samples_per_instance = t.depth;
+  // Data-sharing uses /dev/shm and would cross network namespaces: off (the default
+  // participant is UDP only).
+  q.data_sharing().off();
+  q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
+  return q;
+}
+
+dds::DataReaderQos Participant::reader_qos(const TopicQos& t) const {
+  dds::DataReaderQos q = subscriber_->get_default_datareader_qos();
+  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = t.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = t.depth;
+  q.resource_limits().max_samples = t.depth;
+  q.resource_limits().max_instances = 1;
+  q.resource_limits().max_samples_per_instance = t.depth;
+  q.data_sharing().off();
+  return q;
+}
+
+}  // namespace corral::bus

@@ -1,0 +1,50 @@
+# Paper section 5.1: four hunters, a moving target, one obstacle that is on no hunter's
+# path (the hunt "without being within the obstacle potential field"). The paper gives the
+# hunters' start positions, the obstacle at (8, 0) (radius 0.5 and detection radius 2.5 as
+# in its section 5.2) and w_p = 0.8, w_c = 4. It never states the target's start or
+# motion, so corral chooses them (docs/MODEL-CHOICES.md, "Scenarios"): the target starts
+# at (0, 2), inside the team and within sensing range of hunter 4, heading north, and
+# drives straight on at 0.1 m/s.
+name: paper-5.1
+seed: 1
+duration: 60.0
+dt: 0.05
+clock: realtime
+
+arena:
+  min: [-15.0, -15.0]
+  max: [15.0, 15.0]
+
+hunters:
+  - {id: 1, pose: [-7.5, -5.0, 0.3]}
+  - {id: 2, pose: [2.5, -7.5, 1.2]}
+  - {id: 3, pose: [6.0, 10.0, -2.0]}
+  - {id: 4, pose: [-3.0, 4.0, -0.5]}
+
+target:
+  pose: [0.0, 2.0, 1.5707963267948966]
+  behavior: constant_velocity
+  speed: 0.1
+
+obstacles:
+  - {center: [8.0, 0.0], radius: 0.5, detection_radius: 2.5}
+
+topology:
+  delay: 0.1
+  decision_delay: 0.05
+
+strategy: improved_apf
+
+controller:
+  w_p: 0.8
+  w_c: 4.0
+
+capture:
+  radius: 0.8
+  tolerance: 0.15
+  hold: 0.5
+
+randomize:
+  position_jitter: 1.0
+  heading: true
+  target_heading: true

@@ -1,0 +1,142 @@
+// SPDX-License-Identifier: Apache-2.0
+// corral bench-lockstep: lockstep ticks per second of `corral launch` on a scenario,
+// beside a minimal Fast DDS ping-pong round trip between two processes with the same
+// participant and QoS, both measured in the same run (median of N).
+#include <CLI/CLI.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "common.h"
+#include "corral.h"
+#include "corralPubSubTypes.h"
+#include "corral/bus/bus.h"
+
+namespace corral::cli {
+
+using namespace std::chrono;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kPingPongRounds = 2000;
+
+/// The pong side: echoes every ClockMsg from corral/ping on corral/pong.
+int pong(int domain) {
+  bus::BusOptions o;
+  o.domain = domain;
+  o.name = "corral pong";
+  bus::Participant p(o);
+  auto r = p.reader<msg::ClockMsg, msg::ClockMsgPubSubType>("corral/ping", {true, 64});
+  auto w = p.writer<msg::ClockMsg, msg::ClockMsgPubSubType>("corral/pong", {true, 64});
+  bus::CloseGuard guard{p};
+  std::vector<msg::ClockMsg> in;
+  const auto until = steady_clock::now() + seconds(60);
+  for (;;) {
+    p.signal().wait_until(until, [&] { return !r->empty(); });
+    if (steady_clock::now() >= until) return 3;
+    in.clear();
+    r->drain(in);
+    for (auto& m : in) {
+      if (m.tick_k() < 0) return 0;
+      w->write(m);
+    }
+  }
+}
+
+/// Median round trip (s) of kPingPongRounds pings to a pong process.
+double ping_pong(int domain) {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(pong(domain));
+  bus::BusOptions o;
+  o.domain = domain;
+  o.name = "corral ping";
+  bus::Participant p(o);
+  auto w = p.writer<msg::ClockMsg, msg::ClockMsgPubSubType>("corral/ping", {true, 64});
+  auto r = p.reader<msg::ClockMsg, msg::ClockMsgPubSubType>("corral/pong", {true, 64});
+  double median = -1;
+  {
+    bus::CloseGuard guard{p};
+    p.signal().wait_until(steady_clock::now() + seconds(30), [&] { return w->matched() >= 1 && r->matched() >= 1; });
+    std::vector<double> rtt;
+    std::vector<msg::ClockMsg> in;
+    msg::ClockMsg m;
+    for (int i = 0; i < kPingPongRounds; ++i) {
+      m.tick_k(i);
+      const auto t0 = steady_clock::now();
+      w->write(m);
+      bool got = p.signal().wait_until(t0 + seconds(5), [&] {
+        in.clear();
+        r->drain(in);
+        for (const auto& x : in)
+          if (x.tick_k() == i) return true;
+        return false;
+      });
+      if (!got) break;
+      rtt.push_back(duration<double>(steady_clock::now() - t0).count());
+    }
+    m.tick_k(-1);
+    w->write(m);
+    std::this_thread::sleep_for(milliseconds(50));
+    if (!rtt.empty()) {
+      std::sort(rtt.begin(), rtt.end());
+      median = rtt[rtt.size() / 2];
+    }
+  }
+  int st = 0;
+  ::waitpid(child, &st, 0);
+  return median;
+}
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+void add_bench_lockstep(CLI::App& app) {
+  auto scenario = std::make_shared<std::string>();
+  auto repeats = std::make_shared<int>(3);
+  auto domain = std::make_shared<int>(201);
+  auto* cmd = app.add_subcommand(
+      "bench-lockstep",
+      "Measure lockstep ticks per second of `corral launch --clock lockstep` on SCENARIO\n"
+      "(default paper-5.2) beside a raw Fast DDS ping-pong round trip between two processes\n"
+      "(same participant and QoS), each the median of --repeats runs, in the same run.");
+  cmd->add_option("SCENARIO", *scenario, "scenario YAML file");
+  cmd->add_option("--repeats", *repeats, "runs of each (default 3)")->check(CLI::Range(1, 50));
+  cmd->add_option("--domain", *domain, "DDS domain id to use (default 201)")->check(CLI::Range(0, 232));
+  cmd->callback([=] {
+    std::vector<double> rtts, tps;
+    const std::string exe = fs::read_symlink("/proc/self/exe").string();
+    for (int r = 0; r < *repeats; ++r) {
+      rtts.push_back(ping_pong(*domain));
+      const std::string out = "/tmp/corral-bench-lockstep-" + std::to_string(::getpid());
+      std::string cmdline = "'" + exe + "' launch " + (scenario->empty() ? "" : "'" + *scenario + "' ") +
+                            "--clock lockstep -q --domain " + std::to_string(*domain) + " --out " + out +
+                            " > /dev/null 2>&1";
+      const int rc = std::system(cmdline.c_str());
+      std::ifstream f(out + "/result.json");
+      auto j = nlohmann::json::parse(f, nullptr, false);
+      if (j.is_discarded() || rc == -1) throw std::runtime_error("the lockstep launch failed: " + cmdline);
+      tps.push_back(j["run"]["ticks_per_s"].get<double>());
+      fs::remove_all(out);
+    }
+    const double rtt = median_of(rtts), t = median_of(tps);
+    std::printf("bench-lockstep: ping-pong round trip %.1f us (median of %d x %d), lockstep %.0f ticks/s "
+                "(median of %d): tick period %.2f round trips\n",
+                rtt * 1e6, *repeats, kPingPongRounds, t, *repeats, t > 0 ? (1.0 / t) / rtt : 0.0);
+    g_exit = kOk;
+  });
+}
+
+}  // namespace corral::cli

@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: Apache-2.0
+// corral world | decision | vehicle --id N | target: one process per role over Fast DDS.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "common.h"
+#include "corral/bus/process.h"
+
+namespace corral::cli {
+
+namespace {
+
+struct RoleArgs {
+  bus::ProcessArgs p;
+  std::string clock;
+  int startup_s = 60;
+  int stall_s = 30;
+};
+
+void common_options(CLI::App* cmd, RoleArgs& r, bool world) {
+  cmd->add_option("--scenario", r.p.scenario,
+                  world ? "scenario YAML file (default: the compiled-in paper-5.2)"
+                        : "scenario YAML file; must be the one the world loaded (default: take the world's)");
+  cmd->add_option("--domain", r.p.bus.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
+  cmd->add_option("--profile", r.p.bus.profile,
+                  "Fast DDS XML profiles file whose default participant profile is used\n"
+                  "(shipped ones: deploy/dds/; default: UDP on the loopback only)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--discovery-server", r.p.bus.discovery_server,
+                  "HOST:PORT of a Fast DDS discovery server (`fastdds discovery -i 0 -l HOST -p PORT`)");
+  cmd->add_option("--startup-timeout", r.startup_s, "seconds to wait for the other processes (default 60)")
+      ->check(CLI::Range(1, 3600));
+  cmd->add_option("--stall-timeout", r.stall_s, "lockstep: seconds without progress before a fault (default 30)")
+      ->check(CLI::Range(1, 3600));
+}
+
+int run(RoleArgs& r, int (*fn)(const bus::ProcessArgs&)) {
+  r.p.stop = &g_stop;
+  r.p.startup_timeout = std::chrono::seconds(r.startup_s);
+  r.p.stall_timeout = std::chrono::seconds(r.stall_s);
+  r.p.command_line = command_line();
+  if (!r.clock.empty()) {
+    auto c = clock_from_string(r.clock);
+    if (!c) throw BadInput("--clock " + r.clock + ": expected realtime or lockstep");
+    r.p.clock = c;
+  }
+  try {
+    return fn(r.p);
+  } catch (const bus::BusError& e) {
+    std::cerr << "corral: " << e.what() << "\n";
+    return e.bad_input ? kBadInput : (g_stop.load() ? kInterrupted : kFault);
+  }
+}
+
+}  // namespace
+
+void add_roles(CLI::App& app) {
+  {
+    auto r = std::make_shared<RoleArgs>();
+    auto* cmd = app.add_subcommand(
+        "world",
+        "The world process: integrates every vehicle, owns the sim clock, sends each vehicle\n"
+        "what it senses, applies the scenario's events, decides the outcome and writes\n"
+        "result.json, run.json and trajectory.csv into --out, then tells every process to finish.\n"
+        "The clock mode, rate and --set overrides are the world's; the others take them from it.");
+    common_options(cmd, *r, true);
+    cmd->add_option("--clock", r->clock, "lockstep | realtime (default: the scenario's clock:)");
+    cmd->add_option("--rate", r->p.rate, "realtime: times real time (default 1)")->check(CLI::Range(0.01, 1000.0));
+    cmd->add_option("--max-missed", r->p.max_missed,
+                    "realtime: ticks a vehicle may miss before its wheels are zeroed (default 5)")
+        ->check(CLI::Range(0, 100000));
+    cmd->add_option("--set", r->p.sets, "override a scenario key, KEY=VALUE (repeatable)");
+    cmd->add_option("--out", r->p.out, "output folder (default: runs/NAME-PID)");
+    cmd->add_flag("--json", r->p.json, "print result.json's object last");
+    cmd->add_flag("--trace-hash", r->p.trace_hash, "print a hash of the state per tick ('trace TICK HASH')");
+    cmd->callback([r] {
+      install_signal_handlers();
+      g_exit = run(*r, bus::run_world);
+    });
+  }
+  {
+    auto r = std::make_shared<RoleArgs>();
+    auto* cmd = app.add_subcommand("decision", "The decision process: stage, fuzzy strengths and slots (model section 3).");
+    common_options(cmd, *r, false);
+    cmd->callback([r] {
+      install_signal_handlers();
+      g_exit = run(*r, bus::run_decision);
+    });
+  }
+  {
+    auto r = std::make_shared<RoleArgs>();
+    auto* cmd = app.add_subcommand("vehicle", "One hunter vehicle as its own process.");
+    common_options(cmd, *r, false);
+    cmd->add_option("--id", r->p.id, "the hunter's id in the scenario")->required()->check(CLI::Range(1, 1000000));
+    cmd->callback([r] {
+      install_signal_handlers();
+      g_exit = run(*r, bus::run_vehicle);
+    });
+  }
+  {
+    auto r = std::make_shared<RoleArgs>();
+    auto* cmd = app.add_subcommand("target", "The target vehicle and its behaviour as its own process.");
+    common_options(cmd, *r, false);
+    cmd->callback([r] {
+      install_signal_handlers();
+      g_exit = run(*r, bus::run_target);
+    });
+  }
+}
+
+}  // namespace corral::cli

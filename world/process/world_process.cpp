@@ -1,0 +1,374 @@
+// SPDX-License-Identifier: Apache-2.0
+// `corral world`: ground truth and the sim clock as their own process.
+//
+//   World::observe --> obs/<id> writers ...  cmd/<id> readers --> World::step
+//   decision reader (stage that steered k, slots) --> OutcomeTracker, trajectory CSV
+//
+// The tick order is hunting-model.md section 8, with the same core calls as the oracle
+// (tools/sim/src/sim.cpp), so a lockstep run writes the oracle's trajectory byte for byte.
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+#include <unistd.h>
+
+#include "corral.h"
+#include "corralPubSubTypes.h"
+#include "corral/bus/convert.h"
+#include "corral/bus/process.h"
+#include "corral/bus/session.h"
+#include "corral/common/topology.h"
+#include "corral/scenario/json.h"
+#include "corral/scenario/loader.h"
+#include "corral/sim/result.h"
+#include "corral/sim/sim.h"
+#include "corral/world/events.h"
+#include "corral/world/outcome.h"
+#include "corral/world/trajectory.h"
+#include "corral/world/world.h"
+
+namespace corral::bus {
+
+using namespace std::chrono;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+int run_world(const ProcessArgs& a) {
+  const std::string who = "world";
+  // Bad input first, before anything is written or announced.
+  std::vector<scenario::Override> ov;
+  for (const auto& x : a.sets) ov.push_back(scenario::parse_override(x));
+  Scenario s = a.scenario.empty() ? scenario::load_default(ov) : scenario::load_file(a.scenario, ov);
+  const std::string source_text = a.scenario.empty() ? scenario::default_scenario_text() : read_file(a.scenario);
+  RunSettings rs;
+  rs.clock = a.clock.value_or(s.clock);
+  s.clock = rs.clock;
+  rs.scenario = s;
+  rs.rate = a.rate;
+  rs.max_missed = a.max_missed;
+  rs.run_id = s.name + "-" + std::to_string(wall_ns());
+  const bool lockstep = rs.clock == ClockMode::lockstep;
+
+  const std::string dir = a.out.empty() ? std::string("runs/") + s.name + "-" + std::to_string(::getpid()) : a.out;
+  fs::create_directories(dir);
+
+  Session ses(a.bus, "world", -1);
+  Participant& p = ses.participant();
+  using namespace msg;
+  world::World w(s);
+  const auto& vs = w.vehicles();
+  const std::size_t nv = vs.size();
+  std::vector<std::unique_ptr<Writer<ObservationMsg>>> obs_w(nv);
+  std::vector<std::unique_ptr<Reader<WheelCommandMsg>>> cmd_r(nv);
+  for (std::size_t i = 0; i < nv; ++i) {
+    obs_w[i] = p.writer<ObservationMsg, ObservationMsgPubSubType>(obs_topic(vs[i].id), {true, 64});
+    cmd_r[i] = p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(vs[i].id), {true, 64});
+  }
+  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256});
+  auto clock_w = p.writer<ClockMsg, ClockMsgPubSubType>(kClockTopic, {false, 8});
+  CloseGuard guard{p};
+  ses.publish_settings(rs, a.scenario.empty() ? "(compiled-in default)" : a.scenario, source_text);
+
+  // Wait until every process said ready and every entity is matched.
+  std::map<std::pair<std::string, int>, StatusMsg> ready;
+  std::vector<StatusMsg> st;
+  auto all_ready = [&] {
+    st.clear();
+    ses.status_reader().drain(st);
+    for (const auto& m : st)
+      if (m.state() == kReady) ready[{m.role(), m.vid()}] = m;
+    if (!ready.count({"decision", -1}) || !ready.count({"target", 0})) return false;
+    for (std::size_t i = 1; i < nv; ++i)
+      if (!ready.count({"vehicle", vs[i].id})) return false;
+    for (std::size_t i = 0; i < nv; ++i)
+      if (obs_w[i]->matched() < 1 || cmd_r[i]->matched() < 1) return false;
+    return dec_r->matched() >= 1;
+  };
+  log_line(who, "scenario '" + s.name + "', " + std::to_string(s.hunters.size()) + " hunters, " +
+                    to_string(rs.clock) + " clock, domain " + std::to_string(a.bus.domain) +
+                    "; waiting for the decision, the target and every vehicle");
+  if (!ses.signal().wait_until(steady_clock::now() + a.startup_timeout, [&] { return all_ready() || a.stop->load(); })) {
+    std::string missing;
+    if (!ready.count({"decision", -1})) missing += " decision";
+    if (!ready.count({"target", 0})) missing += " target";
+    for (std::size_t i = 1; i < nv; ++i)
+      if (!ready.count({"vehicle", vs[i].id})) missing += " vehicle-" + std::to_string(vs[i].id);
+    log_line(who, "start-up timed out after " + std::to_string(a.startup_timeout.count()) + " s; not ready:" +
+                      (missing.empty() ? std::string(" (DDS matching incomplete)") : missing));
+    ses.send_finish(-1, kExitFault, "start-up timeout");
+    return kExitFault;
+  }
+  if (a.stop->load()) {
+    ses.send_finish(-1, kExitSignal, "interrupted");
+    return kExitSignal;
+  }
+  const auto t_start = steady_clock::now();
+
+  Topology topo(s);
+  world::OutcomeTracker tracker(s);
+  const world::EventSchedule sched(s);
+  const fs::path csv_tmp = fs::path(dir) / "trajectory.csv.tmp";
+  std::ofstream csv_file(csv_tmp, std::ios::binary | std::ios::trunc);
+  if (!csv_file) throw BusError("cannot write " + csv_tmp.string());
+  world::TrajectoryWriter csv(csv_file);
+
+  std::vector<Observation> obs(nv);
+  ObservationMsg om;
+  std::vector<WheelCommand> cmds(nv);
+  std::vector<char> have(nv, 0);
+  std::vector<const WheelCommand*> cmd_ptr(nv, nullptr);
+  std::vector<WheelCommand> last_cmd(nv);
+  std::vector<int> missed(nv, 0);
+  std::vector<WheelCommandMsg> cin;
+  std::map<std::int64_t, decision::DecisionOutput> decisions;
+  std::vector<DecisionMsg> din;
+  decision::DecisionOutput steering;
+  std::vector<WheelCommand> hunter_cmds;
+  std::vector<double> latency_ms;
+  long late = 0, missing = 0, zeroed = 0, bad_cmd = 0;
+  std::vector<std::map<std::int64_t, WheelCommand>> pending(nv);  // commands by tick
+  sim::TickHasher hasher;
+  std::int64_t k = 0;
+  const double period_s = s.dt_s / (a.rate > 0 ? a.rate : 1.0);
+  const auto rt0 = steady_clock::now();
+
+  auto drain = [&] {
+    for (std::size_t i = 0; i < nv; ++i) {
+      cin.clear();
+      cmd_r[i]->drain(cin);
+      const std::int64_t now = wall_ns();
+      for (const auto& m : cin) {
+        if (m.vid() != vs[i].id) {
+          ++bad_cmd;
+          continue;
+        }
+        if (m.obs_sent_wall_ns() > 0) latency_ms.push_back(static_cast<double>(now - m.obs_sent_wall_ns()) * 1e-6);
+        pending[i][m.tick_k()] = from_msg(m);
+      }
+    }
+    din.clear();
+    dec_r->drain(din);
+    for (const auto& m : din) decisions[m.tick_k()] = from_msg(m);
+  };
+
+  bool interrupted = false, fault = false;
+  std::string fault_reason;
+  for (k = 0;; ++k) {
+    for (const EventSpec* e : sched.at(k)) {
+      topo.apply(*e, k);
+      w.apply_event(*e);
+    }
+    // Step 1: the state at tick k.
+    const bool ended = tracker.evaluate(w);
+    if (a.stop->load()) interrupted = true;
+    if (ended || interrupted) {
+      // The last row names the stage in force: the decision's output of k-1.
+      if (k >= 1 && lockstep && !interrupted) {
+        ses.signal().wait_until(steady_clock::now() + a.stall_timeout, [&] {
+          drain();
+          return decisions.count(k - 1) > 0 || a.stop->load();
+        });
+      }
+      if (k >= 1) {
+        auto d = decisions.upper_bound(k - 1);
+        if (d != decisions.begin() && std::prev(d)->first <= k - 1) steering = std::prev(d)->second;
+      }
+      for (std::size_t i = 0; i < nv; ++i)
+        csv.row(k, static_cast<double>(k) * s.dt_s, vs[i].id, vs[i].pose, nullptr,
+                i == 0 ? "" : decision::to_string(steering.stage));
+      if (interrupted && !ended) {
+        tracker.outcome().interrupted = true;
+        tracker.outcome().end_tick = k;
+      }
+      break;
+    }
+    // Each live vehicle gets its observation.
+    const std::int64_t sent = wall_ns();
+    for (std::size_t i = 0; i < nv; ++i) {
+      have[i] = 0;
+      cmd_ptr[i] = nullptr;
+      if (i > 0 && !topo.live(vs[i].id)) continue;
+      w.observe(vs[i].id, obs[i]);
+      to_msg(obs[i], om);
+      om.sent_wall_ns(sent);
+      obs_w[i]->write(om);
+    }
+    if (!lockstep) {
+      ClockMsg cm;
+      cm.tick_k(k);
+      cm.sent_wall_ns(sent);
+      clock_w->write(cm);
+    }
+    // Step 4's wait: every live vehicle's wheel speeds for tick k (and, for the record,
+    // the decision's output of k-1, which steered this tick).
+    auto complete = [&] {
+      drain();
+      for (std::size_t i = 0; i < nv; ++i) {
+        if (i > 0 && !topo.live(vs[i].id)) continue;
+        if (!pending[i].count(k)) return false;
+      }
+      return k == 0 || decisions.count(k - 1) > 0;
+    };
+    if (lockstep) {
+      if (!ses.signal().wait_until(steady_clock::now() + a.stall_timeout, [&] { return complete() || a.stop->load(); })) {
+        std::string who_missing;
+        for (std::size_t i = 0; i < nv; ++i)
+          if ((i == 0 || topo.live(vs[i].id)) && !pending[i].count(k))
+            who_missing += i == 0 ? " target" : " vehicle-" + std::to_string(vs[i].id);
+        if (k > 0 && !decisions.count(k - 1)) who_missing += " decision";
+        fault = true;
+        fault_reason = "no progress at tick " + std::to_string(k) + " for " + std::to_string(a.stall_timeout.count()) +
+                       " s; waiting for:" + who_missing;
+        break;
+      }
+      if (a.stop->load()) {
+        interrupted = true;
+        tracker.outcome().interrupted = true;
+        tracker.outcome().end_tick = k;
+        break;
+      }
+    } else {
+      std::this_thread::sleep_until(rt0 + duration_cast<steady_clock::duration>(duration<double>(period_s * static_cast<double>(k + 1))));
+      drain();
+    }
+    hunter_cmds.clear();
+    for (std::size_t i = 0; i < nv; ++i) {
+      if (i > 0 && !topo.live(vs[i].id)) continue;
+      auto it = pending[i].find(k);
+      if (it != pending[i].end()) {
+        cmds[i] = it->second;
+        last_cmd[i] = it->second;
+        missed[i] = 0;
+      } else {
+        // Realtime: keep the last command; zero the wheels after max_missed ticks.
+        ++missing;
+        cmds[i] = last_cmd[i];
+        cmds[i].tick = k;
+        if (++missed[i] > rs.max_missed) {
+          cmds[i].v_r_mps = cmds[i].v_l_mps = 0.0;
+          cmds[i].u = Vec2(0, 0);
+          ++zeroed;
+        }
+      }
+      // Older commands still queued arrived too late for their tick.
+      for (auto p2 = pending[i].begin(); p2 != pending[i].end() && p2->first <= k;) {
+        if (p2->first < k) ++late;
+        p2 = pending[i].erase(p2);
+      }
+      cmd_ptr[i] = &cmds[i];
+      if (i > 0) hunter_cmds.push_back(cmds[i]);
+    }
+    if (k >= 1) {
+      auto d = lockstep ? decisions.find(k - 1) : decisions.upper_bound(k - 1);
+      if (!lockstep && d != decisions.begin()) d = std::prev(d);
+      if (d != decisions.end() && (lockstep || d->first <= k - 1)) steering = d->second;
+      decisions.erase(decisions.begin(), decisions.lower_bound(k - 1));
+    }
+    tracker.add_commands(hunter_cmds, static_cast<int>(steering.stage));
+    tracker.add_disagreement(world::consensus_disagreement(w, topo, steering, s));
+    for (std::size_t i = 0; i < nv; ++i)
+      csv.row(k, static_cast<double>(k) * s.dt_s, vs[i].id, vs[i].pose, cmd_ptr[i],
+              i == 0 ? "" : decision::to_string(steering.stage));
+    if (a.trace_hash) {
+      hasher.reset();
+      hasher.add(k);
+      for (std::size_t i = 0; i < nv; ++i) {
+        hasher.add(vs[i].pose.x);
+        hasher.add(vs[i].pose.y);
+        hasher.add(vs[i].pose.theta);
+        if (cmd_ptr[i]) {
+          hasher.add(cmd_ptr[i]->v_r_mps);
+          hasher.add(cmd_ptr[i]->v_l_mps);
+        }
+      }
+      std::printf("trace %lld %016llx\n", static_cast<long long>(k), static_cast<unsigned long long>(hasher.value()));
+    }
+    w.step(cmd_ptr);
+  }
+  const double wall_s = duration<double>(steady_clock::now() - t_start).count();
+  const int code = fault ? kExitFault : interrupted ? kExitSignal : 0;
+  ses.send_finish(k, code, fault ? fault_reason : interrupted ? "interrupted" : "finished");
+  if (fault) log_line(who, fault_reason);
+
+  std::vector<int> lost;
+  for (int id : topo.ids())
+    if (!topo.live(id) || topo.is_cut(id)) lost.push_back(id);
+  tracker.finish(w, lost);
+  csv.flush();
+  csv_file.close();
+  fs::rename(csv_tmp, fs::path(dir) / "trajectory.csv");
+
+  // Everyone's counters, for a moment.
+  json reports = json::object();
+  std::vector<ReportMsg> rin;
+  const std::size_t expect_reports = nv + 1;
+  ses.signal().wait_until(steady_clock::now() + seconds(3), [&] {
+    ses.report_reader().drain(rin);
+    for (const auto& r : rin) {
+      const std::string key = r.role() == "vehicle" ? "vehicle-" + std::to_string(r.vid()) : r.role();
+      reports[key] = json::parse(r.json(), nullptr, false);
+    }
+    rin.clear();
+    return reports.size() >= expect_reports;
+  });
+
+  const world::Outcome& o = tracker.outcome();
+  json res = sim::outcome_json(s, o);
+  json run = {{"mode", "distributed"},
+              {"clock", to_string(rs.clock)},
+              {"domain", a.bus.domain},
+              {"corral_version", CORRAL_VERSION_STRING},
+              {"wall_time_s", wall_s},
+              {"ticks_per_s", wall_s > 0 ? static_cast<double>(o.ticks()) / wall_s : 0.0},
+              {"late_commands", late},
+              {"missing_commands", missing},
+              {"zeroed_commands", zeroed},
+              {"bad_commands_dropped", bad_cmd},
+              {"processes", reports}};
+  if (!latency_ms.empty())
+    run["loop_latency_ms"] = {{"p50", percentile(latency_ms, 0.5)},
+                              {"p99", percentile(latency_ms, 0.99)},
+                              {"max", *std::max_element(latency_ms.begin(), latency_ms.end())},
+                              {"samples", latency_ms.size()}};
+  if (!lockstep) run["rate"] = a.rate;
+  if (fault) run["fault"] = fault_reason;
+  res["run"] = run;
+  sim::write_atomic(fs::path(dir) / "result.json", res.dump(2) + "\n");
+  json rj = {{"corral_version", CORRAL_VERSION_STRING},
+             {"command", a.command_line},
+             {"scenario", scenario::to_json(s)},
+             {"scenario_file", a.scenario.empty() ? "(compiled-in default: paper-5.2)" : a.scenario},
+             {"clock", to_string(rs.clock)},
+             {"rerun", "corral launch " + a.scenario + " --clock " + to_string(rs.clock)}};
+  sim::write_atomic(fs::path(dir) / "run.json", rj.dump(2) + "\n");
+  if (!a.trace_hash) sim::print_summary(stdout, s, o, dir);
+  if (a.json) std::printf("%s\n", res.dump().c_str());
+  std::fflush(stdout);
+  std::this_thread::sleep_for(milliseconds(200));  // the finish reaches everyone
+  if (fault) return kExitFault;
+  if (interrupted) return kExitSignal;
+  return sim::succeeded(o) ? kExitOk : kExitNotCaptured;
+}
+
+}  // namespace corral::bus
