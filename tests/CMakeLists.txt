@@ -19,3 +19,29 @@ corral_unit_test(slots_test corral_decision_core)
 corral_unit_test(outcome_test corral_world_core)
 corral_unit_test(world_test corral_world_core)
 corral_unit_test(hunter_test corral_agents_core)
+
+# Multi-process integration tests: each on its own DDS domain (so ctest -j is safe),
+# waiting on events with bounded timeouts; realtime ones hold a RESOURCE_LOCK so that
+# two of them never compete for the 2 cores.
+set(CORRAL_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration/corral_it.py)
+set(CORRAL_IT_DOMAIN 40)
+# corral_it(NAME TEST [ARGS...]): one test on the next free domain id.
+macro(corral_it name test)
+  math(EXPR CORRAL_IT_DOMAIN "${CORRAL_IT_DOMAIN} + 1")
+  add_test(NAME ${name} COMMAND /usr/bin/python3 ${CORRAL_IT} $<TARGET_FILE:corral> ${test} ${CORRAL_IT_DOMAIN} ${ARGN})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS integration)
+endmacro()
+
+# Every shipped scenario and every valid scenario in tests/: lockstep == oracle.
+foreach(f paper-5.1 paper-5.2 evasive directed-lossy cluttered-six target-by-obstacle events)
+  corral_it(lockstep_equals_oracle.${f} equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/${f}.yaml)
+endforeach()
+foreach(f full chain delay-change)
+  corral_it(lockstep_equals_oracle.tests-${f} equal ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/${f}.yaml)
+endforeach()
+corral_it(topology_chain_no_foreign_samples chain ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/chain.yaml)
+corral_it(topology_sample_age_follows_edge_event age ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/delay-change.yaml)
+corral_it(realtime_default_captures realtime)
+set_tests_properties(realtime_default_captures PROPERTIES RESOURCE_LOCK realtime)
+corral_it(sigkill_hunter_fault sigkill)
+set_tests_properties(sigkill_hunter_fault PROPERTIES RESOURCE_LOCK realtime)

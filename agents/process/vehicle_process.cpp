@@ -166,18 +166,23 @@ int run_vehicle(const ProcessArgs& a) {
         if (e->kind == EventKind::kill && e->hunter != a.id) {
           if (hunter) hunter->forget(e->hunter);
           forgotten_before[e->hunter] = t;
+          // Receivers forget its samples: those it sent before this tick.
           for (auto it = expected.begin(); it != expected.end();)
-            it = it->first.first == e->hunter ? expected.erase(it) : std::next(it);
+            it = (it->first.first == e->hunter && it->first.second < t) ? expected.erase(it) : std::next(it);
           for (auto it = buffered.begin(); it != buffered.end();)
-            it = it->first.first == e->hunter ? buffered.erase(it) : std::next(it);
+            it = (it->first.first == e->hunter && it->first.second < t) ? buffered.erase(it) : std::next(it);
         } else if (e->kind == EventKind::kill) {
+          // This hunter dies. Samples already here that were sent after a later revive
+          // (it catches up on several ticks at once) stay; the rest go.
           hunter.reset();
           expected.clear();
-          buffered.clear();
+          for (auto it = buffered.begin(); it != buffered.end();)
+            it = it->first.second < t ? buffered.erase(it) : std::next(it);
         } else if (e->kind == EventKind::revive && e->hunter == a.id && !hunter) {
-          hunter.emplace(s, a.id);  // empty memory
+          hunter.emplace(s, a.id);  // empty memory: it sees only samples sent from now on
           expected.clear();
-          buffered.clear();
+          for (auto it = buffered.begin(); it != buffered.end();)
+            it = it->first.second < t ? buffered.erase(it) : std::next(it);
         }
       }
       if (!topo.live(a.id)) continue;
@@ -210,7 +215,6 @@ int run_vehicle(const ProcessArgs& a) {
     const std::int64_t k = lockstep ? obs_by_tick.begin()->first : obs_by_tick.rbegin()->first;
     ObservationMsg om = std::move(obs_by_tick[k]);
     obs_by_tick.erase(obs_by_tick.begin(), obs_by_tick.upper_bound(k));
-    const std::int64_t t_obs = wall_ns();
     advance(k);
     if (!hunter) continue;  // killed: the world sends nothing more until a revive
 
@@ -223,7 +227,11 @@ int run_vehicle(const ProcessArgs& a) {
     };
     if (lockstep) {
       if (!c.ses.signal().wait_until(deadline(), [&] { return due_ready() || c.ses.finished() || a.stop->load(); })) {
-        log_line(who, "stalled at tick " + std::to_string(k) + " waiting for neighbour samples");
+        std::string missing;
+        for (const auto& [key, at] : expected)
+          if (at <= k && !buffered.count(key))
+            missing += " " + std::to_string(key.first) + "@" + std::to_string(key.second);
+        log_line(who, "stalled at tick " + std::to_string(k) + " waiting for neighbour samples (id@tick):" + missing);
         return kExitFault;
       }
       if (a.stop->load()) return kExitSignal;
@@ -280,10 +288,6 @@ int run_vehicle(const ProcessArgs& a) {
       decisions.drop_before(k - 1);
     }
 
-    const std::int64_t t_deps = wall_ns();
-    if (std::getenv("CORRAL_TIMING") && k < 40)
-      log_line(who, "tick " + std::to_string(k) + " obs+" + std::to_string((t_obs - om.sent_wall_ns()) / 1000) +
-                        "us deps+" + std::to_string((t_deps - t_obs) / 1000) + "us");
     from_msg(om, obs);
     agents::HunterStep hs = hunter->step(obs, steer, topo);
     to_msg(hs.command, cmd_msg);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "corral/agents/apf.h"
+#include "corral/common/heading.h"
 
 namespace corral::agents {
 
@@ -61,13 +62,25 @@ Hunter::Hunter(const Scenario& s, int id)
   vortex_.side.assign(s.obstacles.size(), 0);
 }
 
+// The neighbours' samples are looked up once per delivery and once per consensus term;
+// the table spares the binary search over neighbours_.
+int Hunter::neighbour_index(int id) const {
+  if (id >= 0) return id < static_cast<int>(neighbour_index_.size()) ? neighbour_index_[static_cast<std::size_t>(id)] : -1;
+  // A negative id (never a hunter's) is not in the table: searched as before.
+  auto it = std::lower_bound(neighbours_.begin(), neighbours_.end(), id,
+                             [](const SharedState& a, int i) { return a.id < i; });
+  return (it != neighbours_.end() && it->id == id) ? static_cast<int>(it - neighbours_.begin()) : -1;
+}
+
 void Hunter::receive(const SharedState& st) {
-  auto it = std::lower_bound(neighbours_.begin(), neighbours_.end(), st.id,
-                             [](const SharedState& a, int id) { return a.id < id; });
-  if (it != neighbours_.end() && it->id == st.id) {
-    if (st.tick > it->tick) *it = st;  // jitter: keep the newest by source tick
+  if (const int n = neighbour_index(st.id); n >= 0) {
+    SharedState& newest = neighbours_[static_cast<std::size_t>(n)];
+    if (st.tick > newest.tick) newest = st;  // jitter: keep the newest by source tick
   } else {
+    auto it = std::lower_bound(neighbours_.begin(), neighbours_.end(), st.id,
+                               [](const SharedState& a, int id) { return a.id < id; });
     neighbours_.insert(it, st);
+    reindex_neighbours();
   }
   if (st.estimate && (!estimate_ || newer(*st.estimate, *estimate_))) estimate_ = st.estimate;
 }
@@ -76,6 +89,17 @@ void Hunter::forget(int neighbour) {
   neighbours_.erase(std::remove_if(neighbours_.begin(), neighbours_.end(),
                                    [&](const SharedState& a) { return a.id == neighbour; }),
                     neighbours_.end());
+  reindex_neighbours();
+}
+
+void Hunter::reindex_neighbours() {
+  std::fill(neighbour_index_.begin(), neighbour_index_.end(), -1);
+  for (std::size_t n = 0; n < neighbours_.size(); ++n) {
+    const int id = neighbours_[n].id;
+    if (id < 0) continue;  // searched, not tabled
+    if (static_cast<std::size_t>(id) >= neighbour_index_.size()) neighbour_index_.resize(static_cast<std::size_t>(id) + 1, -1);
+    neighbour_index_[static_cast<std::size_t>(id)] = static_cast<int>(n);
+  }
 }
 
 std::optional<Vec2> Hunter::own_xhat_at(std::int64_t tick) const {
@@ -89,7 +113,8 @@ HunterStep Hunter::step(const Observation& obs, const Steering& steer, const Top
   const ControllerSpec& c = s_.controller;
   const double b = c.lookahead_m;
   const Vec2 p = obs.pose.position();
-  const double cos_th = std::cos(obs.pose.theta), sin_th = std::sin(obs.pose.theta);
+  const CosSin heading = cos_sin(obs.pose.theta);
+  const double cos_th = heading.c, sin_th = heading.s;
   const Vec2 xi = p + b * Vec2(cos_th, sin_th);
 
   // Its own sighting competes with what the neighbours told it (section 2).
@@ -134,23 +159,27 @@ HunterStep Hunter::step(const Observation& obs, const Steering& steer, const Top
     case Mode::hunt: {
       // Eq 15 bracket: sum over in-neighbours j with a delivered xhat_j, in id order.
       Vec2 sum(0, 0);
-      std::int64_t d_min = -1;
+      const bool full = c.delay_model == DelayModel::full;
+      std::int64_t d_min = -1;  // delay_model full only
       for (const Topology::Edge* e : topo.in_edges(id_)) {
         if (!topo.live(e->from)) continue;
-        const std::int64_t d = topo.delay_ticks(*e);
-        d_min = d_min < 0 ? d : std::min(d_min, d);
-        auto it = std::lower_bound(neighbours_.begin(), neighbours_.end(), e->from,
-                                   [](const SharedState& a, int id) { return a.id < id; });
-        if (it == neighbours_.end() || it->id != e->from || !it->xhat) continue;
+        if (full) {
+          const std::int64_t d = topo.delay_ticks(*e);
+          d_min = d_min < 0 ? d : std::min(d_min, d);
+        }
+        const int n = neighbour_index(e->from);
+        if (n < 0) continue;
+        const SharedState* it = &neighbours_[static_cast<std::size_t>(n)];
+        if (!it->xhat) continue;
         Vec2 mine = *xhat;
-        if (c.delay_model == DelayModel::full) {
+        if (full) {
           // One age per term: its own error state at the sample's source tick.
           if (auto old = own_xhat_at(it->tick); old) mine = *old;
         }
         sum += mine - *it->xhat;
       }
       Vec2 pin = *xhat;  // b_i = 1: it holds an estimate
-      if (c.delay_model == DelayModel::full) {
+      if (full) {
         if (auto old = own_xhat_at(k - (d_min < 0 ? 1 : d_min)); old) pin = *old;
       }
       in.consensus = sum + pin;

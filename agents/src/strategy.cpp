@@ -87,7 +87,10 @@ class ApfStrategy final : public Strategy {
     for (const SensedVehicle& v : obs.vehicles) {
       const Vec2 rel = p - v.pose.position();
       const double d = rel.norm();
-      const double mag = vehicle_repulsion(d - R_u_ - v.radius_m, c_.gap_safe_m, c_.k_vehicle);
+      const double gap = d - R_u_ - v.radius_m;
+      // vehicle_repulsion is 0 here (no contact, beyond g_safe), the case of most pairs.
+      if (!(gap <= 0.0) && gap >= c_.gap_safe_m) continue;
+      const double mag = vehicle_repulsion(gap, c_.gap_safe_m, c_.k_vehicle);
       if (mag > 0.0) rep += mag * (d > 0.0 ? Vec2(rel / d) : Vec2(1.0, 0.0));
     }
     return clip_norm(goal + rep, v_max_);

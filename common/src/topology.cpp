@@ -48,11 +48,6 @@ Topology::Topology(const Scenario& s)
   for (const auto& e : s.topology.edges) set_edge(e.from, e.to, e.params);
 }
 
-int Topology::slot(int id) const {
-  if (id < 0 || id >= static_cast<int>(index_of_.size())) return -1;
-  return index_of_[id];
-}
-
 void Topology::rebuild_index() {
   std::sort(edges_.begin(), edges_.end(), [](const Edge& a, const Edge& b) {
     return a.to != b.to ? a.to < b.to : a.from < b.from;
@@ -154,28 +149,14 @@ void Topology::apply(const EventSpec& e, std::int64_t tick) {
   }
 }
 
-bool Topology::live(int id) const {
-  const int k = slot(id);
-  return k >= 0 && live_[k];
-}
-bool Topology::is_cut(int id) const {
-  const int k = slot(id);
-  return k >= 0 && cut_[k];
-}
 std::int64_t Topology::revived_at(int id) const {
   const int k = slot(id);
   return k >= 0 ? revived_[k] : -1;
 }
 
-const std::vector<const Topology::Edge*>& Topology::in_edges(int i) const {
+const std::vector<const Topology::Edge*>& Topology::no_edges() {
   static const std::vector<const Edge*> none;
-  const int k = slot(i);
-  return k >= 0 ? in_[k] : none;
-}
-const std::vector<const Topology::Edge*>& Topology::out_edges(int j) const {
-  static const std::vector<const Edge*> none;
-  const int k = slot(j);
-  return k >= 0 ? out_[k] : none;
+  return none;
 }
 
 std::int64_t Topology::delay_ticks(const Edge& e) const {
@@ -195,23 +176,23 @@ std::optional<std::int64_t> Topology::arrival(int from, int to, std::int64_t sen
   return arrival(*e, send_tick);
 }
 
-std::optional<std::int64_t> Topology::arrival(const Edge& edge, std::int64_t send_tick) const {
-  if (const EdgeTicks* t = ticks_of(edge))
-    return arrival(edge, t->from_slot, t->to_slot, t->delay, t->jitter, send_tick);
-  return arrival(edge, slot(edge.from), slot(edge.to), corral::delay_ticks(edge.params.delay_s, dt_s_),
-                 ticks(edge.params.jitter_s, dt_s_), send_tick);
-}
-
-std::optional<std::int64_t> Topology::arrival(const Edge& e, int kf, int kt, std::int64_t delay,
-                                              std::int64_t jitter, std::int64_t send_tick) const {
+std::optional<std::int64_t> Topology::arrival(const Edge& e, std::int64_t send_tick) const {
+  EdgeTicks own;
+  const EdgeTicks* t = ticks_of(e);
+  if (!t) {  // not one of ours: computed as refresh_ticks would
+    own = {slot(e.from), slot(e.to), corral::delay_ticks(e.params.delay_s, dt_s_), ticks(e.params.jitter_s, dt_s_)};
+    t = &own;
+  }
   const int from = e.from, to = e.to;
+  const int kf = t->from_slot, kt = t->to_slot;
   if (!live_[kf] || !live_[kt] || cut_[kf] || cut_[kt]) return std::nullopt;
   const EdgeParams& p = e.params;
   if (p.loss > 0.0) {
     const double u = rng::uniform(rng::Key(seed_, rng::kLoss).with(from).with(to).with(send_tick));
     if (u < p.loss) return std::nullopt;
   }
-  std::int64_t when = send_tick + delay;
+  std::int64_t when = send_tick + t->delay;
+  const std::int64_t jitter = t->jitter;
   if (jitter > 0) {
     const double u =
         rng::uniform(rng::Key(seed_, rng::kJitter).with(from).with(to).with(send_tick));

@@ -105,9 +105,9 @@ int run_decision(const ProcessArgs& a) {
         dec.forget(e->hunter);
         forgotten_before[e->hunter] = k;
         for (auto it = buffered.begin(); it != buffered.end();)
-          it = it->first.first == e->hunter ? buffered.erase(it) : std::next(it);
+          it = (it->first.first == e->hunter && it->first.second < k) ? buffered.erase(it) : std::next(it);
         for (auto it = expected.begin(); it != expected.end();)
-          it = it->first.first == e->hunter ? expected.erase(it) : std::next(it);
+          it = (it->first.first == e->hunter && it->first.second < k) ? expected.erase(it) : std::next(it);
       }
     }
     for (int id : topo.live_ids()) expected[{id, k}] = 1;
@@ -123,8 +123,11 @@ int run_decision(const ProcessArgs& a) {
       if (a.stop->load()) return kExitSignal;
       if (ses.finished()) break;
       if (!ok) {
-        log_line(who, "stalled at tick " + std::to_string(k) + " waiting for hunter states of tick " +
-                          std::to_string(usable));
+        std::string missing;
+        for (const auto& [key, _] : expected)
+          if (key.second <= usable && !buffered.count(key))
+            missing += " " + std::to_string(key.first) + "@" + std::to_string(key.second);
+        log_line(who, "stalled at tick " + std::to_string(k) + " waiting for hunter states (id@tick):" + missing);
         return kExitFault;
       }
     } else {

@@ -43,6 +43,17 @@ Decision::Decision(const Scenario& s)
     if (ids_[k] >= 0) index_of_[static_cast<std::size_t>(ids_[k])] = static_cast<int>(k);
 }
 
+void Decision::Pending::push(const SharedState& st) {
+  if (size_ == buf_.size()) {
+    std::vector<SharedState> grown(std::max<std::size_t>(4, 2 * buf_.size()));
+    for (std::size_t i = 0; i < size_; ++i) grown[i] = buf_[(head_ + i) & (buf_.size() - 1)];
+    buf_.swap(grown);
+    head_ = 0;
+  }
+  buf_[(head_ + size_) & (buf_.size() - 1)] = st;
+  ++size_;
+}
+
 int Decision::slot_index(int id) const {
   if (id < 0 || id >= static_cast<int>(index_of_.size())) return -1;
   return index_of_[static_cast<std::size_t>(id)];
@@ -51,7 +62,7 @@ int Decision::slot_index(int id) const {
 void Decision::receive(const SharedState& st) {
   const int k = slot_index(st.id);
   if (k < 0) return;
-  pending_[k].push_back(st);
+  pending_[k].push(st);
 }
 
 void Decision::forget(int id) {
@@ -64,11 +75,11 @@ void Decision::forget(int id) {
 const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& live_ids) {
   const std::int64_t usable = k - d_dec_;
   for (std::size_t h = 0; h < ids_.size(); ++h) {
-    auto& q = pending_[h];
-    std::size_t used = 0;
-    for (; used < q.size() && q[used].tick <= usable; ++used)
-      if (!current_[h] || q[used].tick > current_[h]->tick) current_[h] = q[used];
-    if (used > 0) q.erase(q.begin(), q.begin() + static_cast<std::ptrdiff_t>(used));
+    Pending& q = pending_[h];
+    while (!q.empty() && q.front().tick <= usable) {
+      if (!current_[h] || q.front().tick > current_[h]->tick) current_[h] = q.front();
+      q.pop();
+    }
   }
 
   const Stage previous = out_.tick >= 0 ? out_.stage : Stage::search;

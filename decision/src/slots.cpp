@@ -68,61 +68,65 @@ void SlotPlanner::obstacles_at(std::int64_t k) {
 void SlotPlanner::forget_candidates() {
   slots_valid_ = false;
   cand_ready_.assign(kCandidates, 0);
-  cand_offset_.resize(kCandidates);
   cand_dir_.resize(static_cast<std::size_t>(kCandidates) * order_.size());
 }
 
-const Vec2* SlotPlanner::candidate_dirs(int c) {
-  const std::size_t n = order_.size();
-  Vec2* dirs = cand_dir_.data() + static_cast<std::size_t>(c) * n;
-  if (cand_ready_[c]) return dirs;
+double SlotPlanner::candidate_offset(int c) const {
   // Candidate 0 is the best fit; 2m - 1 and 2m are m steps up and down (section 3 order).
-  double off = best_fit_;
-  if (c > 0) {
-    const int m = (c + 1) / 2;
-    const int sign = (c % 2 == 1) ? +1 : -1;
-    off = wrap_angle(best_fit_ + sign * m * kStepRad);
-  }
-  cand_offset_[c] = off;
+  if (c == 0) return best_fit_;
+  const int m = (c + 1) / 2;
+  const int sign = (c % 2 == 1) ? +1 : -1;
+  return wrap_angle(best_fit_ + sign * m * kStepRad);
+}
+
+void SlotPlanner::fill_candidate(int c, Vec2* dirs) {
+  const std::size_t n = order_.size();
+  const double off = candidate_offset(c);
   for (std::size_t q = 0; q < n; ++q)
     dirs[q] = slot_direction(off + 2.0 * kPi * static_cast<double>(q) / static_cast<double>(n));
   cand_ready_[c] = 1;
-  return dirs;
 }
 
-bool SlotPlanner::candidate_clear(const Vec2& target, int c, Blocker& hint) {
-  const std::size_t n = order_.size(), no = centre_.size();
-  if (n == 0 || no == 0) return true;
-  const double R = s_.capture.radius_m;
-  const Vec2* dirs = candidate_dirs(c);
-  const auto blocked = [&](std::size_t q, std::size_t i) {
-    const Vec2 p = target + R * dirs[q];
-    return (p - centre_[i]).norm() < keep_m_[i];
-  };
-  if (hint.slot < n && hint.obstacle < no && blocked(hint.slot, hint.obstacle)) return false;
-  for (std::size_t q = 0; q < n; ++q) {
-    for (std::size_t i = 0; i < no; ++i) {
-      if (q == hint.slot && i == hint.obstacle) continue;  // checked above
-      if (blocked(q, i)) {
-        hint = {q, i};
-        return false;
-      }
-    }
-  }
-  return true;
+const Vec2* SlotPlanner::candidate_dirs(int c) {
+  Vec2* dirs = cand_dir_.data() + static_cast<std::size_t>(c) * order_.size();
+  if (!cand_ready_[c]) fill_candidate(c, dirs);
+  return dirs;
 }
 
 void SlotPlanner::search_offset(const Vec2& target, std::int64_t k) {
   // The best fit first, then +1, -1, +2, -2, ... steps of 5 degrees up to +-36; none
   // clears: the best fit stays.
   obstacles_at(k);
-  // The last blocker on each side of the best fit: turning the offset by one step moves
-  // every slot point by 5 degrees, so the point that blocked the previous candidate on
-  // that side most likely blocks this one too.
-  Blocker hint[2];
+  const std::size_t n = order_.size(), no = centre_.size();
+  const double R = s_.capture.radius_m;
+  // A candidate clears when none of its (slot, obstacle) pairs blocks: an AND of
+  // independent checks, so their order only decides how soon a blocked candidate is
+  // rejected. Near an obstacle most candidates are blocked, and turning the offset by one
+  // step moves every point by 5 degrees, so the pair that blocked the previous candidate
+  // on the same side of the best fit is tried first.
+  struct Blocker {
+    std::size_t slot = 0, obstacle = 0;
+    bool known = false;
+  } hint[2];
   for (int c = 0; c < kCandidates; ++c) {
-    if (candidate_clear(target, c, hint[c % 2])) {
-      set_offset(cand_offset_[c]);
+    const Vec2* dirs = candidate_dirs(c);
+    const auto blocked = [&](std::size_t q, std::size_t i) {
+      const Vec2 p = target + R * dirs[q];
+      return (p - centre_[i]).norm() < keep_m_[i];
+    };
+    Blocker& h = hint[c % 2];
+    bool clear = !(h.known && blocked(h.slot, h.obstacle));
+    for (std::size_t q = 0; clear && q < n; ++q) {
+      for (std::size_t i = 0; i < no; ++i) {
+        if (blocked(q, i)) {
+          h = {q, i, true};
+          clear = false;
+          break;
+        }
+      }
+    }
+    if (clear) {
+      set_offset(candidate_offset(c));
       return;
     }
   }

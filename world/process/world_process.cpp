@@ -124,6 +124,7 @@ int run_world(const ProcessArgs& a) {
     return kExitSignal;
   }
   const auto t_start = steady_clock::now();
+  log_line(who, "every process is ready: started at tick 0");
 
   Topology topo(s);
   world::OutcomeTracker tracker(s);
@@ -249,7 +250,12 @@ int run_world(const ProcessArgs& a) {
         break;
       }
     } else {
-      std::this_thread::sleep_until(rt0 + duration_cast<steady_clock::duration>(duration<double>(period_s * static_cast<double>(k + 1))));
+      // Realtime: the tick lasts dt / rate of wall time whatever arrives; commands are
+      // drained as they come so that the loop latency is measured at reception.
+      const auto tick_end =
+          rt0 + duration_cast<steady_clock::duration>(duration<double>(period_s * static_cast<double>(k + 1)));
+      ses.signal().wait_until(tick_end, [&] { return complete() || a.stop->load(); });
+      std::this_thread::sleep_until(tick_end);
       drain();
     }
     hunter_cmds.clear();

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "corral/common/heading.h"
+
 namespace corral::world {
 
 double largest_angular_gap(const Vec2& centre, const std::vector<Vec2>& points) {
@@ -33,16 +35,19 @@ double consensus_disagreement(const World& w, const Topology& topo,
   if (steering.slots.size() != live.size() || live.empty()) return 0.0;
   const Vec2 target = w.vehicles()[0].pose.position();
   const double b = s.controller.lookahead_m, R = s.capture.radius_m;
-  // True error state of every vehicle with a slot, by vehicle index.
+  // True error state of every vehicle with a slot, by vehicle index (xhat is read only
+  // where `has` is set, so only `has` is reset).
   thread_local std::vector<Vec2> xhat;
   thread_local std::vector<char> has;
-  xhat.assign(w.vehicles().size(), Vec2(0, 0));
-  has.assign(w.vehicles().size(), 0);
+  const std::size_t nv = w.vehicles().size();
+  if (xhat.size() < nv) xhat.resize(nv);
+  has.assign(nv, 0);
   for (const auto& slot : steering.slots) {
     const int idx = w.index_of(slot.id);
     if (idx <= 0) continue;
     const Pose& p = w.vehicles()[idx].pose;
-    const Vec2 xi(p.x + b * std::cos(p.theta), p.y + b * std::sin(p.theta));
+    const CosSin heading = cos_sin(p.theta);  // the hunter's own step asked for it already
+    const Vec2 xi(p.x + b * heading.c, p.y + b * heading.s);
     xhat[idx] = xi - (target + R * slot.dir);
     has[idx] = 1;
   }
@@ -83,10 +88,12 @@ bool OutcomeTracker::evaluate(const World& w) {
 
   // Collisions: a hunter's body overlapping an obstacle, another hunter (killed ones
   // included) or the target; an event is a pair entering contact.
+  centres_.resize(no);
+  for (std::size_t o = 0; o < no; ++o) centres_[o] = w.obstacle_center(o, k);
   for (std::size_t i = 1; i < nv; ++i) {
     const Vec2 p = vs[i].pose.position();
-    for (std::size_t j = 0; j < nv; ++j) {
-      if (j == i || (j >= 1 && j < i)) continue;  // each hunter pair once; target always
+    // The target (j = 0), then the hunters after i: each hunter pair once, target always.
+    for (std::size_t j = 0; j < nv; j = (j == 0 ? i + 1 : j + 1)) {
       const bool touch = (vs[j].pose.position() - p).norm() < vs[i].radius_m + vs[j].radius_m;
       char& c = contact_[i * (nv + no) + j];
       if (touch && !c) {
@@ -96,7 +103,7 @@ bool OutcomeTracker::evaluate(const World& w) {
       c = touch;
     }
     for (std::size_t o = 0; o < no; ++o) {
-      const double d = (w.obstacle_center(o, k) - p).norm();
+      const double d = (centres_[o] - p).norm();
       const double clearance = d - s_.obstacles[o].radius_m - vs[i].radius_m;
       if (!out_.min_clearance_m || clearance < *out_.min_clearance_m) out_.min_clearance_m = clearance;
       const bool touch = clearance < 0.0;

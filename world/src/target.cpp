@@ -14,15 +14,17 @@ constexpr double kObstacleGapFloor_m = 0.05; // evasive: 1 / max(gap, 0.05) from
 constexpr double kObstacleReach_m = 1.0;     // evasive: obstacles within 1 m of the surface
 }  // namespace
 
-TargetBehaviour::TargetBehaviour(const Scenario& s) : s_(s) {}
+TargetBehaviour::TargetBehaviour(const Scenario& s) : s_(s) {
+  // The same every tick: computed once.
+  constant_velocity_ = s_.target.speed_mps * Vec2(std::cos(s_.target.pose.theta), std::sin(s_.target.pose.theta));
+}
 
 Vec2 TargetBehaviour::desired_velocity(const Observation& obs) {
   const TargetSpec& t = s_.target;
   const Vec2 p = obs.pose.position();
   switch (t.behavior) {
     case TargetBehavior::static_target: return Vec2(0, 0);
-    case TargetBehavior::constant_velocity:
-      return t.speed_mps * Vec2(std::cos(t.pose.theta), std::sin(t.pose.theta));
+    case TargetBehavior::constant_velocity: return constant_velocity_;
     case TargetBehavior::waypoints: {
       if (t.waypoints.empty()) return Vec2(0, 0);
       // Take the next waypoint when within reach; at most one lap per tick.

@@ -32,11 +32,13 @@ World::World(const Scenario& s) : s_(s) {
   }
   index_of_.assign(static_cast<std::size_t>(max_id) + 1, -1);
   for (std::size_t i = 0; i < vehicles_.size(); ++i) index_of_[vehicles_[i].id] = static_cast<int>(i);
+  inv_dt_ = 1.0 / s.dt_s;
+  update_centres();
 }
 
-int World::index_of(int id) const {
-  if (id < 0 || id >= static_cast<int>(index_of_.size())) return -1;
-  return index_of_[id];
+void World::update_centres() {
+  centres_.resize(s_.obstacles.size());
+  for (std::size_t i = 0; i < centres_.size(); ++i) centres_[i] = obstacle_center(i, tick_);
 }
 
 Vec2 World::obstacle_center(std::size_t i, std::int64_t k) const {
@@ -63,7 +65,7 @@ bool World::line_of_sight(const Vec2& a, const Vec2& b) const {
   const Vec2 ab = b - a;
   const double len2 = ab.squaredNorm();
   for (std::size_t i = 0; i < s_.obstacles.size(); ++i) {
-    const Vec2 c = obstacle_center(i, tick_);
+    const Vec2& c = centres_[i];
     double t = len2 > 0.0 ? (c - a).dot(ab) / len2 : 0.0;
     t = std::clamp(t, 0.0, 1.0);
     const Vec2 closest = a + t * ab;
@@ -79,7 +81,7 @@ void World::observe(int id, Observation& out) const {
   const int self = index_of(id);
   const Vehicle& me = vehicles_[self];
   const NoiseSpec& nz = s_.noise;
-  const double inv_dt = 1.0 / s_.dt_s;
+  const double inv_dt = inv_dt_;
   out.tick = tick_;
   out.id = id;
   out.pose = me.pose;
@@ -107,27 +109,25 @@ void World::observe(int id, Observation& out) const {
                                    : Vec2((v.pose.x - v.prev.x) * inv_dt, (v.pose.y - v.prev.y) * inv_dt);
       out.target = sg;
     }
-    SensedVehicle sv;
+    SensedVehicle& sv = out.vehicles.emplace_back();
     sv.id = v.id;
     sv.pose = v.pose;
     sv.pose.x += noise(id, v.id, kNoiseX, nz.position_m);
     sv.pose.y += noise(id, v.id, kNoiseY, nz.position_m);
     if (nz.heading_rad > 0.0) sv.pose.theta = wrap_angle(sv.pose.theta + noise(id, v.id, kNoiseTheta, nz.heading_rad));
     sv.radius_m = v.radius_m;
-    out.vehicles.push_back(sv);
   }
 
   out.obstacles.clear();
   for (std::size_t i = 0; i < s_.obstacles.size(); ++i) {
     const auto& o = s_.obstacles[i];
-    const Vec2 c = obstacle_center(i, tick_);
+    const Vec2& c = centres_[i];
     if ((p - c).norm() > o.detection_radius_m) continue;
-    SensedObstacle so;
+    SensedObstacle& so = out.obstacles.emplace_back();
     so.index = static_cast<int>(i);
     so.center = c;
     so.radius_m = o.radius_m;
     so.velocity_mps = o.velocity_mps;
-    out.obstacles.push_back(so);
   }
 }
 
@@ -149,6 +149,7 @@ void World::step(const std::vector<const WheelCommand*>& cmds) {
     v.pose = integrate_arc(v.pose, vr, vl, s_.vehicle.wheel_base_m, s_.dt_s);
   }
   ++tick_;
+  update_centres();
 }
 
 }  // namespace corral::world

@@ -53,7 +53,6 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
   std::vector<Observation> obs(nv);
   std::vector<WheelCommand> cmds(nv);
   std::vector<const WheelCommand*> cmd_ptr(nv, nullptr);
-  std::vector<SharedState> shared(nv);
   std::vector<WheelCommand> hunter_cmds;
   // The output of tick k-1 (none before the first: tick -1, search, no slots) is the
   // decision's last output until dec.step(k) replaces it, so it is read in place rather
@@ -116,18 +115,17 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
       const decision::Slot* slot = steering.find_slot(vs[i].id);
       steer.slot_rad = slot ? std::optional<double>(slot->phi_rad) : std::nullopt;
       if (slot) steer.slot_dir = slot->dir;
-      agents::HunterStep hs = h.step(obs[i], steer, topo);
+      const agents::HunterStep hs = h.step(obs[i], steer, topo);
       cmds[i] = hs.command;
       cmd_ptr[i] = &cmds[i];
-      shared[i] = std::move(hs.shared);
       hunter_cmds.push_back(cmds[i]);
       ++res.stats.hunter_steps;
-    }
-    for (std::size_t i = 1; i < nv; ++i) {
-      if (!hunters[i]) continue;
+      // Its shared state, sent now: every sample is due at k + 1 at the earliest, so the
+      // hunters after it in this loop cannot receive it this tick, and each inbox gets
+      // its samples in the same order as if they were sent after the whole loop.
       for (const Topology::Edge* e : topo.out_edges(vs[i].id))
-        if (auto due = topo.arrival(*e, k)) inbox[index_of[static_cast<std::size_t>(e->to)]].post(*due, shared[i]);
-      dec.receive(shared[i]);
+        if (auto due = topo.arrival(*e, k)) inbox[index_of[static_cast<std::size_t>(e->to)]].post(*due, hs.shared);
+      dec.receive(hs.shared);
     }
     w.observe(kTargetId, obs[0]);
     cmds[0] = target.step(obs[0]);

@@ -71,12 +71,16 @@ class Hunter {
 
  private:
   std::optional<Vec2> own_xhat_at(std::int64_t tick) const;
+  /// Index into neighbours_ of a neighbour's newest sample, or -1.
+  int neighbour_index(int id) const;
+  void reindex_neighbours();
 
   Scenario s_;
   int id_;
   std::unique_ptr<Strategy> strategy_;
   std::optional<TargetEstimate> estimate_;
   std::vector<SharedState> neighbours_;  // newest delivered sample per neighbour, id order
+  std::vector<int> neighbour_index_;     // neighbour id -> index in neighbours_, -1 when none
   SearchGrid grid_;
   VortexMemory vortex_;
   // Own error state by tick, for delay_model full (oldest first).

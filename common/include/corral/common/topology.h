@@ -54,6 +54,8 @@ class Topology {
   /// Ticks of the hunters -> decision link: max(1, ticks(decision_delay)).
   std::int64_t decision_delay_ticks() const { return decision_delay_ticks_; }
 
+  // The per-sample and per-term queries are defined inline below the class: they run
+  // several times per hunter and tick.
   bool live(int id) const;
   bool is_cut(int id) const;
   /// Tick of the hunter's last revival (samples sent before it are not for it); -1 never.
@@ -77,6 +79,7 @@ class Topology {
  private:
   int slot(int id) const;  // index into the per-hunter arrays
   void rebuild_index();
+  static const std::vector<const Edge*>& no_edges();
 
   // What arrival() needs of an edge, kept beside edges_ (same index) and refreshed
   // whenever an edge changes, so that the per-sample path does no lookup or division.
@@ -89,8 +92,6 @@ class Topology {
   void refresh_ticks(std::size_t i);
   /// The cached ticks of `e` when it is one of edges_ (null for an Edge from elsewhere).
   const EdgeTicks* ticks_of(const Edge& e) const;
-  std::optional<std::int64_t> arrival(const Edge& e, int from_slot, int to_slot, std::int64_t delay,
-                                      std::int64_t jitter, std::int64_t send_tick) const;
   std::vector<EdgeTicks> edge_ticks_;
 
   std::uint64_t seed_;
@@ -107,5 +108,30 @@ class Topology {
   std::vector<int> live_ids_;
   std::vector<int> index_of_;  // id -> slot, -1 when not a hunter
 };
+
+inline int Topology::slot(int id) const {
+  if (id < 0 || id >= static_cast<int>(index_of_.size())) return -1;
+  return index_of_[static_cast<std::size_t>(id)];
+}
+
+inline bool Topology::live(int id) const {
+  const int k = slot(id);
+  return k >= 0 && live_[static_cast<std::size_t>(k)];
+}
+
+inline bool Topology::is_cut(int id) const {
+  const int k = slot(id);
+  return k >= 0 && cut_[static_cast<std::size_t>(k)];
+}
+
+inline const std::vector<const Topology::Edge*>& Topology::in_edges(int i) const {
+  const int k = slot(i);
+  return k >= 0 ? in_[static_cast<std::size_t>(k)] : no_edges();
+}
+
+inline const std::vector<const Topology::Edge*>& Topology::out_edges(int j) const {
+  const int k = slot(j);
+  return k >= 0 ? out_[static_cast<std::size_t>(k)] : no_edges();
+}
 
 }  // namespace corral

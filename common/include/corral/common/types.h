@@ -68,7 +68,9 @@ inline void limit_wheels(double& v_r, double& v_l, double max_mps) {
     v_l = 0.0;
     return;
   }
-  const double m = std::fmax(std::fabs(v_r), std::fabs(v_l));
+  // Both finite here, so the plain comparison is std::fmax without its libm call.
+  const double a_r = std::fabs(v_r), a_l = std::fabs(v_l);
+  const double m = a_r < a_l ? a_l : a_r;
   if (m > max_mps) {
     const double s = max_mps / m;
     v_r *= s;

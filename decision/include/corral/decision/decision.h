@@ -67,9 +67,24 @@ class Decision {
   std::int64_t d_dec_;
   std::vector<int> ids_;                             // all hunter ids, id order
   std::vector<int> index_of_;                        // id -> slot in ids_, -1 when none
-  // By hunter slot, in send order; each step consumes a prefix. A vector rather than a
-  // deque: it holds one or two states, and a steady run then allocates nothing.
-  std::vector<std::vector<SharedState>> pending_;
+  /// States in flight on one hunter's link, oldest first: a ring that doubles when full,
+  /// so a steady run neither allocates nor shifts states (it holds one or two).
+  class Pending {
+   public:
+    bool empty() const { return size_ == 0; }
+    const SharedState& front() const { return buf_[head_]; }
+    void pop() {
+      head_ = (head_ + 1) & (buf_.size() - 1);
+      --size_;
+    }
+    void push(const SharedState& st);
+    void clear() { head_ = size_ = 0; }
+
+   private:
+    std::vector<SharedState> buf_;  // size 0 or a power of two
+    std::size_t head_ = 0, size_ = 0;
+  };
+  std::vector<Pending> pending_;                     // by hunter slot
   std::vector<std::optional<SharedState>> current_;  // newest usable
   SlotPlanner planner_;
   DecisionOutput out_;

@@ -67,18 +67,11 @@ class SlotPlanner {
   bool point_clear(const Vec2& p, std::int64_t k) const;
   void set_offset(double offset);
   void search_offset(const Vec2& target, std::int64_t k);
-  // The search's candidate c (0: the best fit, then +1, -1, +2, ... steps): its offset and
+  // The search's candidate c (0: the best fit, then +1, -1, +2, ... steps): its offset, and
   // the directions of its n slot points, computed on first use after an assignment.
+  double candidate_offset(int c) const;
   const Vec2* candidate_dirs(int c);
-  /// True when every slot point of candidate c clears every obstacle. `hint` (slot,
-  /// obstacle) is checked first and updated to the pair that blocked: the answer is an
-  /// AND of independent checks, so their order only changes how soon a blocked candidate
-  /// is rejected.
-  struct Blocker {
-    std::size_t slot = 0;
-    std::size_t obstacle = 0;
-  };
-  bool candidate_clear(const Vec2& target, int c, Blocker& hint);
+  void fill_candidate(int c, Vec2* dirs);
   void forget_candidates();
   // Obstacle centres and keep-out distances at tick k, for the points checked at k.
   void obstacles_at(std::int64_t k);
@@ -93,7 +86,6 @@ class SlotPlanner {
 
   // The offset search tries the same candidates tick after tick (best_fit_ and order_ only
   // change on assign), so their slot directions are computed once per assignment.
-  std::vector<double> cand_offset_;  // per candidate
   std::vector<Vec2> cand_dir_;       // per candidate, n directions
   std::vector<char> cand_ready_;     // per candidate: cand_dir_ filled
   std::vector<double> keep_m_;       // per obstacle: R_o + R_u + delta + k_eta

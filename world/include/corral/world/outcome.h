@@ -91,6 +91,7 @@ class OutcomeTracker {
   std::array<std::int64_t, 3> stage_ticks_{0, 0, 0};
   std::vector<char> contact_;  // pair contact at the previous tick
   std::vector<Vec2> scratch_;
+  std::vector<Vec2> centres_;   // obstacle centres at the evaluated tick
   std::vector<double> path_m_;  // by vehicle index
 };
 

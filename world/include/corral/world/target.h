@@ -26,6 +26,7 @@ class TargetBehaviour {
  private:
   Scenario s_;
   std::size_t next_ = 0;
+  Vec2 constant_velocity_{0, 0};  // constant_velocity: speed along the start heading
 };
 
 }  // namespace corral::world

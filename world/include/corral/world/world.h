@@ -30,7 +30,10 @@ class World {
   std::int64_t tick() const { return tick_; }
   const std::vector<Vehicle>& vehicles() const { return vehicles_; }
   /// Index into vehicles() of a vehicle id, or -1.
-  int index_of(int id) const;
+  int index_of(int id) const {
+    if (id < 0 || id >= static_cast<int>(index_of_.size())) return -1;
+    return index_of_[static_cast<std::size_t>(id)];
+  }
 
   /// Centre of obstacle `i` at tick k: centre + k dt velocity (never accumulated).
   Vec2 obstacle_center(std::size_t i, std::int64_t k) const;
@@ -52,10 +55,14 @@ class World {
   bool line_of_sight(const Vec2& a, const Vec2& b) const;
   double noise(int observer, int subject, int component, double sigma) const;
 
+  void update_centres();
+
   Scenario s_;
   std::int64_t tick_ = 0;
   std::vector<Vehicle> vehicles_;
   std::vector<int> index_of_;  // id -> index
+  double inv_dt_ = 0.0;        // 1 / dt, for the velocities over the last tick
+  std::vector<Vec2> centres_;  // obstacle_center(i, tick_), once per tick for every observer
 };
 
 }  // namespace corral::world

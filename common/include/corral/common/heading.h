@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file heading.h
+/// cos and sin of a heading, memoised. Within one tick the same heading is asked for more
+/// than once (a hunter's control point from its observed pose, the consensus metric from
+/// the true pose, which are the same bits without heading noise), and a sincos costs as
+/// much as the rest of a control point. The memo is keyed by the angle's bits and holds
+/// what std::cos and std::sin returned for them, so it changes no result.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+namespace corral {
+
+struct CosSin {
+  double c = 1.0;
+  double s = 0.0;
+};
+
+/// {std::cos(a), std::sin(a)}, from a small per-thread memo when `a` was seen recently.
+inline CosSin cos_sin(double a) {
+  struct Entry {
+    std::uint64_t bits = 0;
+    bool used = false;
+    CosSin v;
+  };
+  constexpr int kLog2Entries = 6;
+  thread_local Entry memo[1 << kLog2Entries];
+  std::uint64_t bits;
+  std::memcpy(&bits, &a, sizeof bits);
+  Entry& e = memo[(bits * 0x9E3779B97F4A7C15ULL) >> (64 - kLog2Entries)];
+  if (!e.used || e.bits != bits) {
+    // Both in one expression, as at every call site this replaces: the compiler makes
+    // them one sincos call.
+    e.v = CosSin{std::cos(a), std::sin(a)};
+    e.bits = bits;
+    e.used = true;
+  }
+  return e.v;
+}
+
+}  // namespace corral
