@@ -2,9 +2,12 @@
 #include "corral/agents/strategy.h"
 
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <stdexcept>
 
 #include "corral/agents/apf.h"
+#include "corral/common/length_bound.h"
 
 namespace corral::agents {
 
@@ -35,25 +38,38 @@ class ApfStrategy final : public Strategy {
         v_max_(s.vehicle.max_wheel_speed_mps),
         threshold_(improved),
         variable_safety_(improved),
-        vortex_(improved && s.controller.vortex) {}
+        vortex_(improved && s.controller.vortex) {
+    // Squared-norm forms of the clips and of the vehicle-gap test (length_bound.h).
+    v_max_sq_ = sq_at_most(v_max_);
+    goal_max_sq_ = threshold_ ? sq_at_most(c_.phi * c_.d_goal_m) : sq_at_most(kInf);
+    radius_ = s.vehicle.radius_m;
+    gap_skip_sq_ = kNaN;  // no shortcut unless g_safe > 0 (then gap >= g_safe implies gap > 0)
+    if (c_.gap_safe_m > 0.0) {
+      const double R_u = R_u_, r = radius_, g_safe = c_.gap_safe_m;
+      gap_skip_sq_ = first_holding([=](double q) { return std::sqrt(q) - R_u - r >= g_safe; },
+                                   (g_safe + r + R_u) * (g_safe + r + R_u));
+    }
+  }
 
   StrategyKind kind() const override { return kind_; }
 
   Vec2 command(const StrategyInput& in, VortexMemory& mem) const override {
     const Observation& obs = *in.obs;
     Vec2 goal;
-    double goal_max;
+    double goal_max, goal_max_sq;
     if (in.mode == Mode::hunt) {
       // Eq 15 with the target as the consensus leader.
       goal = -c_.kappa * (c_.w_p / c_.w_c) * in.consensus + in.target_velocity;
       goal_max = v_max_;
+      goal_max_sq = v_max_sq_;
     } else {
       goal = attraction(in.xi, in.goal_point, c_.phi, c_.d_goal_m, threshold_);
       // v_goal_max = phi d_G* with the threshold (0.7 = v_max by default); unbounded
       // for the classic APF.
       goal_max = threshold_ ? c_.phi * c_.d_goal_m : kInf;
+      goal_max_sq = goal_max_sq_;
     }
-    goal = clip_norm(goal, goal_max);
+    goal = clip(goal, goal_max, goal_max_sq);
 
     const Vec2 p = obs.pose.position();
     Vec2 rep(0, 0);
@@ -86,17 +102,34 @@ class ApfStrategy final : public Strategy {
 
     for (const SensedVehicle& v : obs.vehicles) {
       const Vec2 rel = p - v.pose.position();
-      const double d = rel.norm();
+      const double q = rel.squaredNorm();
+      // Beyond g_safe (no contact) vehicle_repulsion is 0: most pairs. For the usual radius
+      // the test is on q, before the square root (length_bound.h).
+      if (same_bits(v.radius_m, radius_) && q >= gap_skip_sq_) continue;
+      const double d = std::sqrt(q);  // rel.norm()
       const double gap = d - R_u_ - v.radius_m;
-      // vehicle_repulsion is 0 here (no contact, beyond g_safe), the case of most pairs.
       if (!(gap <= 0.0) && gap >= c_.gap_safe_m) continue;
       const double mag = vehicle_repulsion(gap, c_.gap_safe_m, c_.k_vehicle);
       if (mag > 0.0) rep += mag * (d > 0.0 ? Vec2(rel / d) : Vec2(1.0, 0.0));
     }
-    return clip_norm(goal + rep, v_max_);
+    return clip(goal + rep, v_max_, v_max_sq_);
   }
 
  private:
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+  static bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+  /// clip_norm(v, max_norm), with `max_sq` = sq_at_most(max_norm): the comparison on the
+  /// squared norm, the square root only when the vector is clipped.
+  static Vec2 clip(const Vec2& v, double max_norm, double max_sq) {
+    const double q = v.squaredNorm();
+    if (!(q > max_sq)) return v;  // v.norm() <= max_norm (or NaN)
+    const double n = std::sqrt(q);
+    if (n > 0.0) return v * (max_norm / n);
+    return v;
+  }
+
   static void forget_unsensed(const Observation& obs, VortexMemory& mem) {
     std::size_t next = 0;  // obstacles are listed in scenario order
     for (std::size_t i = 0; i < mem.side.size(); ++i) {
@@ -115,6 +148,10 @@ class ApfStrategy final : public Strategy {
   bool threshold_;
   bool variable_safety_;
   bool vortex_;
+  double v_max_sq_ = 0.0;     // sq_at_most(v_max)
+  double goal_max_sq_ = 0.0;  // sq_at_most of the goal clip outside hunt
+  double radius_ = 0.0;       // the scenario's vehicle radius, for which:
+  double gap_skip_sq_ = 0.0;  // q >= this <=> sqrt(q) - R_u - radius >= g_safe
 };
 
 }  // namespace

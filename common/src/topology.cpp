@@ -20,6 +20,7 @@ Topology::Topology(const Scenario& s)
   for (std::size_t k = 0; k < ids_.size(); ++k) index_of_[ids_[k]] = static_cast<int>(k);
   live_.assign(ids_.size(), 1);
   cut_.assign(ids_.size(), 0);
+  cut_saved_.assign(ids_.size(), {});
   revived_.assign(ids_.size(), -1);
   live_ids_ = ids_;
 
@@ -117,10 +118,29 @@ void Topology::set_all_edges(const EdgeParamsSpec& p) {
 }
 
 void Topology::cut(int id) {
-  if (int k = slot(id); k >= 0) cut_[k] = 1;
+  const int k = slot(id);
+  if (k < 0 || cut_[k]) return;
+  cut_[k] = 1;
+  // What `restore` gives back: the parameters of every edge to and from it now.
+  auto& saved = cut_saved_[static_cast<std::size_t>(k)];
+  saved.clear();
+  for (const auto& e : edges_)
+    if (e.from == id || e.to == id) saved.push_back(e);
 }
+
 void Topology::restore(int id) {
-  if (int k = slot(id); k >= 0) cut_[k] = 0;
+  const int k = slot(id);
+  if (k < 0 || !cut_[k]) return;
+  cut_[k] = 0;
+  for (const Edge& old : cut_saved_[static_cast<std::size_t>(k)]) {
+    for (std::size_t i = 0; i < edges_.size(); ++i) {
+      if (edges_[i].from == old.from && edges_[i].to == old.to) {
+        edges_[i].params = old.params;  // edge events during the cut are undone
+        refresh_ticks(i);
+      }
+    }
+  }
+  cut_saved_[static_cast<std::size_t>(k)].clear();
 }
 
 void Topology::kill(int id, std::int64_t) {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "corral/common/length_bound.h"
+
 namespace corral::decision {
 
 namespace {
@@ -14,8 +16,10 @@ constexpr int kCandidates = 1 + 2 * kMaxSteps;   // the best fit, then +1, -1, .
 
 SlotPlanner::SlotPlanner(const Scenario& s) : s_(s) {
   keep_m_.reserve(s_.obstacles.size());
-  for (const auto& o : s_.obstacles)
+  for (const auto& o : s_.obstacles) {
     keep_m_.push_back(o.radius_m + s_.vehicle.radius_m + s_.controller.delta_m + s_.controller.k_eta_m);
+    keep_sq_.push_back(sq_at_least(keep_m_.back()));  // |p - c| < keep  <=>  squared < this
+  }
   centre_.resize(s_.obstacles.size());
   forget_candidates();
 }
@@ -49,7 +53,7 @@ bool SlotPlanner::point_clear(const Vec2& p, std::int64_t k) const {
   for (std::size_t i = 0; i < s_.obstacles.size(); ++i) {
     const auto& o = s_.obstacles[i];
     const Vec2 c(o.center.x() + t * o.velocity_mps.x(), o.center.y() + t * o.velocity_mps.y());
-    if ((p - c).norm() < keep_m_[i]) return false;
+    if ((p - c).squaredNorm() < keep_sq_[i]) return false;
   }
   return true;
 }
@@ -112,7 +116,7 @@ void SlotPlanner::search_offset(const Vec2& target, std::int64_t k) {
     const Vec2* dirs = candidate_dirs(c);
     const auto blocked = [&](std::size_t q, std::size_t i) {
       const Vec2 p = target + R * dirs[q];
-      return (p - centre_[i]).norm() < keep_m_[i];
+      return (p - centre_[i]).squaredNorm() < keep_sq_[i];
     };
     Blocker& h = hint[c % 2];
     bool clear = !(h.known && blocked(h.slot, h.obstacle));
@@ -176,7 +180,7 @@ void SlotPlanner::recheck(const Vec2& target, std::int64_t k) {
   for (const Slot& sl : slots_) {
     const Vec2 p = target + R * sl.dir;
     for (std::size_t i = 0; i < centre_.size(); ++i) {
-      if ((p - centre_[i]).norm() < keep_m_[i]) {
+      if ((p - centre_[i]).squaredNorm() < keep_sq_[i]) {
         search_offset(target, k);  // one no longer clears
         return;
       }

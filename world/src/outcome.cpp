@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "corral/common/heading.h"
+#include "corral/common/length_bound.h"
 
 namespace corral::world {
 
@@ -71,6 +72,18 @@ OutcomeTracker::OutcomeTracker(const Scenario& s)
       last_tick_(ticks(s.duration_s, s.dt_s)) {
   for (const auto& h : s.hunters) out_.path_length_m[h.id] = 0.0;
   path_m_.assign(s.hunters.size() + 1, 0.0);
+  capture_lo_sq_ = sq_at_least(s.capture.radius_m - s.capture.tolerance_m);
+  capture_hi_sq_ = sq_at_most(s.capture.radius_m + s.capture.tolerance_m);
+}
+
+bool OutcomeTracker::capture_now(const Vec2& target, const std::vector<Vec2>& hunters) const {
+  // capture_condition() with its distance band tested on squared distances.
+  if (hunters.size() < 3) return false;
+  for (const auto& h : hunters) {
+    const double q = (h - target).squaredNorm();
+    if (q < capture_lo_sq_ || q > capture_hi_sq_) return false;
+  }
+  return largest_angular_gap(target, hunters) < kPi;
 }
 
 bool OutcomeTracker::evaluate(const World& w) {
@@ -94,7 +107,12 @@ bool OutcomeTracker::evaluate(const World& w) {
     const Vec2 p = vs[i].pose.position();
     // The target (j = 0), then the hunters after i: each hunter pair once, target always.
     for (std::size_t j = 0; j < nv; j = (j == 0 ? i + 1 : j + 1)) {
-      const bool touch = (vs[j].pose.position() - p).norm() < vs[i].radius_m + vs[j].radius_m;
+      const double sum = vs[i].radius_m + vs[j].radius_m;
+      if (!(sum == contact_sum_ && std::signbit(sum) == std::signbit(contact_sum_))) {
+        contact_sum_ = sum;
+        contact_sq_ = sq_at_least(sum);
+      }
+      const bool touch = (vs[j].pose.position() - p).squaredNorm() < contact_sq_;  // norm < sum
       char& c = contact_[i * (nv + no) + j];
       if (touch && !c) {
         ++out_.collisions;
@@ -120,8 +138,7 @@ bool OutcomeTracker::evaluate(const World& w) {
   scratch_.clear();
   for (std::size_t i = 1; i < nv; ++i)
     if (vs[i].live) scratch_.push_back(vs[i].pose.position());
-  const bool cond = capture_condition(vs[0].pose.position(), scratch_, s_.capture.radius_m,
-                                      s_.capture.tolerance_m);
+  const bool cond = capture_now(vs[0].pose.position(), scratch_);
   held_ = cond ? held_ + 1 : 0;
   if (held_ >= hold_ticks_) {
     out_.captured = true;

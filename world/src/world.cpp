@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "corral/common/length_bound.h"
 #include "corral/common/rng.h"
 #include "corral/world/kinematics.h"
 
@@ -34,6 +35,8 @@ World::World(const Scenario& s) : s_(s) {
   for (std::size_t i = 0; i < vehicles_.size(); ++i) index_of_[vehicles_[i].id] = static_cast<int>(i);
   inv_dt_ = 1.0 / s.dt_s;
   update_centres();
+  range_sq_ = sq_at_most(s.vehicle.sensing_range_m);
+  for (const auto& o : s.obstacles) detect_sq_.push_back(sq_at_most(o.detection_radius_m));
 }
 
 void World::update_centres() {
@@ -91,7 +94,7 @@ void World::observe(int id, Observation& out) const {
   out.velocity_mps = tick_ == 0 ? Vec2(0, 0)
                                 : Vec2((me.pose.x - me.prev.x) * inv_dt, (me.pose.y - me.prev.y) * inv_dt);
   const Vec2 p = me.pose.position();
-  const double range = s_.vehicle.sensing_range_m;
+  const double range_sq = range_sq_;
   const bool los = s_.vehicle.line_of_sight;
 
   out.target.reset();
@@ -99,7 +102,7 @@ void World::observe(int id, Observation& out) const {
   for (const Vehicle& v : vehicles_) {
     if (v.id == id) continue;
     const Vec2 q = v.pose.position();
-    if ((q - p).norm() > range) continue;
+    if ((q - p).squaredNorm() > range_sq) continue;  // (q - p).norm() > range
     if (los && !line_of_sight(p, q)) continue;
     if (v.id == kTargetId) {
       Sighting sg;
@@ -122,10 +125,17 @@ void World::observe(int id, Observation& out) const {
   for (std::size_t i = 0; i < s_.obstacles.size(); ++i) {
     const auto& o = s_.obstacles[i];
     const Vec2& c = centres_[i];
-    if ((p - c).norm() > o.detection_radius_m) continue;
+    if ((p - c).squaredNorm() > detect_sq_[i]) continue;  // (p - c).norm() > detection radius
     SensedObstacle& so = out.obstacles.emplace_back();
     so.index = static_cast<int>(i);
     so.center = c;
+    if (nz.position_m > 0.0) {
+      // A sensed position like any other (section 2); subject -(index + 2) keeps the key
+      // apart from the vehicles (ids >= 0) and the wheels (-1).
+      const int subject = -(static_cast<int>(i) + 2);
+      so.center.x() += noise(id, subject, kNoiseX, nz.position_m);
+      so.center.y() += noise(id, subject, kNoiseY, nz.position_m);
+    }
     so.radius_m = o.radius_m;
     so.velocity_mps = o.velocity_mps;
   }

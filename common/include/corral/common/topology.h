@@ -104,6 +104,7 @@ class Topology {
   std::vector<std::vector<const Edge*>> out_;
   std::vector<char> live_;
   std::vector<char> cut_;
+  std::vector<std::vector<Edge>> cut_saved_;  // per hunter: its edges as they were at the cut
   std::vector<std::int64_t> revived_;
   std::vector<int> live_ids_;
   std::vector<int> index_of_;  // id -> slot, -1 when not a hunter

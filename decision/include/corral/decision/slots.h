@@ -89,6 +89,7 @@ class SlotPlanner {
   std::vector<Vec2> cand_dir_;       // per candidate, n directions
   std::vector<char> cand_ready_;     // per candidate: cand_dir_ filled
   std::vector<double> keep_m_;       // per obstacle: R_o + R_u + delta + k_eta
+  std::vector<double> keep_sq_;      // per obstacle: sq_at_least(keep_m_), length_bound.h
   std::vector<Vec2> centre_;         // per obstacle, at centre_tick_
   std::int64_t centre_tick_ = -1;
 };

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <vector>
@@ -90,8 +91,17 @@ class OutcomeTracker {
   Outcome out_;
   std::array<std::int64_t, 3> stage_ticks_{0, 0, 0};
   std::vector<char> contact_;  // pair contact at the previous tick
+  bool capture_now(const Vec2& target, const std::vector<Vec2>& hunters) const;
+
   std::vector<Vec2> scratch_;
   std::vector<Vec2> centres_;   // obstacle centres at the evaluated tick
+  // Squared-length forms of the distance tests (length_bound.h): the same answers
+  // without a square root.
+  double capture_lo_sq_ = 0.0;  // d < R_c - tolerance  <=>  squared < this
+  double capture_hi_sq_ = 0.0;  // d > R_c + tolerance  <=>  squared > this
+  double contact_sum_ = kNaN;   // the last radius sum seen, for which:
+  double contact_sq_ = kNaN;    // d < sum  <=>  squared < this
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   std::vector<double> path_m_;  // by vehicle index
 };
 

@@ -63,6 +63,10 @@ class World {
   std::vector<int> index_of_;  // id -> index
   double inv_dt_ = 0.0;        // 1 / dt, for the velocities over the last tick
   std::vector<Vec2> centres_;  // obstacle_center(i, tick_), once per tick for every observer
+  // Squared-length forms of the observation's range tests (length_bound.h): the same
+  // answers without a square root.
+  double range_sq_ = 0.0;         // |q - p| > sensing_range  <=>  squared > range_sq_
+  std::vector<double> detect_sq_;  // per obstacle, likewise for detection_radius
 };
 
 }  // namespace corral::world
