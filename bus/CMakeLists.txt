@@ -1,4 +1,4 @@
 # The thin DDS layer shared by every corral process (not a core: it links Fast DDS).
-add_library(corral_bus src/bus.cpp src/convert.cpp src/session.cpp src/process.cpp)
+add_library(corral_bus src/bus.cpp src/convert.cpp src/session.cpp src/process.cpp src/tick_filter.cpp)
 target_include_directories(corral_bus PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(corral_bus PUBLIC corral_idl corral_world_core corral_decision_core corral_common_core corral_scenario fastrtps fastcdr)

@@ -2,15 +2,15 @@
 # in one library target.
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
-set(outputs ${gen}/corral.h ${gen}/corral.cxx ${gen}/corralPubSubTypes.h ${gen}/corralPubSubTypes.cxx
-  ${gen}/corralTypeObject.h ${gen}/corralTypeObject.cxx)
+set(outputs ${gen}/corral.h ${gen}/corral.cxx ${gen}/corralPubSubTypes.h ${gen}/corralPubSubTypes.cxx)
 add_custom_command(OUTPUT ${outputs}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}
-  COMMAND ${FASTDDSGEN} -typeobject -replace -d ${gen} ${CMAKE_CURRENT_SOURCE_DIR}/corral.idl
+  COMMAND ${FASTDDSGEN} -replace -d ${gen} ${CMAKE_CURRENT_SOURCE_DIR}/corral.idl
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corral.idl
   COMMENT "fastddsgen corral.idl")
-# -typeobject: content filters (the topology's) need the type's TypeObject.
-add_library(corral_idl ${gen}/corral.cxx ${gen}/corralPubSubTypes.cxx ${gen}/corralTypeObject.cxx)
+# No -typeobject: its code re-registers every type in each message constructor; the
+# topology's content filter is corral's own (bus/tick_filter.h) and needs none.
+add_library(corral_idl ${gen}/corral.cxx ${gen}/corralPubSubTypes.cxx)
 target_include_directories(corral_idl PUBLIC $<BUILD_INTERFACE:${gen}>)
 target_link_libraries(corral_idl PUBLIC fastrtps fastcdr)
 # Generated code: its warnings are not ours.

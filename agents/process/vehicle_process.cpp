@@ -21,6 +21,7 @@
 #include "corral/bus/convert.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
+#include "corral/bus/tick_filter.h"
 #include "corral/common/topology.h"
 #include "corral/world/events.h"
 #include "corral/world/target.h"
@@ -91,7 +92,7 @@ int run_vehicle(const ProcessArgs& a) {
   std::vector<InEdge> in;
   for (const auto& [j, since] : potential_in_edges(s, a.id))
     in.push_back({j, since,
-                  p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), {true, 64}, "tick_k >= %0",
+                  p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), {true, 64}, kTickFilterExpression,
                                                                      {std::to_string(since)})});
   const int out_readers = static_cast<int>(potential_out_edges(s, a.id).size()) + 1;  // + the decision
   CloseGuard guard{p};

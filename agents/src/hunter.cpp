@@ -17,8 +17,10 @@ SearchGrid::SearchGrid(const Vec2& min, const Vec2& max) : min_(min), max_(max) 
 }
 
 int SearchGrid::cell_of(const Vec2& p) const {
-  const int cx = std::clamp(static_cast<int>(std::floor((p.x() - min_.x()) / kCell_m)), 0, nx_ - 1);
-  const int cy = std::clamp(static_cast<int>(std::floor((p.y() - min_.y()) / kCell_m)), 0, ny_ - 1);
+  // floor() then the clamp to [0, n - 1]: truncation toward zero gives the same cell
+  // (they differ only on (-1, 0), where both clamp to 0), without the floor emulation.
+  const int cx = std::clamp(static_cast<int>((p.x() - min_.x()) / kCell_m), 0, nx_ - 1);
+  const int cy = std::clamp(static_cast<int>((p.y() - min_.y()) / kCell_m), 0, ny_ - 1);
   return cy * nx_ + cx;
 }
 
@@ -62,11 +64,8 @@ Hunter::Hunter(const Scenario& s, int id)
   vortex_.side.assign(s.obstacles.size(), 0);
 }
 
-// The neighbours' samples are looked up once per delivery and once per consensus term;
-// the table spares the binary search over neighbours_.
-int Hunter::neighbour_index(int id) const {
-  if (id >= 0) return id < static_cast<int>(neighbour_index_.size()) ? neighbour_index_[static_cast<std::size_t>(id)] : -1;
-  // A negative id (never a hunter's) is not in the table: searched as before.
+// A negative id (never a hunter's) is not in neighbour_index_: searched as before.
+int Hunter::search_neighbour(int id) const {
   auto it = std::lower_bound(neighbours_.begin(), neighbours_.end(), id,
                              [](const SharedState& a, int i) { return a.id < i; });
   return (it != neighbours_.end() && it->id == id) ? static_cast<int>(it - neighbours_.begin()) : -1;
@@ -109,6 +108,12 @@ std::optional<Vec2> Hunter::own_xhat_at(std::int64_t tick) const {
 }
 
 HunterStep Hunter::step(const Observation& obs, const Steering& steer, const Topology& topo) {
+  HunterStep out;
+  step(obs, steer, topo, out);
+  return out;
+}
+
+void Hunter::step(const Observation& obs, const Steering& steer, const Topology& topo, HunterStep& out) {
   const std::int64_t k = obs.tick;
   const ControllerSpec& c = s_.controller;
   const double b = c.lookahead_m;
@@ -187,7 +192,6 @@ HunterStep Hunter::step(const Observation& obs, const Steering& steer, const Top
     }
   }
 
-  HunterStep out;
   out.mode = in.mode;
   const Vec2 u = strategy_->command(in, vortex_);
   const Wheels w = planar_to_wheels(u, cos_th, sin_th, b, s_.vehicle.wheel_base_m,
@@ -199,7 +203,6 @@ HunterStep Hunter::step(const Observation& obs, const Steering& steer, const Top
   out.shared.pose = obs.pose;
   out.shared.estimate = estimate_;
   out.shared.xhat = xhat;
-  return out;
 }
 
 }  // namespace corral::agents

@@ -43,12 +43,8 @@ class ApfStrategy final : public Strategy {
     v_max_sq_ = sq_at_most(v_max_);
     goal_max_sq_ = threshold_ ? sq_at_most(c_.phi * c_.d_goal_m) : sq_at_most(kInf);
     radius_ = s.vehicle.radius_m;
-    gap_skip_sq_ = kNaN;  // no shortcut unless g_safe > 0 (then gap >= g_safe implies gap > 0)
-    if (c_.gap_safe_m > 0.0) {
-      const double R_u = R_u_, r = radius_, g_safe = c_.gap_safe_m;
-      gap_skip_sq_ = first_holding([=](double q) { return std::sqrt(q) - R_u - r >= g_safe; },
-                                   (g_safe + r + R_u) * (g_safe + r + R_u));
-    }
+    // No shortcut unless g_safe > 0 (then gap >= g_safe implies gap > 0).
+    gap_skip_sq_ = c_.gap_safe_m > 0.0 ? gap_threshold(R_u_, radius_, c_.gap_safe_m) : kNaN;
   }
 
   StrategyKind kind() const override { return kind_; }
@@ -119,6 +115,23 @@ class ApfStrategy final : public Strategy {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
   static bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+  /// The first q with sqrt(q) - R_u - r >= g_safe, as the vehicle loop computes the gap;
+  /// the last one is kept per thread, since every hunter of every run asks for the same.
+  static double gap_threshold(double R_u, double r, double g_safe) {
+    struct Last {
+      double R_u = kNaN, r = kNaN, g_safe = kNaN, q = kNaN;
+    };
+    thread_local Last last;
+    if (!(same_bits(R_u, last.R_u) && same_bits(r, last.r) && same_bits(g_safe, last.g_safe))) {
+      last.q = first_holding([=](double q) { return std::sqrt(q) - R_u - r >= g_safe; },
+                             (g_safe + r + R_u) * (g_safe + r + R_u));
+      last.R_u = R_u;
+      last.r = r;
+      last.g_safe = g_safe;
+    }
+    return last.q;
+  }
 
   /// clip_norm(v, max_norm), with `max_sq` = sq_at_most(max_norm): the comparison on the
   /// squared norm, the square root only when the vector is clipped.

@@ -8,7 +8,7 @@
 #include <chrono>
 #include <mutex>
 
-#include "corralTypeObject.h"
+#include "corral/bus/tick_filter.h"
 
 namespace corral::bus {
 
@@ -51,9 +51,6 @@ dds::DomainParticipantQos loopback_qos() {
 }  // namespace
 
 Participant::Participant(const BusOptions& opt) {
-  // TypeObjects, for the SQL content filters of the topology (once per process).
-  static std::once_flag types_once;
-  std::call_once(types_once, [] { registercorralTypes(); });
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos q;
   if (!opt.profile.empty()) {
@@ -88,6 +85,9 @@ Participant::Participant(const BusOptions& opt) {
   q.name(opt.name.empty() ? "corral" : opt.name);
   participant_ = factory->create_participant(static_cast<dds::DomainId_t>(opt.domain), q);
   if (!participant_) throw BusError("cannot create a DDS participant on domain " + std::to_string(opt.domain));
+  static TickFilterFactory tick_filter;  // stateless; shared by every participant
+  if (participant_->register_content_filter_factory(kTickFilterClass, &tick_filter) != ReturnCode_t::RETCODE_OK)
+    throw BusError("cannot register the corral tick content filter");
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw BusError("cannot create a DDS publisher or subscriber");
@@ -116,6 +116,10 @@ dds::DataWriterQos Participant::writer_qos(const TopicQos& t) const {
   // participant is UDP only).
   q.data_sharing().off();
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
+  // One heartbeat per sample would make every reader answer with an ACKNACK each tick:
+  // on a lockstep tick that doubles the packets (and the wake-ups) for nothing, since a
+  // lost sample is still repaired by the periodic heartbeat.
+  q.reliable_writer_qos().disable_heartbeat_piggyback = true;
   return q;
 }
 

@@ -74,14 +74,6 @@ void Topology::refresh_ticks(std::size_t i) {
   t.jitter = ticks(e.params.jitter_s, dt_s_);
 }
 
-const Topology::EdgeTicks* Topology::ticks_of(const Edge& e) const {
-  if (edges_.empty()) return nullptr;
-  const std::less<const Edge*> before;
-  const Edge* first = edges_.data();
-  if (before(&e, first) || !before(&e, first + edges_.size())) return nullptr;
-  return &edge_ticks_[static_cast<std::size_t>(&e - first)];
-}
-
 const Topology::Edge* Topology::find(int from, int to) const {
   for (const auto& e : edges_)
     if (e.from == from && e.to == to) return &e;
@@ -197,31 +189,44 @@ std::optional<std::int64_t> Topology::arrival(int from, int to, std::int64_t sen
 }
 
 std::optional<std::int64_t> Topology::arrival(const Edge& e, std::int64_t send_tick) const {
+  std::int64_t due;
+  if (arrives(e, send_tick, due)) return due;
+  return std::nullopt;
+}
+
+namespace {
+
+// The seeded draws of section 7: true when the sample sent at `send_tick` over from -> to
+// is lost.
+bool lost(std::uint64_t seed, int from, int to, std::int64_t send_tick, double loss) {
+  const double u = rng::uniform(rng::Key(seed, rng::kLoss).with(from).with(to).with(send_tick));
+  return u < loss;
+}
+
+// A whole number of ticks in [0, jitter], uniform.
+std::int64_t extra_ticks(std::uint64_t seed, int from, int to, std::int64_t send_tick,
+                         std::int64_t jitter) {
+  const double u = rng::uniform(rng::Key(seed, rng::kJitter).with(from).with(to).with(send_tick));
+  std::int64_t extra = static_cast<std::int64_t>(u * static_cast<double>(jitter + 1));
+  if (extra > jitter) extra = jitter;
+  return extra;
+}
+
+}  // namespace
+
+bool Topology::arrives_general(const Edge& e, std::int64_t send_tick, std::int64_t& due) const {
   EdgeTicks own;
   const EdgeTicks* t = ticks_of(e);
   if (!t) {  // not one of ours: computed as refresh_ticks would
     own = {slot(e.from), slot(e.to), corral::delay_ticks(e.params.delay_s, dt_s_), ticks(e.params.jitter_s, dt_s_)};
     t = &own;
   }
-  const int from = e.from, to = e.to;
   const int kf = t->from_slot, kt = t->to_slot;
-  if (!live_[kf] || !live_[kt] || cut_[kf] || cut_[kt]) return std::nullopt;
-  const EdgeParams& p = e.params;
-  if (p.loss > 0.0) {
-    const double u = rng::uniform(rng::Key(seed_, rng::kLoss).with(from).with(to).with(send_tick));
-    if (u < p.loss) return std::nullopt;
-  }
-  std::int64_t when = send_tick + t->delay;
-  const std::int64_t jitter = t->jitter;
-  if (jitter > 0) {
-    const double u =
-        rng::uniform(rng::Key(seed_, rng::kJitter).with(from).with(to).with(send_tick));
-    // A whole number of ticks in [0, jitter], uniform.
-    std::int64_t extra = static_cast<std::int64_t>(u * static_cast<double>(jitter + 1));
-    if (extra > jitter) extra = jitter;
-    when += extra;
-  }
-  return when;
+  if (!live_[kf] || !live_[kt] || cut_[kf] || cut_[kt]) return false;
+  if (e.params.loss > 0.0 && lost(seed_, e.from, e.to, send_tick, e.params.loss)) return false;
+  due = send_tick + t->delay;
+  if (t->jitter > 0) due += extra_ticks(seed_, e.from, e.to, send_tick, t->jitter);
+  return true;
 }
 
 }  // namespace corral

@@ -84,7 +84,7 @@ const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& liv
 
   const Stage previous = out_.tick >= 0 ? out_.stage : Stage::search;
   out_.tick = k;
-  out_.ids = live_ids;
+  if (out_.ids != live_ids) out_.ids = live_ids;  // the same hunters tick after tick
   out_.distance_m.clear();
   out_.mu.clear();
   out_.team_estimate.reset();
@@ -98,9 +98,10 @@ const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& liv
       if (!out_.team_estimate || newer(*cur->estimate, *out_.team_estimate)) out_.team_estimate = cur->estimate;
     }
     out_.distance_m.push_back(d);
-    out_.mu.push_back(fuzzify(s_.decision, d));
     hunters.push_back({id, cur.has_value(), cur ? cur->pose.position() : Vec2(0, 0)});
   }
+  // In a loop of their own, so that the distances' square roots overlap.
+  for (const double d : out_.distance_m) out_.mu.push_back(fuzzify(s_.decision, d));
 
   table_.evaluate(live_ids, out_.mu, ev_);
   const Evaluation& ev = ev_;

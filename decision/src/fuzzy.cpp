@@ -277,6 +277,7 @@ constexpr unsigned kAllLabels = (1u << kLabelCount) - 1u;
 constexpr unsigned bit(Label l) { return 1u << static_cast<unsigned>(l); }
 
 using Constraint = RuleTable::Constraint;
+using Program = RuleTable::Program;
 
 Constraint constrain(const Rule& rule, const std::vector<int>& ids) {
   Constraint c;
@@ -305,21 +306,46 @@ Constraint constrain(const Rule& rule, const std::vector<int>& ids) {
 /// max over admitted assignments of min over hunters of mu_{A_i}(i); 0 if none.
 /// Identical `any` labels collapse into one bit: one hunter with label X meets them all,
 /// exactly as in the expansion, so the DP has at most 2^3 states.
-/// The DP of strength() with its number of states fixed at compile time (1, 2, 4 or 8).
+///
+/// The `any` labels, renumbered 0..q-1: value[m] is the best min so far over partial
+/// assignments that meet the required labels in m. 0 doubles as "unreachable" since
+/// min(0, x) = 0 and max(0, y) = y for y in [0, 1]. Only min and max: exact, so the
+/// result equals the explicit expansion bit for bit whatever the order of the maxima.
+/// compile() turns a constraint into the DP's steps (per hunter, its admitted labels in
+/// label order with the `any` bit each meets), run() executes them with the number of
+/// states fixed at compile time.
+Program compile(const Constraint& c) {
+  unsigned req_bit[kLabelCount] = {0, 0, 0};
+  unsigned q = 0;
+  for (int l = 0; l < kLabelCount; ++l)
+    if (c.required & (1u << static_cast<unsigned>(l))) req_bit[l] = 1u << q++;
+  Program p;
+  p.states = 1u << q;
+  p.count.resize(c.allowed.size());
+  p.steps.resize(c.allowed.size());
+  for (std::size_t i = 0; i < c.allowed.size(); ++i) {
+    unsigned char n = 0;
+    for (int l = 0; l < kLabelCount; ++l) {
+      if ((c.allowed[i] & (1u << static_cast<unsigned>(l))) == 0u) continue;
+      p.steps[i][n] = {static_cast<unsigned char>(l), static_cast<unsigned char>(req_bit[l])};
+      ++n;
+    }
+    p.count[i] = n;
+  }
+  return p;
+}
+
 template <unsigned States>
-double strength_dp(const Constraint& c, const std::vector<Memberships>& mu,
-                   const unsigned (&req_bit)[kLabelCount]) {
+double run(const Program& p, const std::vector<Memberships>& mu) {
   double value[States];
   double next[States];
   for (unsigned m = 0; m < States; ++m) value[m] = 0.0;
   value[0] = 1.0;  // the empty assignment; min(1, mu) = mu, so this is exact
   for (std::size_t i = 0; i < mu.size(); ++i) {
     for (unsigned m = 0; m < States; ++m) next[m] = 0.0;
-    const unsigned allowed = c.allowed[i];
-    for (int l = 0; l < kLabelCount; ++l) {
-      if ((allowed & (1u << static_cast<unsigned>(l))) == 0u) continue;
-      const double m_l = mu[i][static_cast<std::size_t>(l)];
-      const unsigned rb = req_bit[l];
+    for (unsigned j = 0; j < p.count[i]; ++j) {
+      const auto [l, rb] = p.steps[i][j];
+      const double m_l = mu[i][l];
       for (unsigned m = 0; m < States; ++m) {
         const double v = std::min(value[m], m_l);
         if (v > next[m | rb]) next[m | rb] = v;
@@ -330,23 +356,50 @@ double strength_dp(const Constraint& c, const std::vector<Memberships>& mu,
   return value[States - 1];
 }
 
-/// max over admitted assignments of min over hunters of mu_{A_i}(i); 0 if none.
-/// Identical `any` labels collapse into one bit: one hunter with label X meets them all,
-/// exactly as in the expansion, so the DP has at most 2^3 states.
-double strength(const Constraint& c, const std::vector<Memberships>& mu) {
-  // The `any` labels, renumbered 0..q-1: value[m] is the best min so far over partial
-  // assignments that meet the required labels in m. 0 doubles as "unreachable" since
-  // min(0, x) = 0 and max(0, y) = y for y in [0, 1]. Only min and max: exact, so the
-  // result equals the explicit expansion bit for bit whatever the order of the maxima.
-  unsigned req_bit[kLabelCount] = {0, 0, 0};
-  unsigned q = 0;
-  for (int l = 0; l < kLabelCount; ++l)
-    if (c.required & (1u << static_cast<unsigned>(l))) req_bit[l] = 1u << q++;
-  switch (q) {
-    case 0: return strength_dp<1>(c, mu, req_bit);
-    case 1: return strength_dp<2>(c, mu, req_bit);
-    case 2: return strength_dp<4>(c, mu, req_bit);
-    default: return strength_dp<8>(c, mu, req_bit);
+// run<1> and run<2> with the states in registers: the same operations in the same order
+// (per hunter, per admitted label, m = 0 then m = 1), without the store-to-load round
+// trips through an indexed array. These two cover the default table.
+double run_one_state(const Program& p, const std::vector<Memberships>& mu) {
+  double value = 1.0;
+  for (std::size_t i = 0; i < mu.size(); ++i) {
+    double next = 0.0;
+    for (unsigned j = 0; j < p.count[i]; ++j) {
+      const double v = std::min(value, mu[i][p.steps[i][j].first]);
+      if (v > next) next = v;
+    }
+    value = next;
+  }
+  return value;
+}
+
+double run_two_states(const Program& p, const std::vector<Memberships>& mu) {
+  double value0 = 1.0, value1 = 0.0;
+  for (std::size_t i = 0; i < mu.size(); ++i) {
+    double next0 = 0.0, next1 = 0.0;
+    for (unsigned j = 0; j < p.count[i]; ++j) {
+      const auto [l, rb] = p.steps[i][j];
+      const double m_l = mu[i][l];
+      const double v0 = std::min(value0, m_l);  // m = 0 -> state rb
+      if (rb == 0) {
+        if (v0 > next0) next0 = v0;
+      } else {
+        if (v0 > next1) next1 = v0;
+      }
+      const double v1 = std::min(value1, m_l);  // m = 1 -> state 1
+      if (v1 > next1) next1 = v1;
+    }
+    value0 = next0;
+    value1 = next1;
+  }
+  return value1;
+}
+
+double strength(const Program& p, const std::vector<Memberships>& mu) {
+  switch (p.states) {
+    case 1: return run_one_state(p, mu);
+    case 2: return run_two_states(p, mu);
+    case 4: return run<4>(p, mu);
+    default: return run<8>(p, mu);
   }
 }
 
@@ -376,10 +429,14 @@ void RuleTable::evaluate(const std::vector<int>& ids, const std::vector<Membersh
     throw std::invalid_argument("RuleTable::evaluate: " + std::to_string(ids.size()) +
                                 " ids but " + std::to_string(mu.size()) + " memberships");
   }
-  if (ids != cached_ids_ || cached_.size() != rules_.size()) {
+  if (ids != cached_ids_ || cached_.size() != rules_.size() || programs_.size() != rules_.size()) {
     check_ids(ids, "RuleTable::evaluate");
     cached_.clear();
-    for (const Rule& r : rules_) cached_.push_back(constrain(r, ids));
+    programs_.clear();
+    for (const Rule& r : rules_) {
+      cached_.push_back(constrain(r, ids));
+      programs_.push_back(compile(cached_.back()));
+    }
     cached_ids_ = ids;
     memo_valid_ = false;
   }
@@ -395,7 +452,7 @@ void RuleTable::evaluate(const std::vector<int>& ids, const std::vector<Membersh
   e.strongest_rule = {-1, -1, -1};
   e.rule_strength.clear();
   for (std::size_t r = 0; r < rules_.size(); ++r) {
-    const double s = strength(cached_[r], mu);
+    const double s = strength(programs_[r], mu);
     e.rule_strength.push_back(s);
     const auto k = static_cast<std::size_t>(rules_[r].output);
     // The first rule reaching an output's maximum explains it.

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <type_traits>
 
 #include "common.h"
 #include "corral.h"
@@ -29,16 +30,17 @@ namespace {
 
 constexpr int kPingPongRounds = 2000;
 
-/// The pong side: echoes every ClockMsg from corral/ping on corral/pong.
+/// The pong side: echoes every sample from corral/ping on corral/pong.
+template <class T, class P>
 int pong(int domain) {
   bus::BusOptions o;
   o.domain = domain;
   o.name = "corral pong";
   bus::Participant p(o);
-  auto r = p.reader<msg::ClockMsg, msg::ClockMsgPubSubType>("corral/ping", {true, 64});
-  auto w = p.writer<msg::ClockMsg, msg::ClockMsgPubSubType>("corral/pong", {true, 64});
+  auto r = p.reader<T, P>("corral/ping", {true, 64});
+  auto w = p.writer<T, P>("corral/pong", {true, 64});
   bus::CloseGuard guard{p};
-  std::vector<msg::ClockMsg> in;
+  std::vector<T> in;
   const auto until = steady_clock::now() + seconds(60);
   for (;;) {
     p.signal().wait_until(until, [&] { return !r->empty(); });
@@ -53,22 +55,31 @@ int pong(int domain) {
 }
 
 /// Median round trip (s) of kPingPongRounds pings to a pong process.
+template <class T, class P>
 double ping_pong(int domain) {
+  // The pong is a fresh process (exec): a fork of a process that already runs Fast DDS
+  // threads would inherit a broken participant factory.
+  const std::string exe = fs::read_symlink("/proc/self/exe").string();
+  const std::string dom = std::to_string(domain);
+  const std::string type = std::is_same<T, msg::ClockMsg>::value ? "clock" : std::is_same<T, msg::SharedStateMsg>::value ? "state" : "obs";
   const pid_t child = ::fork();
-  if (child == 0) ::_exit(pong(domain));
+  if (child == 0) {
+    ::execl(exe.c_str(), "corral", "bench-pong", "--domain", dom.c_str(), "--type", type.c_str(), (char*)nullptr);
+    ::_exit(127);
+  }
   bus::BusOptions o;
   o.domain = domain;
   o.name = "corral ping";
   bus::Participant p(o);
-  auto w = p.writer<msg::ClockMsg, msg::ClockMsgPubSubType>("corral/ping", {true, 64});
-  auto r = p.reader<msg::ClockMsg, msg::ClockMsgPubSubType>("corral/pong", {true, 64});
+  auto w = p.writer<T, P>("corral/ping", {true, 64});
+  auto r = p.reader<T, P>("corral/pong", {true, 64});
   double median = -1;
   {
     bus::CloseGuard guard{p};
     p.signal().wait_until(steady_clock::now() + seconds(30), [&] { return w->matched() >= 1 && r->matched() >= 1; });
     std::vector<double> rtt;
-    std::vector<msg::ClockMsg> in;
-    msg::ClockMsg m;
+    std::vector<T> in;
+    T m;
     for (int i = 0; i < kPingPongRounds; ++i) {
       m.tick_k(i);
       const auto t0 = steady_clock::now();
@@ -104,6 +115,19 @@ double median_of(std::vector<double> v) {
 }  // namespace
 
 void add_bench_lockstep(CLI::App& app) {
+  {
+    auto domain = std::make_shared<int>(0);
+    auto type = std::make_shared<std::string>("clock");
+    auto* pong_cmd = app.add_subcommand("bench-pong", "(internal) the echo side of bench-lockstep's ping-pong");
+    pong_cmd->group("");  // hidden from --help
+    pong_cmd->add_option("--domain", *domain);
+    pong_cmd->add_option("--type", *type);
+    pong_cmd->callback([=] {
+      if (*type == "state") g_exit = pong<msg::SharedStateMsg, msg::SharedStateMsgPubSubType>(*domain);
+      else if (*type == "obs") g_exit = pong<msg::ObservationMsg, msg::ObservationMsgPubSubType>(*domain);
+      else g_exit = pong<msg::ClockMsg, msg::ClockMsgPubSubType>(*domain);
+    });
+  }
   auto scenario = std::make_shared<std::string>();
   auto repeats = std::make_shared<int>(3);
   auto domain = std::make_shared<int>(201);
@@ -119,7 +143,13 @@ void add_bench_lockstep(CLI::App& app) {
     std::vector<double> rtts, tps;
     const std::string exe = fs::read_symlink("/proc/self/exe").string();
     for (int r = 0; r < *repeats; ++r) {
-      rtts.push_back(ping_pong(*domain));
+      rtts.push_back(ping_pong<msg::ClockMsg, msg::ClockMsgPubSubType>(*domain));
+      if (std::getenv("CORRAL_PINGPONG_OBS"))
+        std::printf("state-type ping-pong: %.1f us\n",
+                    1e6 * ping_pong<msg::SharedStateMsg, msg::SharedStateMsgPubSubType>(*domain));
+      if (std::getenv("CORRAL_PINGPONG_OBS"))
+        std::printf("observation-type ping-pong: %.1f us\n",
+                    1e6 * ping_pong<msg::ObservationMsg, msg::ObservationMsgPubSubType>(*domain));
       const std::string out = "/tmp/corral-bench-lockstep-" + std::to_string(::getpid());
       std::string cmdline = "'" + exe + "' launch " + (scenario->empty() ? "" : "'" + *scenario + "' ") +
                             "--clock lockstep -q --domain " + std::to_string(*domain) + " --out " + out +

@@ -146,7 +146,7 @@ int run_world(const ProcessArgs& a) {
   std::vector<DecisionMsg> din;
   decision::DecisionOutput steering;
   std::vector<WheelCommand> hunter_cmds;
-  std::vector<double> latency_ms;
+  std::vector<double> latency_ms, vehicle_ms, return_ms;
   long late = 0, missing = 0, zeroed = 0, bad_cmd = 0;
   std::vector<std::map<std::int64_t, WheelCommand>> pending(nv);  // commands by tick
   sim::TickHasher hasher;
@@ -164,7 +164,11 @@ int run_world(const ProcessArgs& a) {
           ++bad_cmd;
           continue;
         }
-        if (m.obs_sent_wall_ns() > 0) latency_ms.push_back(static_cast<double>(now - m.obs_sent_wall_ns()) * 1e-6);
+        if (m.obs_sent_wall_ns() > 0) {
+          latency_ms.push_back(static_cast<double>(now - m.obs_sent_wall_ns()) * 1e-6);
+          vehicle_ms.push_back(static_cast<double>(m.sent_wall_ns() - m.obs_sent_wall_ns()) * 1e-6);
+          return_ms.push_back(static_cast<double>(now - m.sent_wall_ns()) * 1e-6);
+        }
         pending[i][m.tick_k()] = from_msg(m);
       }
     }
@@ -357,6 +361,9 @@ int run_world(const ProcessArgs& a) {
                               {"p99", percentile(latency_ms, 0.99)},
                               {"max", *std::max_element(latency_ms.begin(), latency_ms.end())},
                               {"samples", latency_ms.size()}};
+  if (!vehicle_ms.empty())
+    run["loop_breakdown_ms"] = {{"obs_to_command_sent_p50", percentile(vehicle_ms, 0.5)},
+                                {"command_to_world_p50", percentile(return_ms, 0.5)}};
   if (!lockstep) run["rate"] = a.rate;
   if (fault) run["fault"] = fault_reason;
   res["run"] = run;

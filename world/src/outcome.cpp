@@ -36,13 +36,23 @@ double consensus_disagreement(const World& w, const Topology& topo,
   if (steering.slots.size() != live.size() || live.empty()) return 0.0;
   const Vec2 target = w.vehicles()[0].pose.position();
   const double b = s.controller.lookahead_m, R = s.capture.radius_m;
-  // True error state of every vehicle with a slot, by vehicle index (xhat is read only
-  // where `has` is set, so only `has` is reset).
-  thread_local std::vector<Vec2> xhat;
-  thread_local std::vector<char> has;
+  // True error state of every vehicle with a slot, by vehicle index: on the stack for a
+  // usual team (xhat is read only where `has` is set, so only `has` is reset).
   const std::size_t nv = w.vehicles().size();
-  if (xhat.size() < nv) xhat.resize(nv);
-  has.assign(nv, 0);
+  constexpr std::size_t kOnStack = 16;
+  Vec2 xhat_stack[kOnStack];
+  char has_stack[kOnStack];
+  std::vector<Vec2> xhat_heap;
+  std::vector<char> has_heap;
+  Vec2* xhat = xhat_stack;
+  char* has = has_stack;
+  if (nv > kOnStack) {
+    xhat_heap.resize(nv);
+    has_heap.resize(nv);
+    xhat = xhat_heap.data();
+    has = has_heap.data();
+  }
+  std::fill(has, has + nv, 0);
   for (const auto& slot : steering.slots) {
     const int idx = w.index_of(slot.id);
     if (idx <= 0) continue;
@@ -93,6 +103,13 @@ bool OutcomeTracker::evaluate(const World& w) {
   const std::size_t no = s_.obstacles.size();
   // Pair slots: hunter x (vehicle or obstacle).
   if (contact_.empty()) contact_.assign(nv * (nv + no), 0);
+  // Per vehicle pair, |p_j - p_i| < r_i + r_j as a test on the squared distance
+  // (length_bound.h); the radii are the world's, fixed for the run.
+  if (contact_sq_.size() != nv * nv) {
+    contact_sq_.resize(nv * nv);
+    for (std::size_t i = 0; i < nv; ++i)
+      for (std::size_t j = 0; j < nv; ++j) contact_sq_[i * nv + j] = sq_at_least(vs[i].radius_m + vs[j].radius_m);
+  }
 
   // Path length: distance moved from the tick before.
   if (k > 0)
@@ -105,21 +122,18 @@ bool OutcomeTracker::evaluate(const World& w) {
   for (std::size_t o = 0; o < no; ++o) centres_[o] = w.obstacle_center(o, k);
   for (std::size_t i = 1; i < nv; ++i) {
     const Vec2 p = vs[i].pose.position();
-    // The target (j = 0), then the hunters after i: each hunter pair once, target always.
-    for (std::size_t j = 0; j < nv; j = (j == 0 ? i + 1 : j + 1)) {
-      const double sum = vs[i].radius_m + vs[j].radius_m;
-      if (!(sum == contact_sum_ && std::signbit(sum) == std::signbit(contact_sum_))) {
-        contact_sum_ = sum;
-        contact_sq_ = sq_at_least(sum);
-      }
-      const bool touch = (vs[j].pose.position() - p).squaredNorm() < contact_sq_;  // norm < sum
+    const auto pair = [&](std::size_t j) {
+      const bool touch = (vs[j].pose.position() - p).squaredNorm() < contact_sq_[i * nv + j];  // norm < r_i + r_j
       char& c = contact_[i * (nv + no) + j];
       if (touch && !c) {
         ++out_.collisions;
         out_.collision_events.push_back({k, vs[i].id, vs[j].id, false});
       }
       c = touch;
-    }
+    };
+    // The target, then the hunters after i: each hunter pair once, the target always.
+    pair(0);
+    for (std::size_t j = i + 1; j < nv; ++j) pair(j);
     for (std::size_t o = 0; o < no; ++o) {
       const double d = (centres_[o] - p).norm();
       const double clearance = d - s_.obstacles[o].radius_m - vs[i].radius_m;

@@ -80,9 +80,8 @@ bool World::line_of_sight(const Vec2& a, const Vec2& b) const {
 // Noise components of one (observer, subject) pair.
 enum : int { kNoiseX = 0, kNoiseY = 1, kNoiseTheta = 2, kNoiseSightX = 3, kNoiseSightY = 4 };
 
-void World::observe(int id, Observation& out) const {
-  const int self = index_of(id);
-  const Vehicle& me = vehicles_[self];
+void World::observe_own(const Vehicle& me, Observation& out) const {
+  const int id = me.id;
   const NoiseSpec& nz = s_.noise;
   const double inv_dt = inv_dt_;
   out.tick = tick_;
@@ -93,6 +92,21 @@ void World::observe(int id, Observation& out) const {
   if (nz.heading_rad > 0.0) out.pose.theta = wrap_angle(out.pose.theta + noise(id, id, kNoiseTheta, nz.heading_rad));
   out.velocity_mps = tick_ == 0 ? Vec2(0, 0)
                                 : Vec2((me.pose.x - me.prev.x) * inv_dt, (me.pose.y - me.prev.y) * inv_dt);
+}
+
+void World::observe_self(int id, Observation& out) const {
+  observe_own(vehicles_[index_of(id)], out);
+  out.target.reset();
+  out.vehicles.clear();
+  out.obstacles.clear();
+}
+
+void World::observe(int id, Observation& out) const {
+  const int self = index_of(id);
+  const Vehicle& me = vehicles_[self];
+  const NoiseSpec& nz = s_.noise;
+  const double inv_dt = inv_dt_;
+  observe_own(me, out);
   const Vec2 p = me.pose.position();
   const double range_sq = range_sq_;
   const bool los = s_.vehicle.line_of_sight;

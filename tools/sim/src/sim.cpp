@@ -40,6 +40,7 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
   world::TargetBehaviour target(s);
   world::OutcomeTracker tracker(s);
   const world::EventSchedule schedule(s);
+  const std::vector<const EventSpec*> kNoEvents;  // most scenarios: no lookup per tick
   std::optional<world::TrajectoryWriter> csv;
   if (opt.csv) csv.emplace(*opt.csv);
 
@@ -51,9 +52,10 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
   for (std::size_t i = 1; i < nv; ++i) hunters[i].emplace(s, vs[i].id);
 
   std::vector<Observation> obs(nv);
-  std::vector<WheelCommand> cmds(nv);
+  WheelCommand target_cmd;
   std::vector<const WheelCommand*> cmd_ptr(nv, nullptr);
   std::vector<WheelCommand> hunter_cmds;
+  std::vector<agents::HunterStep> steps(nv);  // each hunter's output of the tick
   // The output of tick k-1 (none before the first: tick -1, search, no slots) is the
   // decision's last output until dec.step(k) replaces it, so it is read in place rather
   // than copied every tick; everything of tick k that needs it runs before that call.
@@ -70,7 +72,7 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
 
   for (std::int64_t k = 0;; ++k) {
     // Events of tick k, before anything else of it, in file order (section 2).
-    for (const EventSpec* e : schedule.at(k)) {
+    for (const EventSpec* e : s.events.empty() ? kNoEvents : schedule.at(k)) {
       topo.apply(*e, k);
       w.apply_event(*e);
       const int i = w.index_of(e->hunter);
@@ -115,21 +117,26 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
       const decision::Slot* slot = steering.find_slot(vs[i].id);
       steer.slot_rad = slot ? std::optional<double>(slot->phi_rad) : std::nullopt;
       if (slot) steer.slot_dir = slot->dir;
-      const agents::HunterStep hs = h.step(obs[i], steer, topo);
-      cmds[i] = hs.command;
-      cmd_ptr[i] = &cmds[i];
-      hunter_cmds.push_back(cmds[i]);
+      h.step(obs[i], steer, topo, steps[i]);  // in place: read below, not copied
       ++res.stats.hunter_steps;
-      // Its shared state, sent now: every sample is due at k + 1 at the earliest, so the
-      // hunters after it in this loop cannot receive it this tick, and each inbox gets
-      // its samples in the same order as if they were sent after the whole loop.
+    }
+    for (std::size_t i = 1; i < nv; ++i) {
+      if (!hunters[i]) continue;
+      const agents::HunterStep& hs = steps[i];
+      cmd_ptr[i] = &hs.command;
+      hunter_cmds.push_back(hs.command);
+      std::int64_t due;
       for (const Topology::Edge* e : topo.out_edges(vs[i].id))
-        if (auto due = topo.arrival(*e, k)) inbox[index_of[static_cast<std::size_t>(e->to)]].post(*due, hs.shared);
+        if (topo.arrives(*e, k, due)) inbox[index_of[static_cast<std::size_t>(e->to)]].post(due, hs.shared);
       dec.receive(hs.shared);
     }
-    w.observe(kTargetId, obs[0]);
-    cmds[0] = target.step(obs[0]);
-    cmd_ptr[0] = &cmds[0];
+    // The target: only the part of its observation its behaviour reads.
+    if (target.senses_surroundings())
+      w.observe(kTargetId, obs[0]);
+    else
+      w.observe_self(kTargetId, obs[0]);
+    target_cmd = target.step(obs[0]);
+    cmd_ptr[0] = &target_cmd;
 
     // Metrics and the trajectory of tick k (the stage that steered it: output k-1). They
     // read only the world, the commands and output k-1, so they come before step 3.

@@ -66,13 +66,21 @@ class Hunter {
   /// Tick k: its observation, the decision's output of tick k-1 and the topology in
   /// force. Returns its shared state for k and its wheel command.
   HunterStep step(const Observation& obs, const Steering& steer, const Topology& topo);
+  /// The same into `out`, every field written: a caller that keeps one HunterStep per
+  /// hunter reads it in place instead of copying the returned one.
+  void step(const Observation& obs, const Steering& steer, const Topology& topo, HunterStep& out);
 
   const std::optional<TargetEstimate>& estimate() const { return estimate_; }
 
  private:
   std::optional<Vec2> own_xhat_at(std::int64_t tick) const;
-  /// Index into neighbours_ of a neighbour's newest sample, or -1.
-  int neighbour_index(int id) const;
+  /// Index into neighbours_ of a neighbour's newest sample, or -1. Looked up once per
+  /// delivery and once per consensus term: a table instead of a search.
+  int neighbour_index(int id) const {
+    if (id >= 0 && id < static_cast<int>(neighbour_index_.size())) return neighbour_index_[static_cast<std::size_t>(id)];
+    return id >= 0 ? -1 : search_neighbour(id);
+  }
+  int search_neighbour(int id) const;
   void reindex_neighbours();
 
   Scenario s_;

@@ -191,8 +191,8 @@ class Participant {
     return w;
   }
 
-  /// A reader; with `filter` (a DDS content-filter expression such as "tick_k >= %0" and
-  /// its parameters), samples that fail it never reach the reader.
+  /// A reader; with `filter` (corral's tick filter, "tick_k >= %0", tick_filter.h, and
+  /// its parameter), samples that fail it never reach the reader.
   template <class T, class P>
   std::unique_ptr<Reader<T>> reader(const std::string& topic, const TopicQos& q = {},
                                     const std::string& filter = {},
@@ -203,7 +203,8 @@ class Participant {
     dds::TopicDescription* desc = get_topic<P>(topic);
     if (!filter.empty()) {
       const std::string name = topic + "|filtered|" + std::to_string(++filtered_count_);
-      desc = participant_->create_contentfilteredtopic(name, static_cast<dds::Topic*>(desc), filter, params);
+      desc = participant_->create_contentfilteredtopic(name, static_cast<dds::Topic*>(desc), filter, params,
+                                                       "CORRAL_TICK");
       if (!desc) throw BusError("cannot create a content filter on " + topic + ": " + filter);
     }
     dds::DataReader* dr = subscriber_->create_datareader(

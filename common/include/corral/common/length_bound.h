@@ -66,19 +66,47 @@ double first_holding(Holds holds, double guess) {
   return from_bits(lo);
 }
 
-/// The smallest q with fl(sqrt(q)) >= m: sqrt(q) < m exactly when q < it.
-inline double sq_at_least(double m) {
+namespace length_bound_detail {
+
+inline double sq_at_least_uncached(double m) {
   if (std::isnan(m)) return m;  // sqrt(q) < NaN is never true, nor is q < NaN
   return first_holding([m](double q) { return std::sqrt(q) >= m; }, m * m);
 }
 
-/// The largest q with fl(sqrt(q)) <= m: sqrt(q) > m exactly when q > it.
-inline double sq_at_most(double m) {
+inline double sq_at_most_uncached(double m) {
   if (std::isnan(m)) return m;  // sqrt(q) > NaN is never true, nor is q > NaN
   const double first_above = first_holding([m](double q) { return std::sqrt(q) > m; }, m * m);
   if (std::isnan(first_above)) return std::numeric_limits<double>::infinity();  // never above
   if (first_above == 0.0) return -std::numeric_limits<double>::infinity();     // always above
-  return length_bound_detail::from_bits(length_bound_detail::to_bits(first_above) - 1);
+  return from_bits(to_bits(first_above) - 1);
+}
+
+/// The thresholds of the few bounds a run uses (radii, ranges, speed limits), remembered
+/// per thread: every run of a batch asks for the same ones.
+template <double (*Compute)(double)>
+double memoised(double m) {
+  struct Entry {
+    std::uint64_t bits = 0;
+    bool used = false;
+    double value = 0.0;
+  };
+  thread_local Entry memo[16];
+  const std::uint64_t bits = to_bits(m);
+  Entry& e = memo[(bits * 0x9E3779B97F4A7C15ULL) >> 60];
+  if (!e.used || e.bits != bits) e = {bits, true, Compute(m)};
+  return e.value;
+}
+
+}  // namespace length_bound_detail
+
+/// The smallest q with fl(sqrt(q)) >= m: sqrt(q) < m exactly when q < it.
+inline double sq_at_least(double m) {
+  return length_bound_detail::memoised<length_bound_detail::sq_at_least_uncached>(m);
+}
+
+/// The largest q with fl(sqrt(q)) <= m: sqrt(q) > m exactly when q > it.
+inline double sq_at_most(double m) {
+  return length_bound_detail::memoised<length_bound_detail::sq_at_most_uncached>(m);
 }
 
 }  // namespace corral

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -50,6 +51,9 @@ class Topology {
   /// draw drops it. Delay, loss and jitter are those in force now (call at the send tick).
   std::optional<std::int64_t> arrival(int from, int to, std::int64_t send_tick) const;
   std::optional<std::int64_t> arrival(const Edge& e, std::int64_t send_tick) const;
+  /// arrival(e, send_tick) without the optional, for per-sample loops: true and `due`
+  /// set when the sample arrives, false when it does not.
+  bool arrives(const Edge& e, std::int64_t send_tick, std::int64_t& due) const;
 
   /// Ticks of the hunters -> decision link: max(1, ticks(decision_delay)).
   std::int64_t decision_delay_ticks() const { return decision_delay_ticks_; }
@@ -92,6 +96,7 @@ class Topology {
   void refresh_ticks(std::size_t i);
   /// The cached ticks of `e` when it is one of edges_ (null for an Edge from elsewhere).
   const EdgeTicks* ticks_of(const Edge& e) const;
+  bool arrives_general(const Edge& e, std::int64_t send_tick, std::int64_t& due) const;
   std::vector<EdgeTicks> edge_ticks_;
 
   std::uint64_t seed_;
@@ -109,6 +114,25 @@ class Topology {
   std::vector<int> live_ids_;
   std::vector<int> index_of_;  // id -> slot, -1 when not a hunter
 };
+
+inline const Topology::EdgeTicks* Topology::ticks_of(const Edge& e) const {
+  if (edges_.empty()) return nullptr;
+  const std::less<const Edge*> before;
+  const Edge* first = edges_.data();
+  if (before(&e, first) || !before(&e, first + edges_.size())) return nullptr;
+  return &edge_ticks_[static_cast<std::size_t>(&e - first)];
+}
+
+inline bool Topology::arrives(const Edge& e, std::int64_t send_tick, std::int64_t& due) const {
+  const EdgeTicks* t = ticks_of(e);
+  // The usual edge (ours, no loss, no jitter) here; the rest, with its seeded draws, out
+  // of line.
+  if (!t || e.params.loss > 0.0 || t->jitter > 0) return arrives_general(e, send_tick, due);
+  const auto kf = static_cast<std::size_t>(t->from_slot), kt = static_cast<std::size_t>(t->to_slot);
+  if (!live_[kf] || !live_[kt] || cut_[kf] || cut_[kt]) return false;
+  due = send_tick + t->delay;
+  return true;
+}
 
 inline int Topology::slot(int id) const {
   if (id < 0 || id >= static_cast<int>(index_of_.size())) return -1;

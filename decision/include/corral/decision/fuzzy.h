@@ -8,6 +8,7 @@
 #include <array>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "corral/common/scenario.h"
@@ -130,6 +131,14 @@ class RuleTable {
     std::vector<unsigned> allowed;  ///< per hunter (index into ids), mask of labels
     unsigned required = 0;          ///< mask of labels from `any` terms
   };
+  /// A constraint as the closed form's steps: per hunter its admitted labels, in label
+  /// order, each with the bit of the `any` label it meets (0 if none); 2^(any labels)
+  /// states.
+  struct Program {
+    unsigned states = 1;
+    std::vector<unsigned char> count;  ///< per hunter: admitted labels
+    std::vector<std::array<std::pair<unsigned char, unsigned char>, kLabelCount>> steps;
+  };
 
  private:
   std::vector<Rule> rules_;
@@ -137,6 +146,7 @@ class RuleTable {
   // the same live hunters tick after tick.
   mutable std::vector<int> cached_ids_;
   mutable std::vector<Constraint> cached_;
+  mutable std::vector<Program> programs_;  // cached_, compiled
   // The last evaluation over cached_ids_: the decision's memberships are often the same
   // bits tick after tick (every hunter far, or every hunter near its slot), and the result
   // is a pure function of (ids, memberships), so a repeat is answered from here.

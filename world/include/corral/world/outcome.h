@@ -6,7 +6,6 @@
 
 #include <array>
 #include <cstdint>
-#include <limits>
 #include <map>
 #include <optional>
 #include <vector>
@@ -99,9 +98,7 @@ class OutcomeTracker {
   // without a square root.
   double capture_lo_sq_ = 0.0;  // d < R_c - tolerance  <=>  squared < this
   double capture_hi_sq_ = 0.0;  // d > R_c + tolerance  <=>  squared > this
-  double contact_sum_ = kNaN;   // the last radius sum seen, for which:
-  double contact_sq_ = kNaN;    // d < sum  <=>  squared < this
-  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> contact_sq_;  // per vehicle pair: d < r_i + r_j  <=>  squared < this
   std::vector<double> path_m_;  // by vehicle index
 };
 

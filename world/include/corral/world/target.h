@@ -22,6 +22,9 @@ class TargetBehaviour {
   /// The wheel command of tick obs.tick.
   WheelCommand step(const Observation& obs);
   std::size_t waypoint() const { return next_; }
+  /// Whether the behaviour reads more of its observation than its own pose (evasive
+  /// reads the hunters and obstacles); if not, World::observe_self is enough.
+  bool senses_surroundings() const { return s_.target.behavior == TargetBehavior::evasive; }
 
  private:
   Scenario s_;

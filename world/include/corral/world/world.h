@@ -44,6 +44,10 @@ class World {
   /// The observation of vehicle `id` at the current tick (section 2), into `out` (its
   /// vectors are reused, so a steady run allocates nothing).
   void observe(int id, Observation& out) const;
+  /// Only the vehicle's own part of its observation (tick, id, pose and velocity, noise
+  /// included, drawn as in observe); no target, vehicles or obstacles. For a vehicle that
+  /// reads nothing else (TargetBehaviour::senses_surroundings() false): the same numbers.
+  void observe_self(int id, Observation& out) const;
 
   /// Integrates every vehicle from tick k to k+1 with the wheel speeds held over the
   /// tick (section 8 step 4). `cmds` is indexed like vehicles(); dead vehicles and
@@ -56,6 +60,7 @@ class World {
   double noise(int observer, int subject, int component, double sigma) const;
 
   void update_centres();
+  void observe_own(const Vehicle& me, Observation& out) const;
 
   Scenario s_;
   std::int64_t tick_ = 0;
