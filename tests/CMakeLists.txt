@@ -32,6 +32,13 @@ macro(corral_it name test)
   set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS integration)
 endmacro()
 
+# The oracle: every shipped scenario captures without collision; determinism; bad input.
+foreach(f paper-5.1 paper-5.2 evasive directed-lossy cluttered-six target-by-obstacle events)
+  corral_it(sim_captures.${f} capture ${PROJECT_SOURCE_DIR}/deploy/scenarios/${f}.yaml)
+endforeach()
+corral_it(sim_determinism determinism ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml)
+corral_it(sim_bad_input_exit_2 bad_input ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/bad)
+
 # Every shipped scenario and every valid scenario in tests/: lockstep == oracle.
 foreach(f paper-5.1 paper-5.2 evasive directed-lossy cluttered-six target-by-obstacle events)
   corral_it(lockstep_equals_oracle.${f} equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/${f}.yaml)

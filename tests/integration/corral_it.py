@@ -199,6 +199,66 @@ def test_sigkill(corral, domain):
         print("ok: vehicle 3 (pid %d) SIGKILLed; reported after %.3f s; exit 3; no orphan, /dev/shm clean" % (pid, reported))
 
 
+def test_capture(corral, domain, scenario):
+    """A shipped scenario captures with 0 collisions on its own seed (exit 0)."""
+    with tempfile.TemporaryDirectory() as d:
+        rc, out = run([corral, "sim", scenario, "--out", d, "--json"], 300)
+        o, _ = outcome(d)
+        if rc != 0 or not o["captured"] or o["collisions"] != 0:
+            fail("%s: exit %d, captured %s, collisions %s" % (scenario, rc, o["captured"], o["collisions"]))
+        last = json.loads(out.strip().splitlines()[-1])
+        if {k: v for k, v in last.items() if k != "run"} != o:
+            fail("--json's last line differs from result.json")
+        print("ok: %s captured at %.2f s, 0 collisions" % (os.path.basename(scenario), o["capture_time"]))
+
+
+def test_determinism(corral, domain, scenario):
+    """Same scenario and seed: same outcome and byte-identical CSV; a batch is the same with -j 1 and -j 2."""
+    with tempfile.TemporaryDirectory() as d:
+        outs = []
+        for n in range(2):
+            path = os.path.join(d, "run%d" % n)
+            run([corral, "sim", scenario, "--out", path], 300)
+            outs.append((outcome(path)[0], open(os.path.join(path, "trajectory.csv"), "rb").read()))
+        if outs[0] != outs[1]:
+            fail("two runs of the same scenario and seed differ")
+        batches = []
+        for j in ("1", "2"):
+            path = os.path.join(d, "batch-j" + j)
+            rc, out = run([corral, "sim", scenario, "--trials", "24", "-j", j, "--out", path], 600)
+            if rc != 0:
+                fail("batch -j %s exited %d" % (j, rc))
+            with open(os.path.join(path, "batch.json")) as f:
+                b = json.load(f)
+            batches.append(([{k: v for k, v in t.items() if k != "run"} for t in b["trials"]], b["summary"]))
+        if batches[0] != batches[1]:
+            fail("the batch differs between -j 1 and -j 2")
+        rc, _ = run([corral, "sim", scenario, "--trial", "5", "--out", os.path.join(d, "t5")], 300)
+        alone = outcome(os.path.join(d, "t5"))[0]
+        in_batch = {k: v for k, v in batches[0][0][5].items() if k != "trial"}
+        if rc not in (0, 1) or alone != in_batch:
+            fail("--trial 5 alone differs from trial 5 of the batch")
+        print("ok: identical reruns (CSV %d bytes); batch of 24 equal with -j 1 and -j 2; --trial 5 equals the batch's" %
+              len(outs[0][1]))
+
+
+def test_bad_input(corral, domain, bad_dir):
+    """Every bad scenario: exit 2, one FILE:LINE:COLUMN line, and nothing written."""
+    files = sorted(f for f in os.listdir(bad_dir) if f.endswith(".yaml"))
+    with tempfile.TemporaryDirectory() as d:
+        for f in files:
+            out_dir = os.path.join(d, f)
+            rc, out = run([corral, "sim", os.path.join(bad_dir, f), "--out", out_dir], 60)
+            if rc != 2:
+                fail("%s: exit %d, expected 2" % (f, rc))
+            if os.path.exists(out_dir):
+                fail("%s: the output folder was created" % f)
+            line = out.strip().splitlines()[-1]
+            if ":" not in line or f not in line and "rules" not in line:
+                fail("%s: message does not name the file: %s" % (f, line))
+    print("ok: %d bad scenarios: exit 2, nothing written" % len(files))
+
+
 def main():
     corral, test, domain = sys.argv[1], sys.argv[2], int(sys.argv[3])
     args = sys.argv[4:]
@@ -208,7 +268,10 @@ def main():
          "realtime": lambda: test_realtime(corral, domain),
          "chain": lambda: test_chain(corral, domain, args[0]),
          "age": lambda: test_age(corral, domain, args[0]),
-         "sigkill": lambda: test_sigkill(corral, domain)}[test]()
+         "sigkill": lambda: test_sigkill(corral, domain),
+         "capture": lambda: test_capture(corral, domain, args[0]),
+         "determinism": lambda: test_determinism(corral, domain, args[0]),
+         "bad_input": lambda: test_bad_input(corral, domain, args[0])}[test]()
     finally:
         left = leftovers(domain)
         for l in left:

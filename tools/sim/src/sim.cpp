@@ -9,6 +9,7 @@
 
 #include "corral/agents/hunter.h"
 #include "corral/agents/inbox.h"
+#include "corral/common/heading.h"
 #include "corral/common/topology.h"
 #include "corral/decision/decision.h"
 #include "corral/world/events.h"
@@ -114,6 +115,15 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
       agents::Hunter& h = *hunters[i];
       inbox[i].deliver(k, [&](const SharedState& st) { h.receive(st); });
       w.observe(vs[i].id, obs[i]);
+    }
+    // Every hunter's step starts from cos and sin of its observed heading, a long chain;
+    // asked for here in one run, independent of each other, the steps find them in the
+    // memo (heading.h).
+    for (std::size_t i = 1; i < nv; ++i)
+      if (hunters[i]) (void)cos_sin(obs[i].pose.theta);
+    for (std::size_t i = 1; i < nv; ++i) {
+      if (!hunters[i]) continue;
+      agents::Hunter& h = *hunters[i];
       const decision::Slot* slot = steering.find_slot(vs[i].id);
       steer.slot_rad = slot ? std::optional<double>(slot->phi_rad) : std::nullopt;
       if (slot) steer.slot_dir = slot->dir;
