@@ -95,6 +95,8 @@ int run_vehicle(const ProcessArgs& a) {
                   p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), {true, 64}, kTickFilterExpression,
                                                                      {std::to_string(since)})});
   const int out_readers = static_cast<int>(potential_out_edges(s, a.id).size()) + 1;  // + the decision
+  std::uint64_t state_bits = 0;
+  for (const auto& e : in) state_bits |= e.reader->bit();
   CloseGuard guard{p};
 
   // Ready when every entity is matched with its counterpart.
@@ -204,7 +206,7 @@ int run_vehicle(const ProcessArgs& a) {
     const bool have = c.ses.signal().wait_until(until, [&] {
       drain();
       return !obs_by_tick.empty() || c.ses.finished() || a.stop->load();
-    });
+    }, obs_r->bit() | c.ses.control_bit());
     if (a.stop->load()) return kExitSignal;
     if (c.ses.finished() && obs_by_tick.empty()) break;
     if (!have) {
@@ -227,7 +229,8 @@ int run_vehicle(const ProcessArgs& a) {
       return true;
     };
     if (lockstep) {
-      if (!c.ses.signal().wait_until(deadline(), [&] { return due_ready() || c.ses.finished() || a.stop->load(); })) {
+      if (!c.ses.signal().wait_until(deadline(), [&] { return due_ready() || c.ses.finished() || a.stop->load(); },
+                                     state_bits | c.ses.control_bit())) {
         std::string missing;
         for (const auto& [key, at] : expected)
           if (at <= k && !buffered.count(key))
@@ -268,7 +271,7 @@ int run_vehicle(const ProcessArgs& a) {
         if (!c.ses.signal().wait_until(deadline(), [&] {
               drain();
               return decisions.at(k - 1) || c.ses.finished() || a.stop->load();
-            })) {
+            }, dec_r->bit() | c.ses.control_bit())) {
           log_line(who, "stalled at tick " + std::to_string(k) + " waiting for the decision");
           return kExitFault;
         }

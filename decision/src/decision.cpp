@@ -87,19 +87,20 @@ const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& liv
   if (out_.ids != live_ids) out_.ids = live_ids;  // the same hunters tick after tick
   out_.distance_m.clear();
   out_.mu.clear();
-  out_.team_estimate.reset();
-  std::vector<SlotHunter>& hunters = hunters_scratch_;
-  hunters.clear();
+  const TargetEstimate* team = nullptr;  // the newest estimate, copied once below
   for (int id : live_ids) {
     const auto& cur = current_[slot_index(id)];
     double d = kInf;  // no state or no estimate: "far" (section 3)
     if (cur && cur->estimate) {
       d = (cur->pose.position() - cur->estimate->position).norm();
-      if (!out_.team_estimate || newer(*cur->estimate, *out_.team_estimate)) out_.team_estimate = cur->estimate;
+      if (!team || newer(*cur->estimate, *team)) team = &*cur->estimate;
     }
     out_.distance_m.push_back(d);
-    hunters.push_back({id, cur.has_value(), cur ? cur->pose.position() : Vec2(0, 0)});
   }
+  if (team)
+    out_.team_estimate = *team;
+  else
+    out_.team_estimate.reset();
   // In a loop of their own, so that the distances' square roots overlap.
   for (const double d : out_.distance_m) out_.mu.push_back(fuzzify(s_.decision, d));
 
@@ -113,10 +114,18 @@ const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& liv
   // of live hunters changes, re-checked against the obstacles every tick.
   if (out_.stage == Stage::hunt && out_.team_estimate) {
     const Vec2 target = out_.team_estimate->position;
-    if (previous != Stage::hunt || !planner_.assigned() || !planner_.same_members(live_ids))
+    if (previous != Stage::hunt || !planner_.assigned() || !planner_.same_members(live_ids)) {
+      // Where the hunters are, for the assignment only (it is rare).
+      std::vector<SlotHunter>& hunters = hunters_scratch_;
+      hunters.clear();
+      for (int id : live_ids) {
+        const auto& cur = current_[slot_index(id)];
+        hunters.push_back({id, cur.has_value(), cur ? cur->pose.position() : Vec2(0, 0)});
+      }
       planner_.assign(target, hunters, k);
-    else
+    } else {
       planner_.recheck(target, k);
+    }
     out_.slots = planner_.slots_ref();
   } else {
     planner_.clear();

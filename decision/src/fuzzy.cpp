@@ -7,6 +7,7 @@
 #include <cctype>
 #include <climits>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
@@ -403,6 +404,20 @@ double strength(const Program& p, const std::vector<Memberships>& mu) {
   }
 }
 
+/// Whether two membership lists hold the same bits (a few words: compared inline).
+bool same_bits(const std::vector<Memberships>& a, const std::vector<Memberships>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    for (std::size_t l = 0; l < a[i].size(); ++l) {
+      std::uint64_t x, y;
+      std::memcpy(&x, &a[i][l], sizeof x);
+      std::memcpy(&y, &b[i][l], sizeof y);
+      if (x != y) return false;
+    }
+  }
+  return true;
+}
+
 void check_ids(const std::vector<int>& ids, const char* who) {
   for (std::size_t i = 0; i < ids.size(); ++i) {
     for (std::size_t j = i + 1; j < ids.size(); ++j) {
@@ -441,8 +456,7 @@ void RuleTable::evaluate(const std::vector<int>& ids, const std::vector<Membersh
     memo_valid_ = false;
   }
   // Bitwise equal memberships over the same hunters: the same evaluation.
-  if (memo_valid_ && memo_mu_.size() == mu.size() &&
-      (mu.empty() || std::memcmp(mu.data(), memo_mu_.data(), mu.size() * sizeof(Memberships)) == 0)) {
+  if (memo_valid_ && same_bits(mu, memo_mu_)) {
     e.strength = memo_.strength;
     e.strongest_rule = memo_.strongest_rule;
     e.rule_strength = memo_.rule_strength;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "corral/agents/apf.h"
+#include "corral/common/heading.h"
 
 namespace corral::world {
 
@@ -65,7 +66,8 @@ Vec2 TargetBehaviour::desired_velocity(const Observation& obs) {
 
 WheelCommand TargetBehaviour::step(const Observation& obs) {
   const Vec2 u = desired_velocity(obs);
-  const auto w = agents::planar_to_wheels(u, obs.pose.theta, s_.controller.lookahead_m,
+  const CosSin heading = cos_sin(obs.pose.theta);  // = planar_to_wheels(u, theta, ...)
+  const auto w = agents::planar_to_wheels(u, heading.c, heading.s, s_.controller.lookahead_m,
                                           s_.vehicle.wheel_base_m, s_.vehicle.max_wheel_speed_mps,
                                           s_.vehicle.max_turn_rate_radps,
                                           s_.vehicle.max_wheel_speed_mps);

@@ -80,7 +80,8 @@ bool World::line_of_sight(const Vec2& a, const Vec2& b) const {
 // Noise components of one (observer, subject) pair.
 enum : int { kNoiseX = 0, kNoiseY = 1, kNoiseTheta = 2, kNoiseSightX = 3, kNoiseSightY = 4 };
 
-void World::observe_own(const Vehicle& me, Observation& out) const {
+// Inlined into observe(), which runs once per hunter and tick.
+[[gnu::always_inline]] inline void World::observe_own(const Vehicle& me, Observation& out) const {
   const int id = me.id;
   const NoiseSpec& nz = s_.noise;
   const double inv_dt = inv_dt_;
@@ -113,6 +114,37 @@ void World::observe(int id, Observation& out) const {
 
   out.target.reset();
   out.vehicles.clear();
+  // Without noise (the usual case) noise() is 0 and each sensed position is the true one
+  // + 0.0 (kept: it turns -0 into +0, as the noisy path does).
+  if (nz.position_m <= 0.0 && nz.sighting_m <= 0.0 && !(nz.heading_rad > 0.0)) {
+    for (const Vehicle& v : vehicles_) {
+      if (v.id == id) continue;
+      const Vec2 q = v.pose.position();
+      if ((q - p).squaredNorm() > range_sq) continue;  // (q - p).norm() > range
+      if (los && !line_of_sight(p, q)) continue;
+      if (v.id == kTargetId) {
+        Sighting sg;
+        sg.position = Vec2(q.x() + 0.0, q.y() + 0.0);
+        sg.velocity_mps = tick_ == 0 ? Vec2(0, 0)
+                                     : Vec2((v.pose.x - v.prev.x) * inv_dt, (v.pose.y - v.prev.y) * inv_dt);
+        out.target = sg;
+      }
+      out.vehicles.push_back(SensedVehicle{v.id, Pose{v.pose.x + 0.0, v.pose.y + 0.0, v.pose.theta}, v.radius_m});
+    }
+  } else {
+    observe_vehicles_noisy(me, out);
+  }
+
+  observe_obstacles(me, out);
+}
+
+void World::observe_vehicles_noisy(const Vehicle& me, Observation& out) const {
+  const int id = me.id;
+  const NoiseSpec& nz = s_.noise;
+  const double inv_dt = inv_dt_;
+  const Vec2 p = me.pose.position();
+  const double range_sq = range_sq_;
+  const bool los = s_.vehicle.line_of_sight;
   for (const Vehicle& v : vehicles_) {
     if (v.id == id) continue;
     const Vec2 q = v.pose.position();
@@ -134,7 +166,12 @@ void World::observe(int id, Observation& out) const {
     if (nz.heading_rad > 0.0) sv.pose.theta = wrap_angle(sv.pose.theta + noise(id, v.id, kNoiseTheta, nz.heading_rad));
     sv.radius_m = v.radius_m;
   }
+}
 
+void World::observe_obstacles(const Vehicle& me, Observation& out) const {
+  const int id = me.id;
+  const NoiseSpec& nz = s_.noise;
+  const Vec2 p = me.pose.position();
   out.obstacles.clear();
   for (std::size_t i = 0; i < s_.obstacles.size(); ++i) {
     const auto& o = s_.obstacles[i];

@@ -105,7 +105,8 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
       break;
     }
 
-    // Step 2: every live hunter, then the target.
+    // Step 2: every live hunter, then the target. Their observations first: they read
+    // only the world at tick k.
     agents::Steering steer;
     steer.stage = static_cast<int>(steering.stage);
     std::fill(cmd_ptr.begin(), cmd_ptr.end(), nullptr);
@@ -116,18 +117,22 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
       inbox[i].deliver(k, [&](const SharedState& st) { h.receive(st); });
       w.observe(vs[i].id, obs[i]);
     }
-    // Every hunter's step starts from cos and sin of its observed heading, a long chain;
-    // asked for here in one run, independent of each other, the steps find them in the
-    // memo (heading.h).
-    for (std::size_t i = 1; i < nv; ++i)
-      if (hunters[i]) (void)cos_sin(obs[i].pose.theta);
+    // The target: only the part of its observation its behaviour reads.
+    if (target.senses_surroundings())
+      w.observe(kTargetId, obs[0]);
+    else
+      w.observe_self(kTargetId, obs[0]);
+    // Every vehicle's step starts from cos and sin of its observed heading, a long chain;
+    // asked for here in one run, independent of each other, the steps then find them in
+    // the memo (heading.h).
+    for (std::size_t i = 0; i < nv; ++i)
+      if (i == 0 || hunters[i]) (void)cos_sin(obs[i].pose.theta);
     for (std::size_t i = 1; i < nv; ++i) {
       if (!hunters[i]) continue;
-      agents::Hunter& h = *hunters[i];
       const decision::Slot* slot = steering.find_slot(vs[i].id);
       steer.slot_rad = slot ? std::optional<double>(slot->phi_rad) : std::nullopt;
       if (slot) steer.slot_dir = slot->dir;
-      h.step(obs[i], steer, topo, steps[i]);  // in place: read below, not copied
+      hunters[i]->step(obs[i], steer, topo, steps[i]);  // in place: read below, not copied
       ++res.stats.hunter_steps;
     }
     for (std::size_t i = 1; i < nv; ++i) {
@@ -140,11 +145,6 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
         if (topo.arrives(*e, k, due)) inbox[index_of[static_cast<std::size_t>(e->to)]].post(due, hs.shared);
       dec.receive(hs.shared);
     }
-    // The target: only the part of its observation its behaviour reads.
-    if (target.senses_surroundings())
-      w.observe(kTargetId, obs[0]);
-    else
-      w.observe_self(kTargetId, obs[0]);
     target_cmd = target.step(obs[0]);
     cmd_ptr[0] = &target_cmd;
 

@@ -19,16 +19,18 @@ class Inbox {
   void post(std::int64_t due_tick, const SharedState& s) { q_.emplace_back(due_tick, s); }
 
   /// Hands every sample due by tick k to `sink(const SharedState&)`, in posting order.
+  /// The sink must not post to this inbox.
   template <class Sink>
   void deliver(std::int64_t k, Sink&& sink) {
     // The samples in flight start at head_. The first ones are usually the due ones (one
     // delay per edge), handed over by moving head_ past them; only a due sample behind
     // one that is not (jitter) makes the samples after it move down.
+    const std::size_t n = q_.size();
     std::size_t i = head_;
-    while (i < q_.size() && q_[i].first <= k) sink(q_[i++].second);
+    while (i < n && q_[i].first <= k) sink(q_[i++].second);
     head_ = i;
     std::size_t keep = i;
-    for (; i < q_.size(); ++i) {
+    for (; i < n; ++i) {
       if (q_[i].first <= k) {
         sink(q_[i].second);
       } else {

@@ -54,20 +54,37 @@ struct TopicQos {
   int depth = 64;
 };
 
-/// Wakes the process's main loop when anything arrives or matches.
+/// Wakes the process's main loop when anything it waits for arrives or matches. Each
+/// reader has a bit; a wait names the bits it cares about, so that a sample nobody waits
+/// for yet (a neighbour's state while the hunter waits for its observation) costs no
+/// wake-up: on 2 cores and a dozen processes, wake-ups are what a lockstep tick costs.
 class Signal {
  public:
-  void notify() {
+  static constexpr std::uint64_t kAll = ~std::uint64_t{0};
+  void notify(std::uint64_t bit = kAll) {
     {
       std::lock_guard<std::mutex> l(mu_);
       ++gen_;
+      if ((interest_ & bit) == 0) return;  // counted; the waiter re-checks on its own wake
     }
     cv_.notify_all();
   }
   /// Waits until pred() holds (checked under no lock: preds read thread-safe queues),
-  /// or the deadline passes. Returns pred().
+  /// or the deadline passes, woken by the readers in `interest`. Returns pred().
   template <class Pred>
-  bool wait_until(std::chrono::steady_clock::time_point deadline, Pred pred) {
+  bool wait_until(std::chrono::steady_clock::time_point deadline, Pred pred,
+                  std::uint64_t interest = kAll) {
+    struct Restore {
+      Signal& s;
+      ~Restore() {
+        std::lock_guard<std::mutex> l(s.mu_);
+        s.interest_ = kAll;
+      }
+    } restore{*this};
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      interest_ = interest;
+    }
     for (;;) {
       std::uint64_t g;
       {
@@ -76,15 +93,26 @@ class Signal {
       }
       if (pred()) return true;
       std::unique_lock<std::mutex> l(mu_);
-      if (gen_ == g && cv_.wait_until(l, deadline) == std::cv_status::timeout && gen_ == g)
+      if (gen_ != g) continue;
+      // In slices of 100 ms, so that a flag set by a signal handler is seen by pred().
+      const auto slice = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
+      cv_.wait_until(l, slice);
+      if (std::chrono::steady_clock::now() >= deadline) {
+        l.unlock();
         return pred();
+      }
     }
   }
+
+  /// A fresh reader bit (the last one is shared once 63 are taken).
+  std::uint64_t next_bit() { return std::uint64_t{1} << (bits_ < 63 ? bits_++ : 63); }
 
  private:
   std::mutex mu_;
   std::condition_variable cv_;
   std::uint64_t gen_ = 0;
+  std::uint64_t interest_ = kAll;
+  int bits_ = 1;  // bit 0: writers' matching
 };
 
 class Participant;
@@ -128,12 +156,14 @@ class Reader : public dds::DataReaderListener {
       ++received_;
       any = true;
     }
-    if (any && signal_) signal_->notify();
+    if (any && signal_) signal_->notify(bit_);
   }
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
     matched_.store(s.current_count);
     if (signal_) signal_->notify();
   }
+  /// This reader's bit, for Signal::wait_until's interest.
+  std::uint64_t bit() const { return bit_; }
   /// Moves every queued sample to `out` (appending); returns how many.
   std::size_t drain(std::vector<T>& out) {
     std::lock_guard<std::mutex> l(mu_);
@@ -155,6 +185,7 @@ class Reader : public dds::DataReaderListener {
   mutable std::mutex mu_;
   std::deque<T> q_;
   Signal* signal_ = nullptr;
+  std::uint64_t bit_ = Signal::kAll;
   std::atomic<int> matched_{0};
   std::atomic<long> received_{0};
 };
@@ -200,6 +231,7 @@ class Participant {
     register_type<P>();
     auto r = std::make_unique<Reader<T>>();
     r->signal_ = &signal_;
+    r->bit_ = signal_.next_bit();
     dds::TopicDescription* desc = get_topic<P>(topic);
     if (!filter.empty()) {
       const std::string name = topic + "|filtered|" + std::to_string(++filtered_count_);

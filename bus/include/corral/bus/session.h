@@ -63,6 +63,8 @@ class Session {
   void send_finish(std::int64_t tick, int code, const std::string& reason);
 
   Reader<msg::StatusMsg>& status_reader() { return *status_r_; }
+  /// The control reader's bit (a wait that must notice `finish` includes it).
+  std::uint64_t control_bit() const { return control_r_ ? control_r_->bit() : Signal::kAll; }
   Reader<msg::ReportMsg>& report_reader() { return *report_r_; }
 
  private:

@@ -61,6 +61,8 @@ class World {
 
   void update_centres();
   void observe_own(const Vehicle& me, Observation& out) const;
+  void observe_vehicles_noisy(const Vehicle& me, Observation& out) const;
+  void observe_obstacles(const Vehicle& me, Observation& out) const;
 
   Scenario s_;
   std::int64_t tick_ = 0;
