@@ -43,6 +43,7 @@ add_subdirectory(agents)
 add_subdirectory(idl)
 add_subdirectory(bus)
 add_subdirectory(tools)
+add_subdirectory(bench)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -71,9 +71,8 @@ int run_world(const ProcessArgs& a) {
   const bool lockstep = rs.clock == ClockMode::lockstep;
 
   const std::string dir = a.out.empty() ? std::string("runs/") + s.name + "-" + std::to_string(::getpid()) : a.out;
+  Session ses(a.bus, "world", -1);  // a bad --profile is found here, before any output
   fs::create_directories(dir);
-
-  Session ses(a.bus, "world", -1);
   Participant& p = ses.participant();
   using namespace msg;
   world::World w(s);

@@ -129,7 +129,13 @@ void World::observe(int id, Observation& out) const {
                                      : Vec2((v.pose.x - v.prev.x) * inv_dt, (v.pose.y - v.prev.y) * inv_dt);
         out.target = sg;
       }
-      out.vehicles.push_back(SensedVehicle{v.id, Pose{v.pose.x + 0.0, v.pose.y + 0.0, v.pose.theta}, v.radius_m});
+      // Written in place: a temporary copied in would be read back before its stores land.
+      SensedVehicle& sv = out.vehicles.emplace_back();
+      sv.id = v.id;
+      sv.pose.x = v.pose.x + 0.0;
+      sv.pose.y = v.pose.y + 0.0;
+      sv.pose.theta = v.pose.theta;
+      sv.radius_m = v.radius_m;
     }
   } else {
     observe_vehicles_noisy(me, out);
