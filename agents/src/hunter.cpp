@@ -197,7 +197,13 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
   const Wheels w = planar_to_wheels(u, cos_th, sin_th, b, s_.vehicle.wheel_base_m,
                                     s_.vehicle.max_wheel_speed_mps, s_.vehicle.max_turn_rate_radps,
                                     s_.vehicle.max_wheel_speed_mps);
-  out.command = WheelCommand{k, id_, w.v_r_mps, w.v_l_mps, u};
+  // Field by field: built whole, the command would be copied in through the stack, its
+  // two wheel speeds read back as one 16-byte load right behind two 8-byte stores.
+  out.command.tick = k;
+  out.command.id = id_;
+  out.command.v_r_mps = w.v_r_mps;
+  out.command.v_l_mps = w.v_l_mps;
+  out.command.u = u;
   out.shared.tick = k;
   out.shared.id = id_;
   out.shared.pose = obs.pose;

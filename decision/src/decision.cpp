@@ -7,6 +7,14 @@ namespace corral::decision {
 
 namespace {
 
+/// a == b for the few ids of a team, inline (std::vector's == calls memcmp).
+bool same_ids(const std::vector<int>& a, const std::vector<int>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i] != b[i]) return false;
+  return true;
+}
+
 /// Every run of a batch builds a Decision from the same rule text and hunters, and
 /// parsing is a pure function of the two: the last table parsed on this thread is reused.
 RuleTable parse_rules(const std::string& text, const std::vector<int>& hunter_ids) {
@@ -84,7 +92,7 @@ const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& liv
 
   const Stage previous = out_.tick >= 0 ? out_.stage : Stage::search;
   out_.tick = k;
-  if (out_.ids != live_ids) out_.ids = live_ids;  // the same hunters tick after tick
+  if (!same_ids(out_.ids, live_ids)) out_.ids = live_ids;  // the same hunters tick after tick
   out_.distance_m.clear();
   out_.mu.clear();
   const TargetEstimate* team = nullptr;  // the newest estimate, copied once below
@@ -101,8 +109,10 @@ const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& liv
     out_.team_estimate = *team;
   else
     out_.team_estimate.reset();
-  // In a loop of their own, so that the distances' square roots overlap.
-  for (const double d : out_.distance_m) out_.mu.push_back(fuzzify(s_.decision, d));
+  // In a loop of their own, so that the distances' square roots overlap; written in place
+  // (a returned array copied in would be read back before its stores land).
+  out_.mu.resize(out_.distance_m.size());
+  for (std::size_t i = 0; i < out_.mu.size(); ++i) fuzzify(s_.decision, out_.distance_m[i], out_.mu[i]);
 
   table_.evaluate(live_ids, out_.mu, ev_);
   const Evaluation& ev = ev_;

@@ -64,6 +64,12 @@ Memberships fuzzify(const DecisionSpec& spec, double distance_m) {
   return {trap(spec.S, distance_m), trap(spec.M, distance_m), trap(spec.L, distance_m)};
 }
 
+void fuzzify(const DecisionSpec& spec, double distance_m, Memberships& out) {
+  out[0] = trap(spec.S, distance_m);
+  out[1] = trap(spec.M, distance_m);
+  out[2] = trap(spec.L, distance_m);
+}
+
 // ---------------------------------------------------------------------------------------
 // Equality
 
@@ -404,6 +410,14 @@ double strength(const Program& p, const std::vector<Memberships>& mu) {
   }
 }
 
+/// a == b for the few ids of a team, inline (std::vector's == calls memcmp).
+bool same_ids(const std::vector<int>& a, const std::vector<int>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i] != b[i]) return false;
+  return true;
+}
+
 /// Whether two membership lists hold the same bits (a few words: compared inline).
 bool same_bits(const std::vector<Memberships>& a, const std::vector<Memberships>& b) {
   if (a.size() != b.size()) return false;
@@ -444,7 +458,7 @@ void RuleTable::evaluate(const std::vector<int>& ids, const std::vector<Membersh
     throw std::invalid_argument("RuleTable::evaluate: " + std::to_string(ids.size()) +
                                 " ids but " + std::to_string(mu.size()) + " memberships");
   }
-  if (ids != cached_ids_ || cached_.size() != rules_.size() || programs_.size() != rules_.size()) {
+  if (!same_ids(ids, cached_ids_) || cached_.size() != rules_.size() || programs_.size() != rules_.size()) {
     check_ids(ids, "RuleTable::evaluate");
     cached_.clear();
     programs_.clear();

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "corral/common/heading.h"
+
 namespace corral::world {
 
 double sinc(double a) {
@@ -20,10 +22,14 @@ Pose integrate_arc(const Pose& p, double v_r_mps, double v_l_mps, double wheel_b
   const double v = 0.5 * (v_r_mps + v_l_mps);           // Eq 2
   const double omega = (v_r_mps - v_l_mps) / wheel_base_m;  // Eq 2
   const double half = 0.5 * omega * dt_s;
+  // From the memo (heading.h): a vehicle that keeps its heading (the target driving
+  // straight, half rounding away) asks for the same angle every tick.
+  const CosSin heading = cos_sin(p.theta + half);
+  const double c = heading.c, s = heading.s;
   const double chord = v * dt_s * sinc(half);
   Pose q;
-  q.x = p.x + chord * std::cos(p.theta + half);
-  q.y = p.y + chord * std::sin(p.theta + half);
+  q.x = p.x + chord * c;
+  q.y = p.y + chord * s;
   q.theta = wrap_angle(p.theta + omega * dt_s);
   return q;
 }

@@ -53,7 +53,6 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
   for (std::size_t i = 1; i < nv; ++i) hunters[i].emplace(s, vs[i].id);
 
   std::vector<Observation> obs(nv);
-  WheelCommand target_cmd;
   std::vector<const WheelCommand*> cmd_ptr(nv, nullptr);
   std::vector<WheelCommand> hunter_cmds;
   std::vector<agents::HunterStep> steps(nv);  // each hunter's output of the tick
@@ -145,7 +144,7 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
         if (topo.arrives(*e, k, due)) inbox[index_of[static_cast<std::size_t>(e->to)]].post(due, hs.shared);
       dec.receive(hs.shared);
     }
-    target_cmd = target.step(obs[0]);
+    const WheelCommand target_cmd = target.step(obs[0]);  // lives to step 4 of this tick
     cmd_ptr[0] = &target_cmd;
 
     // Metrics and the trajectory of tick k (the stage that steered it: output k-1). They

@@ -20,10 +20,13 @@ struct CosSin {
 
 /// {std::cos(a), std::sin(a)}, from a small per-thread memo when `a` was seen recently.
 inline CosSin cos_sin(double a) {
+  // c and s apart: stored next to each other, the compiler would copy the pair that
+  // sincos has just written with one 16-byte load, which waits for both stores to land.
   struct Entry {
+    double c = 1.0;
     std::uint64_t bits = 0;
+    double s = 0.0;
     bool used = false;
-    CosSin v;
   };
   constexpr int kLog2Entries = 6;
   thread_local Entry memo[1 << kLog2Entries];
@@ -31,13 +34,14 @@ inline CosSin cos_sin(double a) {
   std::memcpy(&bits, &a, sizeof bits);
   Entry& e = memo[(bits * 0x9E3779B97F4A7C15ULL) >> (64 - kLog2Entries)];
   if (!e.used || e.bits != bits) {
-    // Both in one expression, as at every call site this replaces: the compiler makes
+    // Both from one argument, as at every call site this replaces: the compiler makes
     // them one sincos call.
-    e.v = CosSin{std::cos(a), std::sin(a)};
+    e.c = std::cos(a);
+    e.s = std::sin(a);
     e.bits = bits;
     e.used = true;
   }
-  return e.v;
+  return CosSin{e.c, e.s};
 }
 
 }  // namespace corral

@@ -35,6 +35,8 @@ double trapezoid(const FuzzySet& set, double x);
 /// Memberships of one hunter's distance to the target, indexed by Label.
 using Memberships = std::array<double, kLabelCount>;
 Memberships fuzzify(const DecisionSpec& spec, double distance_m);
+/// The same into `out` (the decision fills its per-hunter list in place).
+void fuzzify(const DecisionSpec& spec, double distance_m, Memberships& out);
 
 /// A rule-file error with its 1-based line and column in the rule text.
 struct RuleError : std::runtime_error {

@@ -82,6 +82,9 @@ class OutcomeTracker {
   bool done() const { return done_; }
 
  private:
+  /// capture_condition() on the tracker's squared-distance band.
+  bool capture_now(const Vec2& target, const std::vector<Vec2>& hunters) const;
+
   Scenario s_;
   std::int64_t hold_ticks_;
   std::int64_t last_tick_;
@@ -90,8 +93,6 @@ class OutcomeTracker {
   Outcome out_;
   std::array<std::int64_t, 3> stage_ticks_{0, 0, 0};
   std::vector<char> contact_;  // pair contact at the previous tick
-  bool capture_now(const Vec2& target, const std::vector<Vec2>& hunters) const;
-
   std::vector<Vec2> scratch_;
   std::vector<Vec2> centres_;   // obstacle centres at the evaluated tick
   // Squared-length forms of the distance tests (length_bound.h): the same answers
