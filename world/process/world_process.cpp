@@ -150,7 +150,6 @@ int run_world(const ProcessArgs& a) {
   std::vector<double> latency_ms, vehicle_ms, return_ms;
   long late = 0, missing = 0, zeroed = 0, bad_cmd = 0;
   std::vector<std::map<std::int64_t, WheelCommand>> pending(nv);  // commands by tick
-  sim::TickHasher hasher;
   std::int64_t k = 0;
   const double period_s = s.dt_s / (a.rate > 0 ? a.rate : 1.0);
   const auto rt0 = steady_clock::now();
@@ -311,18 +310,8 @@ int run_world(const ProcessArgs& a) {
       csv.row(k, static_cast<double>(k) * s.dt_s, vs[i].id, vs[i].pose, cmd_ptr[i],
               i == 0 ? "" : decision::to_string(steering.stage));
     if (a.trace_hash) {
-      hasher.reset();
-      hasher.add(k);
-      for (std::size_t i = 0; i < nv; ++i) {
-        hasher.add(vs[i].pose.x);
-        hasher.add(vs[i].pose.y);
-        hasher.add(vs[i].pose.theta);
-        if (cmd_ptr[i]) {
-          hasher.add(cmd_ptr[i]->v_r_mps);
-          hasher.add(cmd_ptr[i]->v_l_mps);
-        }
-      }
-      std::printf("trace %lld %016llx\n", static_cast<long long>(k), static_cast<unsigned long long>(hasher.value()));
+      std::printf("trace %lld %016llx\n", static_cast<long long>(k),
+                  static_cast<unsigned long long>(sim::TickHasher::of_tick(k, vs, cmd_ptr)));
     }
     w.step(cmd_ptr);
   }

@@ -25,6 +25,22 @@ void TickHasher::add(double v) {
   add(static_cast<std::int64_t>(bits));
 }
 
+std::uint64_t TickHasher::of_tick(std::int64_t k, const std::vector<world::Vehicle>& vs,
+                                  const std::vector<const WheelCommand*>& cmds) {
+  TickHasher h;
+  h.add(k);
+  for (std::size_t i = 0; i < vs.size(); ++i) {
+    h.add(vs[i].pose.x);
+    h.add(vs[i].pose.y);
+    h.add(vs[i].pose.theta);
+    if (i < cmds.size() && cmds[i]) {
+      h.add(cmds[i]->v_r_mps);
+      h.add(cmds[i]->v_l_mps);
+    }
+  }
+  return h.value();
+}
+
 void TickHasher::add(std::int64_t v) {
   auto u = static_cast<std::uint64_t>(v);
   for (int i = 0; i < 8; ++i) {
@@ -67,7 +83,6 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
     if (id >= index_of.size()) index_of.resize(id + 1, -1);
     index_of[id] = static_cast<int>(i);
   }
-  TickHasher hasher;
   SimResult res;
 
   for (std::int64_t k = 0;; ++k) {
@@ -160,18 +175,7 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
     // is output k).
     (void)dec.step(k, topo.live_ids());
     if (opt.on_tick_hash) {
-      hasher.reset();
-      hasher.add(k);
-      for (std::size_t i = 0; i < nv; ++i) {
-        hasher.add(vs[i].pose.x);
-        hasher.add(vs[i].pose.y);
-        hasher.add(vs[i].pose.theta);
-        if (cmd_ptr[i]) {
-          hasher.add(cmd_ptr[i]->v_r_mps);
-          hasher.add(cmd_ptr[i]->v_l_mps);
-        }
-      }
-      opt.on_tick_hash(k, hasher.value());
+      opt.on_tick_hash(k, TickHasher::of_tick(k, vs, cmd_ptr));
     }
 
     // Step 4: integrate to tick k+1.

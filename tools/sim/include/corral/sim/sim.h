@@ -9,9 +9,11 @@
 #include <cstdint>
 #include <functional>
 #include <ostream>
+#include <vector>
 
 #include "corral/common/scenario.h"
 #include "corral/world/outcome.h"
+#include "corral/world/world.h"
 
 namespace corral::sim {
 
@@ -41,6 +43,10 @@ class TickHasher {
   void add(std::int64_t v);
   std::uint64_t value() const { return h_; }
   void reset() { h_ = 0xcbf29ce484222325ULL; }
+  /// The hash of one tick: k, every vehicle's pose, and each command there is. The one
+  /// definition `corral sim --trace-hash` and `corral world --trace-hash` both print.
+  static std::uint64_t of_tick(std::int64_t k, const std::vector<world::Vehicle>& vs,
+                               const std::vector<const WheelCommand*>& cmds);
 
  private:
   std::uint64_t h_ = 0xcbf29ce484222325ULL;
