@@ -25,7 +25,8 @@ add_executable(corral
   cli/cmd_check.cpp
   cli/cmd_roles.cpp
   cli/cmd_launch.cpp
-  cli/cmd_bench_dds.cpp)
+  cli/cmd_bench_dds.cpp
+  cli/cmd_security.cpp)
 target_link_libraries(corral PRIVATE corral_sim corral_scenario)
 target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}")
 install(TARGETS corral RUNTIME DESTINATION bin)

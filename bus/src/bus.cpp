@@ -2,13 +2,18 @@
 #include "corral/bus/bus.h"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <mutex>
 
+#include "corral/bus/process.h"
 #include "corral/bus/tick_filter.h"
+#include "corralPubSubTypes.h"
 
 namespace corral::bus {
 
@@ -83,14 +88,79 @@ Participant::Participant(const BusOptions& opt) {
     q.wire_protocol().builtin.discovery_config.m_DiscoveryServers.push_back(server);
   }
   q.name(opt.name.empty() ? "corral" : opt.name);
-  participant_ = factory->create_participant(static_cast<dds::DomainId_t>(opt.domain), q);
-  if (!participant_) throw BusError("cannot create a DDS participant on domain " + std::to_string(opt.domain));
+  // DDS Security (security.h): the properties, then every check that can be made before
+  // the participant exists. A --profile that sets dds.sec.* asks for security too.
+  // CORRAL_SECURITY_SKIP_STATIC_CHECKS (tests only) leaves the checks after creation
+  // alone to catch a misspelled plugin: tests/integration/security_it.py.
+  const bool static_checks = std::getenv("CORRAL_SECURITY_SKIP_STATIC_CHECKS") == nullptr;
+  const bool profile_secure = sec::check_properties(q, static_checks);
+  if (!opt.security.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(opt.security, ec))
+      throw BusError("--security " + opt.security + ": no such key store (make one with `corral security init " +
+                         opt.security + "`)",
+                     true);
+    if (profile_secure)
+      throw BusError("--security " + opt.security + " and a --profile with dds.sec.* properties: use one of them", true);
+    sec::Files f = sec::files_for(opt.security, opt.security_identity);
+    sec::add_properties(q, f);
+    sec::check_properties(q, static_checks);
+  }
+  secure_ = profile_secure || !opt.security.empty();
+  monitor_ = std::make_unique<sec::Monitor>(opt.name.empty() ? std::string("corral") : opt.name);
+  if (secure_) {
+    // Handshake and governance errors are reported through the Fast DDS log: to stderr
+    // (the process log), never stdout (where --json's line goes last).
+    sec::route_fastdds_log(opt.name.empty() ? std::string("corral") : opt.name);
+  }
+  // No status in the mask: a participant listener must not take on_data_available from
+  // the readers (discovery and authentication callbacks come regardless).
+  participant_ = factory->create_participant(static_cast<dds::DomainId_t>(opt.domain), q, monitor_.get(),
+                                             dds::StatusMask::none());
+  if (!participant_) {
+    if (secure_) {
+      eprosima::fastdds::dds::Log::Flush();
+      throw BusError("DDS Security: the participant could not be created with the security plugins on "
+                     "(see the Fast DDS errors above)", true);
+    }
+    throw BusError("cannot create a DDS participant on domain " + std::to_string(opt.domain));
+  }
   static TickFilterFactory tick_filter;  // stateless; shared by every participant
   if (participant_->register_content_filter_factory(kTickFilterClass, &tick_filter) != ReturnCode_t::RETCODE_OK)
     throw BusError("cannot register the corral tick content filter");
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw BusError("cannot create a DDS publisher or subscriber");
+  if (secure_) check_access_control();
+}
+
+void Participant::check_access_control() {
+  // A misspelled or missing plugin leaves Fast DDS without access control, silently.
+  // Every corral permissions document denies this topic: a writer on it must be refused.
+  register_type<msg::StatusMsgPubSubType>();
+  sec::g_canary.store(true);
+  dds::TypeSupport ts(new msg::StatusMsgPubSubType());
+  dds::Topic* t = participant_->create_topic(sec::kCanaryTopic, ts.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+  dds::DataWriter* w = t ? publisher_->create_datawriter(t, dds::DATAWRITER_QOS_DEFAULT) : nullptr;
+  if (w) publisher_->delete_datawriter(w);
+  if (t) participant_->delete_topic(t);
+  eprosima::fastdds::dds::Log::Flush();  // the expected "not allowed" errors are consumed (and hidden)
+  sec::g_canary.store(false);
+  if (w) {
+    close();
+    throw BusError(std::string("DDS Security asked for but access control is not active: a writer on ") +
+                       sec::kCanaryTopic + ", which no permissions document grants, was allowed (is a plugin "
+                       "property misspelled?)",
+                   true);
+  }
+}
+
+void Participant::verify_authenticated() const {
+  if (!secure_) return;
+  if (monitor_->authorized() < 1)
+    throw BusError("DDS Security asked for, but this process matched its peers without authenticating any of them: "
+                   "authentication is not active",
+                   true);
 }
 
 Participant::~Participant() { close(); }

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "corral/bus/process.h"
 #include "corral/scenario/loader.h"
 
 namespace corral::bus {
@@ -19,8 +20,16 @@ std::string digest(const std::string& text) {
   return buf;
 }
 
+namespace {
+BusOptions with_identity(BusOptions o, const std::string& role, int vid) {
+  if (o.security_identity.empty()) o.security_identity = sec::identity_name(role, vid);
+  if (o.name.empty()) o.name = "corral " + (role == "vehicle" ? "vehicle " + std::to_string(vid) : role);
+  return o;
+}
+}  // namespace
+
 Session::Session(const BusOptions& opt, const std::string& role, int vid)
-    : p_(std::make_unique<Participant>(opt)), role_(role), vid_(vid) {
+    : p_(std::make_unique<Participant>(with_identity(opt, role, vid))), role_(role), vid_(vid) {
   using namespace msg;
   const TopicQos durable{true, 1};
   const TopicQos many{true, 256};
@@ -87,6 +96,9 @@ RunSettings Session::await_settings(const std::string& local_path, std::chrono::
 }
 
 void Session::status(int state, const std::string& detail) {
+  // Ready means matched with the peers: with security on, they must have been
+  // authenticated (a plugin left off by a misspelling would match them in the clear).
+  if (state == kReady) verify_security();
   msg::StatusMsg m;
   m.role(role_);
   m.vid(vid_);
@@ -99,12 +111,54 @@ void Session::status(int state, const std::string& detail) {
   status_w_->write(m);
 }
 
+void Session::verify_security() {
+  p_->verify_authenticated();
+  if (p_->secure() && !security_logged_) {
+    security_logged_ = true;
+    log_line(role_ == "vehicle" ? "vehicle " + std::to_string(vid_) : role_,
+             "DDS Security on (PKI-DH, Access-Permissions, AES-GCM-GMAC): " +
+                 std::to_string(p_->monitor().authorized()) + " remote participants authenticated, " +
+                 std::to_string(p_->monitor().unauthorized()) + " refused");
+  }
+}
+
+nlohmann::json Session::security_json() const {
+  const auto& mon = p_->monitor();
+  nlohmann::json senders = nlohmann::json::object();
+  for (const auto& [id, n] : mon.samples_by_sender()) senders[id] = n;
+  nlohmann::json names = nlohmann::json::object();
+  for (const auto& [id, n] : mon.names()) names[id] = n;
+  nlohmann::json j = {{"secure", p_->secure()},
+                      {"guid_prefix", participant_prefix()},
+                      {"samples_by_sender", senders},
+                      {"participant_names", names}};
+  if (p_->secure()) {
+    j["authenticated"] = mon.authorized();
+    j["refused"] = mon.unauthorized();
+  }
+  return j;
+}
+
+std::string Session::participant_prefix() const {
+  sec::Prefix pr;
+  const auto& g = p_->raw()->guid();
+  std::copy(g.guidPrefix.value, g.guidPrefix.value + 12, pr.begin());
+  return sec::to_string(pr);
+}
+
 void Session::report(const std::string& json) {
   if (!report_w_) return;
   msg::ReportMsg m;
   m.role(role_);
   m.vid(vid_);
-  m.json(json);
+  // Every report carries the DDS-level senders and security state (docs/SECURITY.md).
+  auto j = nlohmann::json::parse(json, nullptr, false);
+  if (j.is_object()) {
+    j["dds"] = security_json();
+    m.json(j.dump());
+  } else {
+    m.json(json);
+  }
   report_w_->write(m);
 }
 

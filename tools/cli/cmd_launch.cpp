@@ -40,6 +40,7 @@ struct LaunchArgs {
   bool json = false;
   std::vector<std::string> sets;
   std::string profile;
+  std::string security;
   int startup_s = 60;
   bool quiet = false;
 };
@@ -153,6 +154,7 @@ int launch(LaunchArgs& a) {
   // Bad input is found here, before any process starts or anything is written.
   const Scenario s = load_scenario(a.scenario, a.sets);
   if (!a.clock.empty() && !clock_from_string(a.clock)) throw BadInput("--clock " + a.clock + ": expected realtime or lockstep");
+  if (!a.security.empty()) check_key_store(a.security, s);  // before anything starts
   int lock_fd = -1;
   const int domain = a.domain >= 0 ? a.domain : pick_domain(lock_fd);
   const std::string dir = make_out_dir(a.out, s.name);
@@ -162,6 +164,7 @@ int launch(LaunchArgs& a) {
 
   std::vector<std::string> common = {"--domain", std::to_string(domain), "--startup-timeout", std::to_string(a.startup_s)};
   if (!a.profile.empty()) common.insert(common.end(), {"--profile", a.profile});
+  if (!a.security.empty()) common.insert(common.end(), {"--security", a.security});
   std::vector<std::unique_ptr<Child>> kids;
   auto add = [&](const std::string& name, std::vector<std::string> args) {
     auto c = std::make_unique<Child>();
@@ -251,6 +254,11 @@ int launch(LaunchArgs& a) {
     signal_all(SIGKILL, true);
     wait_all(seconds(2));
     rc = kFault;
+    // A process that refused to start on bad input (a bad key store, security not
+    // active) makes the launch bad input too.
+    for (auto& c : kids)
+      if (c->exited && WIFEXITED(c->status) && WEXITSTATUS(c->status) == kBadInput && failure.find(c->name) == 0)
+        rc = kBadInput;
   } else {
     wait_all(seconds(5));  // the others finish on the world's word
     if (!all_exited()) {
@@ -308,6 +316,9 @@ void add_launch(CLI::App& app) {
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
   cmd->add_option("--set", a->sets, "override a scenario key, KEY=VALUE (repeatable; the world's)");
   cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file for every process")->check(CLI::ExistingFile);
+  cmd->add_option("--security", a->security,
+                  "DDS Security key store (`corral security init DIR`), passed to every process as\n"
+                  "--security DIR; every identity's files are checked before anything starts");
   cmd->add_option("--startup-timeout", a->startup_s, "seconds for every process to match (default 60)");
   cmd->add_flag("--json", a->json, "print result.json's object last");
   cmd->add_flag("-q,--quiet", a->quiet, "do not echo the processes' output (it is still in the logs)");

@@ -28,6 +28,10 @@ void common_options(CLI::App* cmd, RoleArgs& r, bool world) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--discovery-server", r.p.bus.discovery_server,
                   "HOST:PORT of a Fast DDS discovery server (`fastdds discovery -i 0 -l HOST -p PORT`)");
+  cmd->add_option("--security", r.p.bus.security,
+                  "DDS Security key store made by `corral security init DIR`: turns on the builtin\n"
+                  "PKI-DH, Access-Permissions and AES-GCM-GMAC plugins with this process's identity\n"
+                  "(docs/SECURITY.md); security asked for and not active is an error (exit 2)");
   cmd->add_option("--startup-timeout", r.startup_s, "seconds to wait for the other processes (default 60)")
       ->check(CLI::Range(1, 3600));
   cmd->add_option("--stall-timeout", r.stall_s, "lockstep: seconds without progress before a fault (default 30)")

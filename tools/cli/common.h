@@ -39,6 +39,10 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 /// A fresh output folder: `out` when given (created), else runs/NAME-YYYYmmdd-HHMMSS.
 std::string make_out_dir(const std::string& out, const std::string& name);
 
+/// Every identity a launch of `s` starts, checked in the key store DIR (cmd_security.cpp).
+/// @throws BadInput naming the file and what is wrong.
+void check_key_store(const std::string& dir, const Scenario& s);
+
 /// True when standard error is a terminal (progress bars).
 bool stderr_is_tty();
 

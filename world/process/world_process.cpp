@@ -124,6 +124,12 @@ int run_world(const ProcessArgs& a) {
     ses.send_finish(-1, kExitSignal, "interrupted");
     return kExitSignal;
   }
+  try {
+    ses.verify_security();  // matched peers must have been authenticated (security.h)
+  } catch (const BusError&) {
+    ses.send_finish(-1, kExitBadInput, "DDS Security not active");
+    throw;
+  }
   const auto t_start = steady_clock::now();
   log_line(who, "every process is ready: started at tick 0");
 
@@ -363,6 +369,7 @@ int run_world(const ProcessArgs& a) {
   if (!vehicle_ms.empty())
     run["loop_breakdown_ms"] = {{"obs_to_command_sent_p50", percentile(vehicle_ms, 0.5)},
                                 {"command_to_world_p50", percentile(return_ms, 0.5)}};
+  run["dds"] = ses.security_json();
   if (!lockstep) run["rate"] = a.rate;
   if (fault) run["fault"] = fault_reason;
   res["run"] = run;

@@ -29,6 +29,8 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "corral/bus/security.h"
+
 namespace corral::bus {
 
 namespace dds = eprosima::fastdds::dds;
@@ -46,6 +48,8 @@ struct BusOptions {
   std::string profile;           ///< Fast DDS XML profiles file; its default participant profile
   std::string discovery_server;  ///< HOST:PORT, a Fast DDS discovery server (client mode)
   std::string name;              ///< participant name, e.g. "corral vehicle 3"
+  std::string security;          ///< --security DIR: a key store of `corral security init` ("" : off)
+  std::string security_identity; ///< the identity in it: world, decision, target, vehicle-N
 };
 
 /// What a topic needs: durability, depth.
@@ -151,6 +155,7 @@ class Reader : public dds::DataReaderListener {
     bool any = false;
     while (r->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
+      if (monitor_) monitor_->count_sample(info.publication_handle);
       std::lock_guard<std::mutex> l(mu_);
       q_.push_back(sample);
       ++received_;
@@ -185,6 +190,7 @@ class Reader : public dds::DataReaderListener {
   mutable std::mutex mu_;
   std::deque<T> q_;
   Signal* signal_ = nullptr;
+  sec::Monitor* monitor_ = nullptr;
   std::uint64_t bit_ = Signal::kAll;
   std::atomic<int> matched_{0};
   std::atomic<long> received_{0};
@@ -200,6 +206,13 @@ class Participant {
 
   Signal& signal() { return signal_; }
   dds::DomainParticipant* raw() { return participant_; }
+  /// True when DDS Security is on (--security, or dds.sec.* properties in --profile).
+  bool secure() const { return secure_; }
+  /// Samples taken per remote participant, authentication events (security.h).
+  const sec::Monitor& monitor() const { return *monitor_; }
+  /// With security on: throws BusError (bad_input) unless at least one remote
+  /// participant was authenticated (call once the process has matched its peers).
+  void verify_authenticated() const;
 
   /// Registers type P (a fastddsgen PubSubType) once.
   template <class P>
@@ -231,6 +244,7 @@ class Participant {
     register_type<P>();
     auto r = std::make_unique<Reader<T>>();
     r->signal_ = &signal_;
+    r->monitor_ = monitor_.get();
     r->bit_ = signal_.next_bit();
     dds::TopicDescription* desc = get_topic<P>(topic);
     if (!filter.empty()) {
@@ -264,7 +278,11 @@ class Participant {
   dds::DataWriterQos writer_qos(const TopicQos& q) const;
   dds::DataReaderQos reader_qos(const TopicQos& q) const;
 
+  void check_access_control();
+
   Signal signal_;
+  std::unique_ptr<sec::Monitor> monitor_;  // the participant listener; outlives the participant
+  bool secure_ = false;
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;

@@ -15,6 +15,7 @@
 #include "corralPubSubTypes.h"
 #include "corral/bus/bus.h"
 #include "corral/common/scenario.h"
+#include <nlohmann/json.hpp>
 
 namespace corral::bus {
 
@@ -52,6 +53,13 @@ class Session {
                              const std::atomic<bool>& stop);
 
   void status(int state, const std::string& detail = {});
+  /// With security on: throws BusError (bad_input) unless a peer was authenticated;
+  /// logs the security state once. Called by status(kReady); the world calls it itself.
+  void verify_security();
+  /// {"secure", "guid_prefix", "samples_by_sender", "participant_names", ...}: added to
+  /// every report as "dds", and by the world under run.dds.
+  nlohmann::json security_json() const;
+  std::string participant_prefix() const;
   void report(const std::string& json);
 
   /// True once the world said finish (or abort); its tick and code.
@@ -79,6 +87,7 @@ class Session {
   std::unique_ptr<Reader<msg::ControlMsg>> control_r_;
   std::unique_ptr<Writer<msg::ReportMsg>> report_w_;
   std::unique_ptr<Reader<msg::ReportMsg>> report_r_;
+  bool security_logged_ = false;
   bool finished_ = false;
   std::int64_t finish_tick_ = -1;
   int finish_code_ = 0;
