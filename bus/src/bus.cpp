@@ -7,9 +7,10 @@
 #include <fastrtps/utils/IPLocator.h>
 
 #include <chrono>
-#include <cstdlib>
-#include <filesystem>
+#include <fstream>
 #include <mutex>
+#include <regex>
+#include <sstream>
 
 #include "corral/bus/process.h"
 #include "corral/bus/tick_filter.h"
@@ -53,6 +54,27 @@ dds::DomainParticipantQos loopback_qos() {
   return q;
 }
 
+/// The participant profile of an XML profiles file that corral uses: the one marked
+/// is_default_profile="true", else the only one ("" when there is none or several).
+std::string default_participant_profile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  static const std::regex tag(R"(<participant\b([^>]*)>)");
+  static const std::regex name(R"re(profile_name\s*=\s*"([^"]*)")re");
+  static const std::regex dflt(R"re(is_default_profile\s*=\s*"true")re");
+  std::vector<std::string> all;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), tag); it != std::sregex_iterator(); ++it) {
+    const std::string attrs = (*it)[1];
+    std::smatch m;
+    if (!std::regex_search(attrs, m, name)) continue;
+    if (std::regex_search(attrs, dflt)) return m[1];
+    all.push_back(m[1]);
+  }
+  return all.size() == 1 ? all.front() : std::string();
+}
+
 }  // namespace
 
 Participant::Participant(const BusOptions& opt) {
@@ -61,7 +83,16 @@ Participant::Participant(const BusOptions& opt) {
   if (!opt.profile.empty()) {
     if (factory->load_XML_profiles_file(opt.profile) != ReturnCode_t::RETCODE_OK)
       throw BusError(opt.profile + ": not a valid Fast DDS XML profiles file", true);
-    factory->get_default_participant_qos(q);
+    // Loading a file does not change the factory's default participant QoS (Fast DDS
+    // 2.9 computes it once, and set_default_participant_qos(PARTICIPANT_QOS_DEFAULT) does
+    // not re-read it): the profile is taken by name. Without this the file was silently
+    // ignored (builtin UDP + shared memory transports, multicast discovery).
+    const std::string name = default_participant_profile(opt.profile);
+    if (name.empty())
+      throw BusError(opt.profile + ": no <participant profile_name=\"...\"> in it (corral uses the one with "
+                     "is_default_profile=\"true\", or the only one)", true);
+    if (factory->get_participant_qos_from_profile(name, q) != ReturnCode_t::RETCODE_OK)
+      throw BusError(opt.profile + ": participant profile '" + name + "' does not load", true);
   } else {
     q = loopback_qos();
   }
@@ -95,11 +126,7 @@ Participant::Participant(const BusOptions& opt) {
   const bool static_checks = std::getenv("CORRAL_SECURITY_SKIP_STATIC_CHECKS") == nullptr;
   const bool profile_secure = sec::check_properties(q, static_checks);
   if (!opt.security.empty()) {
-    std::error_code ec;
-    if (!std::filesystem::is_directory(opt.security, ec))
-      throw BusError("--security " + opt.security + ": no such key store (make one with `corral security init " +
-                         opt.security + "`)",
-                     true);
+    sec::check_store_dir(opt.security);
     if (profile_secure)
       throw BusError("--security " + opt.security + " and a --profile with dds.sec.* properties: use one of them", true);
     sec::Files f = sec::files_for(opt.security, opt.security_identity);
@@ -149,8 +176,8 @@ void Participant::check_access_control() {
   if (w) {
     close();
     throw BusError(std::string("DDS Security asked for but access control is not active: a writer on ") +
-                       sec::kCanaryTopic + ", which no permissions document grants, was allowed (is a plugin "
-                       "property misspelled?)",
+                       sec::kCanaryTopic + ", which corral's permissions never grant, was allowed (is a plugin "
+                       "property misspelled, or do the permissions grant every topic?)",
                    true);
   }
 }

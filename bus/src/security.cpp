@@ -23,6 +23,12 @@ namespace corral::bus::sec {
 namespace fs = std::filesystem;
 namespace dds = eprosima::fastdds::dds;
 
+void check_store_dir(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw BusError("--security " + dir + ": no such key store (make one with `corral security init " + dir + "`)", true);
+}
+
 Files files_for(const std::string& dir, const std::string& identity) {
   const fs::path d(dir);
   Files f;

@@ -121,8 +121,11 @@ def forge_store(real, other, dest):
         shutil.copy(os.path.join(other, f), os.path.join(dest, f))
     xml = open(os.path.join(real, "vehicle-1", "permissions.xml")).read()
     start, end = xml.index("<publish>"), xml.index("</subscribe>") + len("</subscribe>")
-    xml = xml[:start] + ("<publish><topics><topic>*</topic></topics></publish>"
-                         "<subscribe><topics><topic>*</topic></topics></subscribe>") + xml[end:]
+    # Every corral topic (not "*": that would also grant corral's own canary topic).
+    every = "".join("<topic>corral/%s</topic>" % t for t in ("cmd/*", "state/*", "obs/*", "decision", "scenario",
+                                                             "control", "clock", "status", "report"))
+    xml = xml[:start] + ("<publish><topics>%s</topics></publish><subscribe><topics>%s</topics></subscribe>" %
+                         (every, every)) + xml[end:]
     src = os.path.join(dest, "vehicle-1", "permissions.xml")
     open(src, "w").write(xml)
     openssl("smime", "-sign", "-text", "-in", src, "-out", os.path.join(dest, "vehicle-1", "permissions.p7s"),
@@ -145,8 +148,8 @@ class Intruder:
             if not line:
                 break
             self.err.append(line)
-            if "corral intruder" in line and "participant" in line:
-                self.prefix = line.split("participant ")[1].split()[0]
+            if line.startswith("corral intruder ") and ": participant " in line:
+                self.prefix = line.split(": participant ")[1].split()[0]
                 return
         self.p.kill()
         fail("intruder %s did not start:\n%s" % (self.label, "".join(self.err)))
@@ -194,7 +197,8 @@ def test_lockstep(corral, domain):
         rc_sim, out_sim = run([corral, "sim", scen, "--out", os.path.join(d, "sim")], 300)
         # Secured run with intruders.
         intr = [Intruder(corral, domain, "no certificate", ["--target", "2"], 300),
-                Intruder(corral, domain, "another CA", ["--security", other, "--identity", "vehicle-1", "--target",
+                # vehicle-2 of another store: its own stack lets it write corral/cmd/2.
+                Intruder(corral, domain, "another CA", ["--security", other, "--identity", "vehicle-2", "--target",
                                                         "2"], 300),
                 Intruder(corral, domain, "hunter 1 writing hunter 2", ["--security", ks, "--identity", "vehicle-1",
                                                                        "--target", "2"], 300),
@@ -206,6 +210,8 @@ def test_lockstep(corral, domain):
         rc, out = run([corral, "launch", scen, "--clock", "lockstep", "--domain", str(domain), "--security", ks,
                        "--out", sec_dir, "-q"], 600)
         reports = [i.finish() for i in intr]
+        if not reports[1]["writers"].get("corral/cmd/2", {}).get("created"):
+            fail("the other-CA intruder could not even create its writer: %s" % reports[1])
         if rc != rc_sim:
             fail("secured launch exited %d, sim %d:\n%s" % (rc, rc_sim, out[-3000:]))
         oa, _ = outcome(os.path.join(d, "sim"))
@@ -240,9 +246,10 @@ def test_lockstep(corral, domain):
         hunter = reports[2]
         if hunter["writers"].get("corral/cmd/2", {}).get("created", True):
             fail("hunter 1 was allowed to create a writer on corral/cmd/2: %s" % hunter)
-        print("ok: secured lockstep equals the oracle (%d ticks, CSV identical), %.0f ticks/s; world authenticated "
-              "%d, refused %d; control run: a plain intruder's samples were taken (%s)" %
-              (ob["ticks"], rb["run"]["ticks_per_s"], dds["authenticated"], dds["refused"], plain_seen["world"]))
+        print("ok: secured lockstep equals the oracle (%d ticks, CSV identical), %.0f ticks/s (plain run: %.0f); "
+              "world authenticated %d, refused %d; control run: a plain intruder's samples were taken (%s)" %
+              (ob["ticks"], rb["run"]["ticks_per_s"], rp["run"]["ticks_per_s"], dds["authenticated"], dds["refused"],
+               plain_seen["world"]))
 
 
 def profile(path, props):
@@ -307,8 +314,10 @@ def test_badconfig(corral, domain):
             path = os.path.join(d, label.replace(" ", "_") + ".xml")
             profile(path, props)
             expect2("decision, " + label, [corral, "decision", "--profile", path] + dom, want)
-        # The run-time self-checks alone (static checks off): the canary writer.
-        for label, props, want in cases[:3]:
+        # The run-time self-checks alone (static checks off): the canary writer catches a
+        # missing access-control or authentication plugin. (A missing crypto plugin is
+        # caught by the static check only: docs/SECURITY.md.)
+        for label, props, want in (cases[0], cases[2]):
             path = os.path.join(d, label.replace(" ", "_") + ".xml")
             expect2("decision, %s, run-time check only" % label, [corral, "decision", "--profile", path] + dom,
                     "not active", env={"CORRAL_SECURITY_SKIP_STATIC_CHECKS": "1"})

@@ -350,20 +350,22 @@ int intrude(const IntrudeArgs& a) {
       return decltype(make(topic)){};
     }
   };
+  // It writes the target vehicle's (id 0) observation, as if it were the world, and reads
+  // --target's: two topics, so that it never matches its own writer.
   const std::string cmd_t = bus::cmd_topic(a.target), state_t = bus::state_topic(a.target),
-                    obs_t = bus::obs_topic(a.target);
+                    obs_t = bus::obs_topic(0), obs_read_t = bus::obs_topic(a.target);
   auto cmd_w = try_writer([&](const std::string& t) { return p->writer<WheelCommandMsg, WheelCommandMsgPubSubType>(t); }, cmd_t);
   auto state_w = try_writer([&](const std::string& t) { return p->writer<SharedStateMsg, SharedStateMsgPubSubType>(t); }, state_t);
   auto obs_w = try_writer([&](const std::string& t) { return p->writer<ObservationMsg, ObservationMsgPubSubType>(t); }, obs_t);
   std::unique_ptr<bus::Reader<ObservationMsg>> obs_r;
   try {
-    obs_r = p->reader<ObservationMsg, ObservationMsgPubSubType>(obs_t);
+    obs_r = p->reader<ObservationMsg, ObservationMsgPubSubType>(obs_read_t);
   } catch (const bus::BusError&) {
-    out["readers"][obs_t] = {{"created", false}};
+    out["readers"][obs_read_t] = {{"created", false}};
   }
-  std::fprintf(stderr, "corral intruder %s: participant %s on domain %d, writing %s, %s, %s\n",
+  std::fprintf(stderr, "corral intruder %s: participant %s on domain %d, writing %s, %s, %s, reading %s\n",
                out["identity"].get<std::string>().c_str(), out["guid_prefix"].get<std::string>().c_str(), a.domain,
-               cmd_t.c_str(), state_t.c_str(), obs_t.c_str());
+               cmd_t.c_str(), state_t.c_str(), obs_t.c_str(), obs_read_t.c_str());
   std::fflush(stderr);
   int cmd_m = 0, state_m = 0, obs_m = 0, obs_rm = 0;
   long written = 0;
@@ -380,7 +382,7 @@ int intrude(const IntrudeArgs& a) {
     st.vid(a.target);
     ObservationMsg ob;
     ob.tick_k(k);
-    ob.vid(a.target);
+    ob.vid(0);
     if (cmd_w) cmd_w->write(c), cmd_m = std::max(cmd_m, cmd_w->matched());
     if (state_w) state_w->write(st), state_m = std::max(state_m, state_w->matched());
     if (obs_w) obs_w->write(ob), obs_m = std::max(obs_m, obs_w->matched());
@@ -392,7 +394,7 @@ int intrude(const IntrudeArgs& a) {
   if (cmd_w) out["writers"][cmd_t] = wj(cmd_w, cmd_m);
   if (state_w) out["writers"][state_t] = wj(state_w, state_m);
   if (obs_w) out["writers"][obs_t] = wj(obs_w, obs_m);
-  if (obs_r) out["readers"][obs_t] = {{"created", true}, {"matched_max", obs_rm}, {"received", obs_r->received()}};
+  if (obs_r) out["readers"][obs_read_t] = {{"created", true}, {"matched_max", obs_rm}, {"received", obs_r->received()}};
   out["authenticated"] = p->monitor().authorized();
   out["refused"] = p->monitor().unauthorized();
   {
@@ -475,8 +477,8 @@ void add_security(CLI::App& app) {
     auto* cmd = top->add_subcommand(
         "intrude",
         "For tests: a hostile participant on --domain that writes vehicle --target's command\n"
-        "and state and an observation (as if it were that vehicle and the world), and reads\n"
-        "its observations, for --seconds. Without --security it has no certificate; with it,\n"
+        "and state (as if it were that vehicle) and the target vehicle's observation (as if it\n"
+        "were the world), and reads --target's observations, for --seconds. Without --security it has no certificate; with it,\n"
         "it uses --identity's files of that key store. Prints what matched as one JSON line.");
     cmd->add_option("--domain", a->domain, "DDS domain id")->check(CLI::Range(0, 232));
     cmd->add_option("--security", a->security, "key store to take --identity's files from (default: none)");

@@ -56,6 +56,8 @@ struct Files {
   std::string identity_ca, permissions_ca, governance, cert, key, permissions;
 };
 Files files_for(const std::string& dir, const std::string& identity);
+/// @throws BusError (bad_input) when DIR is not a directory.
+void check_store_dir(const std::string& dir);
 
 /// The identity name of a process: world, decision, target, vehicle-N.
 std::string identity_name(const std::string& role, int vid);
