@@ -174,6 +174,40 @@ TEST(IntegrateArc, MatchesFineRk4ReferenceIncludingOmegaToZero) {
   }
 }
 
+TEST(IntegrateArc, SmallHalfAngleSeriesIsAsAccurateAsLibm) {
+  // Given half angles omega dt / 2 swept geometrically from 1e-12 to 0.3 rad, both
+  // signs, across the 0.125 rad bound below which integrate_arc takes cos and sin of
+  // theta + half by the angle sum and a series (kinematics.cpp), at several headings.
+  // When one step is integrated. Then the displacement equals the exact arc evaluated in
+  // long double to 8 ulp of its length, on both sides of the bound alike (libm's own
+  // cos/sin are within 1 ulp; the angle sum adds a few roundings).
+  const double dt = 0.05, v = 0.4;
+  std::vector<double> halves;
+  for (double h = 1e-12; h < 0.3; h *= 1.37) halves.push_back(h);
+  for (double h : {0.125, std::nextafter(0.125, 0.0), std::nextafter(0.125, 1.0), 0.124, 0.126}) halves.push_back(h);
+  for (double h : halves) {
+    for (double sign : {1.0, -1.0}) {
+      for (double theta : {0.0, 0.3, 1.5707963267948966, 3.1, -2.0, -3.14159}) {
+        const double half = sign * h;
+        const double omega = 2.0 * half / dt;
+        const double vr = v + 0.5 * omega * kWheelBase, vl = v - 0.5 * omega * kWheelBase;
+        const Pose p{0.0, 0.0, theta};  // at the origin, q.x and q.y are the displacement itself
+        const Pose q = integrate_arc(p, vr, vl, kWheelBase, dt);
+        // The same v, omega and half as integrate_arc computes them, then long double.
+        const double vv = 0.5 * (vr + vl), om = (vr - vl) / kWheelBase, hh = 0.5 * om * dt;
+        const long double H = hh, T = theta;
+        const long double sincl = H == 0 ? 1.0L : std::sin(H) / H;
+        const long double chord = static_cast<long double>(vv) * dt * sincl;
+        const long double dx = chord * std::cos(T + H), dy = chord * std::sin(T + H);
+        SCOPED_TRACE(testing::Message() << "half=" << half << " theta=" << theta);
+        const double tol = 8.0 * kEps * static_cast<double>(std::fabs(chord));
+        EXPECT_NEAR(q.x, static_cast<double>(dx), tol);
+        EXPECT_NEAR(q.y, static_cast<double>(dy), tol);
+      }
+    }
+  }
+}
+
 TEST(IntegrateArc, ThetaIsWrappedIntoHalfOpenInterval) {
   // Given theta = 3.0 and v_r = 1.15, v_l = 0: omega = 1.15 / 0.23 = 5 rad/s, over
   // dt = 0.1 s. Then theta = 3.5 would exceed pi and is wrapped to 3.5 - 2 pi =

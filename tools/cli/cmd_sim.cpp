@@ -3,6 +3,7 @@
 // corral bench-sim: hunter-steps per second of the simulation step without I/O.
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -224,27 +225,46 @@ void add_sim(CLI::App& app) {
 void add_bench_sim(CLI::App& app) {
   auto scenario = std::make_shared<std::string>();
   auto seconds = std::make_shared<double>(3.0);
+  auto runs_fixed = std::make_shared<long long>(0);
   auto* cmd = app.add_subcommand(
       "bench-sim",
       "Measure the oracle's simulation step without I/O: hunter-steps per second on one\n"
       "core, running SCENARIO (default paper-5.2: 4 hunters, 2 obstacles) repeatedly.");
   cmd->add_option("SCENARIO", *scenario, "scenario YAML file");
   cmd->add_option("--seconds", *seconds, "how long to measure (s)")->check(CLI::Range(0.1, 600.0));
+  cmd->add_option("--runs", *runs_fixed,
+                  "measure exactly N runs instead of a time (a fixed workload, e.g. for\n"
+                  "`valgrind --tool=callgrind`, whose instruction counts do not depend on load)")
+      ->check(CLI::Range(1LL, 100000000LL));
   cmd->callback([=] {
     const Scenario s = load_scenario(*scenario, {});
     std::int64_t steps = 0, runs = 0;
-    double wall = 0;
-    // Warm-up run, then whole runs until the time is spent.
+    // Two clocks: the wall time of the loop and the CPU time of this thread. On a shared
+    // machine the wall time also counts the time other processes held the core; the
+    // thread's CPU time is the one-core cost of the runs alone.
+    const auto thread_cpu_s = [] {
+      timespec ts{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+      return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+    };
+    // Warm-up run, then whole randomized runs (set-up included) until the time is spent.
     (void)sim::run_oracle(s);
-    while (wall < *seconds) {
+    const auto wall0 = std::chrono::steady_clock::now();
+    const double cpu0 = thread_cpu_s();
+    double wall = 0;
+    while (*runs_fixed > 0 ? runs < *runs_fixed : wall < *seconds) {
       const auto r = sim::run_oracle(randomized_trial(s, static_cast<int>(runs)));
       steps += r.stats.hunter_steps;
-      wall += r.stats.wall_s;
       ++runs;
+      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     }
-    std::printf("bench-sim %s: %lld runs, %lld hunter-steps in %.3f s: %.3g hunter-steps/s (%zu hunters, %zu obstacles)\n",
-                s.name.c_str(), static_cast<long long>(runs), static_cast<long long>(steps), wall,
-                static_cast<double>(steps) / wall, s.hunters.size(), s.obstacles.size());
+    const double cpu = thread_cpu_s() - cpu0;
+    std::printf("bench-sim %s: %lld runs, %lld hunter-steps (%zu hunters, %zu obstacles)\n"
+                "  one core, CPU time:  %.3f s  %.3g hunter-steps/s\n"
+                "  wall time:          %.3f s  %.3g hunter-steps/s (%.0f %% of the core was ours)\n",
+                s.name.c_str(), static_cast<long long>(runs), static_cast<long long>(steps),
+                s.hunters.size(), s.obstacles.size(), cpu, static_cast<double>(steps) / cpu, wall,
+                static_cast<double>(steps) / wall, 100.0 * cpu / wall);
     g_exit = kOk;
   });
 }

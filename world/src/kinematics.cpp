@@ -17,16 +17,48 @@ double sinc(double a) {
   return std::sin(a) / a;
 }
 
+namespace {
+
+/// sin(a) / a and cos(a) for |a| <= kSmallHalf by their Taylor series to the a^12 term,
+/// in Horner form (fixed order, no contraction: the same bits on every machine). At the
+/// bound the first term left out is below 3e-22 relative, far under half an ulp, so both
+/// are as accurate as libm's (within an ulp, see kinematics_test).
+constexpr double kSmallHalf = 0.125;
+
+inline void small_sinc_cos(double a, double& sinc_a, double& cos_a) {
+  const double a2 = a * a;
+  sinc_a = 1.0 + a2 * (-1.0 / 6.0 + a2 * (1.0 / 120.0 + a2 * (-1.0 / 5040.0 +
+           a2 * (1.0 / 362880.0 + a2 * (-1.0 / 39916800.0 + a2 * (1.0 / 6227020800.0))))));
+  cos_a = 1.0 + a2 * (-0.5 + a2 * (1.0 / 24.0 + a2 * (-1.0 / 720.0 + a2 * (1.0 / 40320.0 +
+          a2 * (-1.0 / 3628800.0 + a2 * (1.0 / 479001600.0))))));
+}
+
+}  // namespace
+
 Pose integrate_arc(const Pose& p, double v_r_mps, double v_l_mps, double wheel_base_m,
                    double dt_s) {
   const double v = 0.5 * (v_r_mps + v_l_mps);           // Eq 2
   const double omega = (v_r_mps - v_l_mps) / wheel_base_m;  // Eq 2
   const double half = 0.5 * omega * dt_s;
-  // From the memo (heading.h): a vehicle that keeps its heading (the target driving
-  // straight, half rounding away) asks for the same angle every tick.
-  const CosSin heading = cos_sin(p.theta + half);
-  const double c = heading.c, s = heading.s;
-  const double chord = v * dt_s * sinc(half);
+  double c, s, sinc_half;
+  if (std::fabs(half) <= kSmallHalf) {
+    // The usual step (|omega dt / 2| is at most omega_max dt / 2): cos and sin of
+    // theta + half by the angle sum, from cos and sin of theta itself, which this tick's
+    // observation of the vehicle asked for already (heading.h memo), and a short series
+    // for the half angle. No trigonometric call. (docs/MODEL-CHOICES.md: arc step.)
+    const CosSin h = cos_sin(p.theta);
+    double cos_half;
+    small_sinc_cos(half, sinc_half, cos_half);
+    const double sin_half = half * sinc_half;
+    c = h.c * cos_half - h.s * sin_half;
+    s = h.s * cos_half + h.c * sin_half;
+  } else {
+    const CosSin heading = cos_sin(p.theta + half);
+    c = heading.c;
+    s = heading.s;
+    sinc_half = sinc(half);
+  }
+  const double chord = v * dt_s * sinc_half;
   Pose q;
   q.x = p.x + chord * c;
   q.y = p.y + chord * s;
