@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // `corral vehicle --id N`: one hunter as its own process, and `corral target`.
 //
-//   obs/<id> reader --> Observation --\
+//   obs/<id> reader --> Observation --+
 //   state/<j> readers (in-neighbours,  --> agents::Hunter::step --> cmd/<id> writer
 //     content-filtered) -> delivery rule /                       \-> state/<id> writer
 //   decision reader ------------------/
@@ -95,8 +95,6 @@ int run_vehicle(const ProcessArgs& a) {
                   p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), {true, 64}, kTickFilterExpression,
                                                                      {std::to_string(since)})});
   const int out_readers = static_cast<int>(potential_out_edges(s, a.id).size()) + 1;  // + the decision
-  std::uint64_t state_bits = 0;
-  for (const auto& e : in) state_bits |= e.reader->bit();
   CloseGuard guard{p};
 
   // Ready when every entity is matched with its counterpart.
@@ -203,13 +201,21 @@ int run_vehicle(const ProcessArgs& a) {
     // The world's observation is the clock. A dead hunter hears nothing until a revive,
     // so it waits without a stall limit.
     const auto until = hunter ? deadline() : steady_clock::now() + hours(24 * 365);
-    const bool have = c.ses.signal().wait_until(until, [&] {
+    // Lockstep, alive: also the decision's output of the tick before the next one (read
+    // below), so that the last of the two to arrive wakes it, once.
+    const std::int64_t next_k = applied + 1;
+    const bool want_decision = lockstep && hunter && next_k >= 1;
+    const bool have = c.ses.signal().wait_all(until, [&]() -> std::uint64_t {
       drain();
-      return !obs_by_tick.empty() || c.ses.finished() || a.stop->load();
-    }, obs_r->bit() | c.ses.control_bit());
+      if (c.ses.finished() || a.stop->load()) return 0;
+      std::uint64_t m = obs_by_tick.empty() ? obs_r->bit() : 0;
+      if (m == 0 && want_decision && obs_by_tick.begin()->first == next_k && !decisions.at(next_k - 1))
+        m |= dec_r->bit();
+      return m;
+    }, c.ses.control_bit());
     if (a.stop->load()) return kExitSignal;
     if (c.ses.finished() && obs_by_tick.empty()) break;
-    if (!have) {
+    if (!have && obs_by_tick.empty()) {
       log_line(who, "no observation from the world after tick " + std::to_string(applied) + " within " +
                         std::to_string(a.stall_timeout.count()) + " s");
       return kExitFault;
@@ -222,15 +228,19 @@ int run_vehicle(const ProcessArgs& a) {
     if (!hunter) continue;  // killed: the world sends nothing more until a revive
 
     // Every neighbour sample due by k that is not lost.
-    auto due_ready = [&] {
-      drain();
-      for (const auto& [key, at] : expected)
-        if (at <= k && !buffered.count(key)) return false;
-      return true;
-    };
     if (lockstep) {
-      if (!c.ses.signal().wait_until(deadline(), [&] { return due_ready() || c.ses.finished() || a.stop->load(); },
-                                     state_bits | c.ses.control_bit())) {
+      // Woken once, by the last of the due samples to arrive (Signal::wait_all).
+      const auto missing = [&]() -> std::uint64_t {
+        drain();
+        if (c.ses.finished() || a.stop->load()) return 0;
+        std::uint64_t m = 0;
+        for (const auto& [key, at] : expected)
+          if (at <= k && !buffered.count(key))
+            for (const auto& e : in)
+              if (e.from == key.first) m |= e.reader->bit();
+        return m;
+      };
+      if (!c.ses.signal().wait_all(deadline(), missing, c.ses.control_bit())) {
         std::string missing;
         for (const auto& [key, at] : expected)
           if (at <= k && !buffered.count(key))

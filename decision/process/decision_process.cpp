@@ -113,13 +113,17 @@ int run_decision(const ProcessArgs& a) {
     for (int id : topo.live_ids()) expected[{id, k}] = 1;
     const std::int64_t usable = k - d_dec;
     if (lockstep) {
-      const bool ok = ses.signal().wait_until(steady_clock::now() + a.stall_timeout, [&] {
+      // Woken once, by the last of the due states to arrive (Signal::wait_all).
+      const bool ok = ses.signal().wait_all(steady_clock::now() + a.stall_timeout, [&]() -> std::uint64_t {
         drain();
-        if (ses.finished() || a.stop->load()) return true;
+        if (ses.finished() || a.stop->load()) return 0;
+        std::uint64_t m = 0;
         for (const auto& [key, _] : expected)
-          if (key.second <= usable && !buffered.count(key)) return false;
-        return true;
-      });
+          if (key.second <= usable && !buffered.count(key))
+            for (const auto& x : in)
+              if (x.id == key.first) m |= x.reader->bit();
+        return m;
+      }, ses.control_bit());
       if (a.stop->load()) return kExitSignal;
       if (ses.finished()) break;
       if (!ok) {

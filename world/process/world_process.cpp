@@ -85,8 +85,6 @@ int run_world(const ProcessArgs& a) {
     cmd_r[i] = p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(vs[i].id), {true, 64});
   }
   auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256});
-  std::uint64_t cmd_bits = 0;
-  for (const auto& r : cmd_r) cmd_bits |= r->bit();
   auto clock_w = p.writer<ClockMsg, ClockMsgPubSubType>(kClockTopic, {false, 8});
   CloseGuard guard{p};
   ses.publish_settings(rs, a.scenario.empty() ? "(compiled-in default)" : a.scenario, source_text);
@@ -236,16 +234,19 @@ int run_world(const ProcessArgs& a) {
       return k == 0 || decisions.count(k - 1) > 0;
     };
     if (lockstep) {
-      // Woken only by the command readers until every command is here (the decision's
-      // output of k-1 is almost always here already), then by the decision if not.
+      // Woken once, by the last of the commands of tick k and the decision's output of
+      // k-1 to arrive (Signal::wait_all), not once per sample.
       const auto limit = steady_clock::now() + a.stall_timeout;
-      ses.signal().wait_until(limit, [&] {
+      const auto missing = [&]() -> std::uint64_t {
         drain();
+        if (a.stop->load()) return 0;
+        std::uint64_t m = 0;
         for (std::size_t i = 0; i < nv; ++i)
-          if ((i == 0 || topo.live(vs[i].id)) && !pending[i].count(k)) return a.stop->load();
-        return true;
-      }, cmd_bits);
-      if (!ses.signal().wait_until(limit, [&] { return complete() || a.stop->load(); })) {
+          if ((i == 0 || topo.live(vs[i].id)) && !pending[i].count(k)) m |= cmd_r[i]->bit();
+        if (k > 0 && !decisions.count(k - 1)) m |= dec_r->bit();
+        return m;
+      };
+      if (!ses.signal().wait_all(limit, missing)) {
         std::string who_missing;
         for (std::size_t i = 0; i < nv; ++i)
           if ((i == 0 || topo.live(vs[i].id)) && !pending[i].count(k))

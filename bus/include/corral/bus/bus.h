@@ -65,9 +65,56 @@ class Signal {
     {
       std::lock_guard<std::mutex> l(mu_);
       ++gen_;
-      if ((interest_ & bit) == 0) return;  // counted; the waiter re-checks on its own wake
+      seen_ |= bit;
+      if (all_mode_) {
+        // wait_all(): only the last of the samples it waits for (or an `any` bit) wakes it.
+        if ((seen_ & need_) != need_ && (seen_ & any_) == 0) return;
+      } else if ((interest_ & bit) == 0) {
+        return;  // counted; the waiter re-checks on its own wake
+      }
     }
     cv_.notify_all();
+  }
+
+  /// Waits until missing() returns 0, or the deadline passes; returns whether it did.
+  /// missing() drains what has arrived and returns the bits of the readers whose sample
+  /// is still needed (0: nothing is). The waiter is woken once, when every one of those
+  /// readers has received something since it looked (or when a reader in `any` has, or
+  /// a writer matched), instead of once per sample: a fan-in of n samples costs one
+  /// wake-up, not n. A reader that received something else is looked at again.
+  template <class Missing>
+  bool wait_all(std::chrono::steady_clock::time_point deadline, Missing missing, std::uint64_t any = 0) {
+    struct Restore {
+      Signal& s;
+      ~Restore() {
+        std::lock_guard<std::mutex> l(s.mu_);
+        s.all_mode_ = false;
+      }
+    } restore{*this};
+    for (;;) {
+      {
+        std::lock_guard<std::mutex> l(mu_);
+        seen_ = 0;  // from here on, every arrival is recorded
+        all_mode_ = false;
+      }
+      const std::uint64_t need = missing();
+      if (need == 0) return true;
+      std::unique_lock<std::mutex> l(mu_);
+      need_ = need;
+      any_ = any | 1;  // bit 0: writers' matching (and an explicit notify() sets every bit)
+      all_mode_ = true;
+      // In slices of 100 ms, so that a flag set by a signal handler is seen by missing().
+      while ((seen_ & need_) != need_ && (seen_ & any_) == 0) {
+        const auto slice = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
+        cv_.wait_until(l, slice);
+        if (std::chrono::steady_clock::now() >= deadline) {
+          all_mode_ = false;
+          l.unlock();
+          return missing() == 0;
+        }
+        if ((seen_ & need_) != need_ && (seen_ & any_) == 0) break;  // a slice ended: look again
+      }
+    }
   }
   /// Waits until pred() holds (checked under no lock: preds read thread-safe queues),
   /// or the deadline passes, woken by the readers in `interest`. Returns pred().
@@ -112,6 +159,9 @@ class Signal {
   std::condition_variable cv_;
   std::uint64_t gen_ = 0;
   std::uint64_t interest_ = kAll;
+  std::uint64_t seen_ = 0;  // bits notified since wait_all() last looked
+  std::uint64_t need_ = 0, any_ = 0;
+  bool all_mode_ = false;
   int bits_ = 1;  // bit 0: writers' matching
 };
 
