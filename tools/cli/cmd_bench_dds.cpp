@@ -32,9 +32,10 @@ constexpr int kPingPongRounds = 2000;
 
 /// The pong side: echoes every sample from corral/ping on corral/pong.
 template <class T, class P>
-int pong(int domain) {
+int pong(int domain, const std::string& profile) {
   bus::BusOptions o;
   o.domain = domain;
+  o.profile = profile;
   o.name = "corral pong";
   bus::Participant p(o);
   auto r = p.reader<T, P>("corral/ping", {true, 64});
@@ -56,7 +57,7 @@ int pong(int domain) {
 
 /// Median round trip (s) of kPingPongRounds pings to a pong process.
 template <class T, class P>
-double ping_pong(int domain) {
+double ping_pong(int domain, const std::string& profile) {
   // The pong is a fresh process (exec): a fork of a process that already runs Fast DDS
   // threads would inherit a broken participant factory.
   const std::string exe = fs::read_symlink("/proc/self/exe").string();
@@ -64,12 +65,17 @@ double ping_pong(int domain) {
   const std::string type = std::is_same<T, msg::ClockMsg>::value ? "clock" : std::is_same<T, msg::SharedStateMsg>::value ? "state" : "obs";
   const pid_t child = ::fork();
   if (child == 0) {
-    ::execl(exe.c_str(), "corral", "bench-pong", "--domain", dom.c_str(), "--type", type.c_str(), (char*)nullptr);
+    if (profile.empty())
+      ::execl(exe.c_str(), "corral", "bench-pong", "--domain", dom.c_str(), "--type", type.c_str(), (char*)nullptr);
+    else
+      ::execl(exe.c_str(), "corral", "bench-pong", "--domain", dom.c_str(), "--type", type.c_str(), "--profile",
+              profile.c_str(), (char*)nullptr);
     ::_exit(127);
   }
   bus::BusOptions o;
   o.domain = domain;
   o.name = "corral ping";
+  o.profile = profile;
   bus::Participant p(o);
   auto w = p.writer<T, P>("corral/ping", {true, 64});
   auto r = p.reader<T, P>("corral/pong", {true, 64});
@@ -118,19 +124,22 @@ void add_bench_lockstep(CLI::App& app) {
   {
     auto domain = std::make_shared<int>(0);
     auto type = std::make_shared<std::string>("clock");
+    auto pprofile = std::make_shared<std::string>();
     auto* pong_cmd = app.add_subcommand("bench-pong", "(internal) the echo side of bench-lockstep's ping-pong");
     pong_cmd->group("");  // hidden from --help
     pong_cmd->add_option("--domain", *domain);
     pong_cmd->add_option("--type", *type);
+    pong_cmd->add_option("--profile", *pprofile);
     pong_cmd->callback([=] {
-      if (*type == "state") g_exit = pong<msg::SharedStateMsg, msg::SharedStateMsgPubSubType>(*domain);
-      else if (*type == "obs") g_exit = pong<msg::ObservationMsg, msg::ObservationMsgPubSubType>(*domain);
-      else g_exit = pong<msg::ClockMsg, msg::ClockMsgPubSubType>(*domain);
+      if (*type == "state") g_exit = pong<msg::SharedStateMsg, msg::SharedStateMsgPubSubType>(*domain, *pprofile);
+      else if (*type == "obs") g_exit = pong<msg::ObservationMsg, msg::ObservationMsgPubSubType>(*domain, *pprofile);
+      else g_exit = pong<msg::ClockMsg, msg::ClockMsgPubSubType>(*domain, *pprofile);
     });
   }
   auto scenario = std::make_shared<std::string>();
   auto repeats = std::make_shared<int>(3);
   auto domain = std::make_shared<int>(201);
+  auto profile = std::make_shared<std::string>();
   auto* cmd = app.add_subcommand(
       "bench-lockstep",
       "Measure lockstep ticks per second of `corral launch --clock lockstep` on SCENARIO\n"
@@ -139,20 +148,25 @@ void add_bench_lockstep(CLI::App& app) {
   cmd->add_option("SCENARIO", *scenario, "scenario YAML file");
   cmd->add_option("--repeats", *repeats, "runs of each (default 3)")->check(CLI::Range(1, 50));
   cmd->add_option("--domain", *domain, "DDS domain id to use (default 201)")->check(CLI::Range(0, 232));
+  cmd->add_option("--profile", *profile,
+                  "Fast DDS XML profiles file for both the ping-pong and the launch (default:\n"
+                  "corral's compiled-in participant, UDP on the loopback), e.g. deploy/dds/shm.xml")
+      ->check(CLI::ExistingFile);
   cmd->callback([=] {
     std::vector<double> rtts, tps;
     const std::string exe = fs::read_symlink("/proc/self/exe").string();
     for (int r = 0; r < *repeats; ++r) {
-      rtts.push_back(ping_pong<msg::ClockMsg, msg::ClockMsgPubSubType>(*domain));
+      rtts.push_back(ping_pong<msg::ClockMsg, msg::ClockMsgPubSubType>(*domain, *profile));
       if (std::getenv("CORRAL_PINGPONG_OBS"))
         std::printf("state-type ping-pong: %.1f us\n",
-                    1e6 * ping_pong<msg::SharedStateMsg, msg::SharedStateMsgPubSubType>(*domain));
+                    1e6 * ping_pong<msg::SharedStateMsg, msg::SharedStateMsgPubSubType>(*domain, *profile));
       if (std::getenv("CORRAL_PINGPONG_OBS"))
         std::printf("observation-type ping-pong: %.1f us\n",
-                    1e6 * ping_pong<msg::ObservationMsg, msg::ObservationMsgPubSubType>(*domain));
+                    1e6 * ping_pong<msg::ObservationMsg, msg::ObservationMsgPubSubType>(*domain, *profile));
       const std::string out = "/tmp/corral-bench-lockstep-" + std::to_string(::getpid());
       std::string cmdline = "'" + exe + "' launch " + (scenario->empty() ? "" : "'" + *scenario + "' ") +
                             "--clock lockstep -q --domain " + std::to_string(*domain) + " --out " + out +
+                            (profile->empty() ? std::string() : " --profile '" + *profile + "'") +
                             " > /dev/null 2>&1";
       const int rc = std::system(cmdline.c_str());
       std::ifstream f(out + "/result.json");
