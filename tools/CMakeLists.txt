@@ -13,7 +13,8 @@ corral_embed(corral_scenario ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.ya
 add_library(corral_sim
   sim/src/sim.cpp
   sim/src/result.cpp
-  sim/src/batch.cpp)
+  sim/src/batch.cpp
+  sim/src/sweep.cpp)
 target_include_directories(corral_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/sim/include>)
 target_link_libraries(corral_sim PUBLIC corral_world_core corral_agents_core
@@ -25,7 +26,9 @@ add_executable(corral
   cli/cmd_check.cpp
   cli/cmd_roles.cpp
   cli/cmd_launch.cpp
-  cli/cmd_bench_dds.cpp)
+  cli/cmd_bench_dds.cpp
+  cli/cmd_inject.cpp
+  cli/cmd_sweep.cpp)
 target_link_libraries(corral PRIVATE corral_sim corral_scenario)
 target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}")
 install(TARGETS corral RUNTIME DESTINATION bin)
@@ -37,3 +40,6 @@ add_library(corral_processes
   ${PROJECT_SOURCE_DIR}/agents/process/vehicle_process.cpp)
 target_link_libraries(corral_processes PUBLIC corral_bus corral_sim corral_scenario)
 target_link_libraries(corral PRIVATE corral_processes)
+
+# corral sweep writes its plot script into the output folder and runs it there.
+corral_embed(corral ${PROJECT_SOURCE_DIR}/tools/plot/sweep_plot.py sweep_plot_script corral::scenario)

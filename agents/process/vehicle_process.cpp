@@ -19,6 +19,7 @@
 #include "corralPubSubTypes.h"
 #include "corral/agents/hunter.h"
 #include "corral/bus/convert.h"
+#include "corral/bus/inject.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
 #include "corral/bus/tick_filter.h"
@@ -128,6 +129,10 @@ int run_vehicle(const ProcessArgs& a) {
   long lost = 0, late = 0;
   std::map<int, std::int64_t> forgotten_before;  // sender -> tick of its last kill
   DecisionInbox decisions;
+  RuntimeEvents injected;              // corral inject (bus/inject.h)
+  std::vector<ControlMsg> ctl_in;
+  // Per sender: (send tick, age in ticks at use) each time the age changes.
+  std::map<int, std::vector<std::pair<std::int64_t, std::int64_t>>> age_changes;
   std::vector<ObservationMsg> obs_in;
   std::vector<DecisionMsg> dec_in;
   std::vector<SharedStateMsg> st_in;
@@ -138,6 +143,10 @@ int run_vehicle(const ProcessArgs& a) {
   std::int64_t steps = 0;
 
   auto drain = [&] {
+    ctl_in.clear();
+    c.ses.take_events(ctl_in);
+    for (const auto& m : ctl_in)
+      if (m.kind() == kEventInForce) injected.add(m, applied, lockstep);
     obs_r->drain(obs_in);
     for (auto& m : obs_in) obs_by_tick[m.tick_k()] = std::move(m);
     obs_in.clear();
@@ -188,6 +197,17 @@ int run_vehicle(const ProcessArgs& a) {
             it = it->first.second < t ? buffered.erase(it) : std::next(it);
         }
       }
+      for (const EventSpec& e : injected.at(t)) {
+        topo.apply(e, t);
+        // An edge into this hunter that it has no reader for: one, from this tick on.
+        if (e.kind == EventKind::edge && e.edge.to == a.id &&
+            std::none_of(in.begin(), in.end(), [&](const InEdge& x) { return x.from == e.edge.from; })) {
+          in.push_back({e.edge.from, t,
+                        p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(e.edge.from), {true, 64},
+                                                                           kTickFilterExpression, {std::to_string(t)})});
+          state_bits |= in.back().reader->bit();
+        }
+      }
       if (!topo.live(a.id)) continue;
       for (const Topology::Edge* e : topo.in_edges(a.id)) {
         if (!topo.live(e->from)) continue;
@@ -218,6 +238,17 @@ int run_vehicle(const ProcessArgs& a) {
     const std::int64_t k = lockstep ? obs_by_tick.begin()->first : obs_by_tick.rbegin()->first;
     ObservationMsg om = std::move(obs_by_tick[k]);
     obs_by_tick.erase(obs_by_tick.begin(), obs_by_tick.upper_bound(k));
+    // Lockstep: every run-time event in force by tick k must be here before the tick's
+    // topology is computed (the world counts them in the observation).
+    if (lockstep && injected.count_up_to(k) < om.events_in_force() &&
+        !c.ses.signal().wait_until(deadline(), [&] {
+          drain();
+          return injected.count_up_to(k) >= om.events_in_force() || c.ses.finished() || a.stop->load();
+        }, c.ses.control_bit())) {
+      log_line(who, "stalled at tick " + std::to_string(k) + " waiting for the world's run-time events");
+      return kExitFault;
+    }
+    if (a.stop->load()) return kExitSignal;
     advance(k);
     if (!hunter) continue;  // killed: the world sends nothing more until a revive
 
@@ -256,6 +287,8 @@ int run_vehicle(const ProcessArgs& a) {
       }
       hunter->receive(b->second);
       ++age_hist[it->first.first][k - it->first.second];
+      auto& ch = age_changes[it->first.first];
+      if (ch.empty() || ch.back().second != k - it->first.second) ch.emplace_back(it->first.second, k - it->first.second);
       buffered.erase(b);
       it = expected.erase(it);
     }
@@ -322,6 +355,9 @@ int run_vehicle(const ProcessArgs& a) {
     ages[std::to_string(j)] = hj;
   }
   r["sample_age_ticks"] = ages;
+  json changes = json::object();
+  for (const auto& [j, v] : age_changes) changes[std::to_string(j)] = v;
+  r["sample_age_changes"] = changes;  // [send tick, age] where the age changed
   json neighbours = json::array();
   for (const auto& e : in) neighbours.push_back(e.from);
   r["readers"] = neighbours;

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "corral/bus/inject.h"
 #include "corral/scenario/loader.h"
 
 namespace corral::bus {
@@ -24,14 +25,17 @@ Session::Session(const BusOptions& opt, const std::string& role, int vid)
   using namespace msg;
   const TopicQos durable{true, 1};
   const TopicQos many{true, 256};
+  // Control carries the finish and every run-time event: deep enough that none is
+  // replaced before a slow reader has it (history depth does not affect matching).
   if (role == "world") {
     scenario_w_ = p_->writer<ScenarioMsg, ScenarioMsgPubSubType>(kScenarioTopic, durable);
-    control_w_ = p_->writer<ControlMsg, ControlMsgPubSubType>(kControlTopic, durable);
+    control_w_ = p_->writer<ControlMsg, ControlMsgPubSubType>(kControlTopic, many);
+    inject_r_ = p_->reader<ControlMsg, ControlMsgPubSubType>(kInjectTopic, many);
     status_r_ = p_->reader<StatusMsg, StatusMsgPubSubType>(kStatusTopic, many);
     report_r_ = p_->reader<ReportMsg, ReportMsgPubSubType>(kReportTopic, many);
   } else {
     scenario_r_ = p_->reader<ScenarioMsg, ScenarioMsgPubSubType>(kScenarioTopic, durable);
-    control_r_ = p_->reader<ControlMsg, ControlMsgPubSubType>(kControlTopic, durable);
+    control_r_ = p_->reader<ControlMsg, ControlMsgPubSubType>(kControlTopic, many);
     report_w_ = p_->writer<ReportMsg, ReportMsgPubSubType>(kReportTopic, many);
   }
   status_w_ = p_->writer<StatusMsg, StatusMsgPubSubType>(kStatusTopic, many);
@@ -113,6 +117,8 @@ bool Session::finished() {
   std::vector<msg::ControlMsg> c;
   control_r_->drain(c);
   for (const auto& m : c) {
+    // Run-time events in force, and rejected requests (for `corral inject`).
+    if (m.kind() == kEventInForce || m.kind() == kEventRejected) events_.push_back(m);
     if (m.kind() == kFinish || m.kind() == kAbort) {
       finished_ = true;
       finish_tick_ = m.tick_k();

@@ -72,25 +72,6 @@ json run_json(const Scenario& base, const SimArgs& a, int trial) {
   return j;
 }
 
-class Progress {
- public:
-  explicit Progress(bool on) : on_(on), t0_(std::chrono::steady_clock::now()) {}
-  void update(int done, int total) {
-    if (!on_) return;
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    const int width = 30;
-    const int fill = total ? done * width / total : width;
-    std::fprintf(stderr, "\r[%.*s%*s] %d/%d trials  %.1f s", fill, "==============================",
-                 width - fill, "", done, total, el);
-    if (done == total) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  bool on_;
-  std::chrono::steady_clock::time_point t0_;
-};
-
 int run_single(const SimArgs& a) {
   const Scenario base = load(a);
   const Scenario s = a.trial >= 0 ? randomized_trial(base, a.trial) : base;

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -41,5 +43,27 @@ std::string make_out_dir(const std::string& out, const std::string& name);
 
 /// True when standard error is a terminal (progress bars).
 bool stderr_is_tty();
+
+/// A progress bar for long work, on a terminal only (quiet when not a terminal).
+class Progress {
+ public:
+  explicit Progress(bool on) : on_(on), t0_(std::chrono::steady_clock::now()) {}
+  /// Prints "[=====     ] done/total WHAT  elapsed" on standard error (when `on`).
+  void update(int done, int total, const char* what = "trials") {
+    if (!on_) return;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    const int width = 30;
+    const int fill = total ? done * width / total : width;
+    std::fprintf(stderr, "\r[%.*s%*s] %d/%d %s  %.1f s", fill, "==============================",
+                 width - fill, "", done, total, what, el);
+    if (done == total) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool on_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
 
 }  // namespace corral::cli

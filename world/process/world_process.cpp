@@ -7,6 +7,7 @@
 // The tick order is hunting-model.md section 8, with the same core calls as the oracle
 // (tools/sim/src/sim.cpp), so a lockstep run writes the oracle's trajectory byte for byte.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 #include "corral.h"
 #include "corralPubSubTypes.h"
 #include "corral/bus/convert.h"
+#include "corral/bus/inject.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
 #include "corral/common/topology.h"
@@ -130,6 +132,38 @@ int run_world(const ProcessArgs& a) {
   Topology topo(s);
   world::OutcomeTracker tracker(s);
   const world::EventSchedule sched(s);
+  // Run-time events (corral inject): the world alone gives each its tick and number.
+  RuntimeEvents injected;
+  std::vector<ControlMsg> requests;
+  std::int64_t event_seq = 0;
+  json injected_log = json::array();
+  auto take_requests = [&](std::int64_t next) {  // `next`: the first tick not yet started
+    requests.clear();
+    ses.take_requests(requests);
+    for (auto& r : requests) {
+      if (r.kind() != kEventRequest) continue;
+      const EventSpec e = event_from_msg(r);
+      std::string why = check_event(e, s);
+      // Lockstep: at the named tick (default the next); realtime: at once.
+      std::int64_t at = r.tick_k() < 0 || !lockstep ? next : r.tick_k();
+      if (why.empty() && at < next)
+        why = "tick " + std::to_string(at) + " has already started (the world is at tick " + std::to_string(next) + ")";
+      if (!why.empty()) {
+        log_line(who, "rejected run-time event " + describe(e) + ": " + why);
+        r.kind(kEventRejected);
+        r.reason(r.reason() + "\n" + why);
+        ses.send_control(r);
+        continue;
+      }
+      r.kind(kEventInForce);
+      r.tick_k(at);
+      r.seq(++event_seq);
+      ses.send_control(r);
+      injected.add(r, next - 1, true);
+      log_line(who, "run-time event #" + std::to_string(event_seq) + " (" + describe(e) + ") takes effect at tick " +
+                        std::to_string(at));
+    }
+  };
   const fs::path csv_tmp = fs::path(dir) / "trajectory.csv.tmp";
   std::ofstream csv_file(csv_tmp, std::ios::binary | std::ios::trunc);
   if (!csv_file) throw BusError("cannot write " + csv_tmp.string());
@@ -150,6 +184,21 @@ int run_world(const ProcessArgs& a) {
   std::vector<double> latency_ms, vehicle_ms, return_ms;
   long late = 0, missing = 0, zeroed = 0, bad_cmd = 0;
   std::vector<std::map<std::int64_t, WheelCommand>> pending(nv);  // commands by tick
+  // Clock offset of each vehicle's host against the world's, NTP-style from one
+  // observation -> command round trip: the command's stamp (vehicle clock) against the
+  // midpoint of the observation's sending and the command's reception (world clock),
+  // within +- half the round trip; the sample with the shortest round trip is kept.
+  struct OffsetEstimate {
+    double offset_ms = 0, bound_ms = -1;
+    long samples = 0;
+  };
+  std::vector<OffsetEstimate> clock_offset(nv);
+  // What the world sees of each vehicle's link: DDS matching of its observation and
+  // command topics (lost when the remote participant's lease expires), and the streaks
+  // of ticks its command was missing (realtime).
+  std::vector<char> linked(nv, 1);
+  std::vector<std::int64_t> gap_from(nv, -1);
+  std::vector<json> link_log(nv, json::array());
   std::int64_t k = 0;
   const double period_s = s.dt_s / (a.rate > 0 ? a.rate : 1.0);
   const auto rt0 = steady_clock::now();
@@ -168,6 +217,14 @@ int run_world(const ProcessArgs& a) {
           latency_ms.push_back(static_cast<double>(now - m.obs_sent_wall_ns()) * 1e-6);
           vehicle_ms.push_back(static_cast<double>(m.sent_wall_ns() - m.obs_sent_wall_ns()) * 1e-6);
           return_ms.push_back(static_cast<double>(now - m.sent_wall_ns()) * 1e-6);
+          const double half_rt_ms = static_cast<double>(now - m.obs_sent_wall_ns()) * 0.5e-6;
+          OffsetEstimate& ce = clock_offset[i];
+          ++ce.samples;
+          if (ce.bound_ms < 0 || half_rt_ms < ce.bound_ms) {
+            ce.bound_ms = half_rt_ms;
+            ce.offset_ms = (static_cast<double>(m.sent_wall_ns() - m.obs_sent_wall_ns()) -
+                            static_cast<double>(now - m.obs_sent_wall_ns()) * 0.5) * 1e-6;
+          }
         }
         pending[i][m.tick_k()] = from_msg(m);
       }
@@ -180,10 +237,20 @@ int run_world(const ProcessArgs& a) {
   bool interrupted = false, fault = false;
   std::string fault_reason;
   for (k = 0;; ++k) {
+    take_requests(k);
     for (const EventSpec* e : sched.at(k)) {
       topo.apply(*e, k);
       w.apply_event(*e);
     }
+    // After the scenario's own events of the tick, in sequence order (inject.h).
+    for (const EventSpec& e : injected.at(k)) {
+      topo.apply(e, k);
+      w.apply_event(e);
+      log_line(who, "tick " + std::to_string(k) + ": run-time event " + describe(e) + " in force");
+      injected_log.push_back({{"tick", k}, {"time_s", static_cast<double>(k) * s.dt_s}, {"event", describe(e)},
+                              {"kind", to_string(e.kind)}});
+    }
+    const std::int64_t events_in_force = injected.count_up_to(k);
     // Step 1: the state at tick k.
     const bool ended = tracker.evaluate(w);
     if (a.stop->load()) interrupted = true;
@@ -217,6 +284,7 @@ int run_world(const ProcessArgs& a) {
       w.observe(vs[i].id, obs[i]);
       to_msg(obs[i], om);
       om.sent_wall_ns(sent);
+      om.events_in_force(events_in_force);
       obs_w[i]->write(om);
     }
     if (!lockstep) {
@@ -273,7 +341,22 @@ int run_world(const ProcessArgs& a) {
     }
     hunter_cmds.clear();
     for (std::size_t i = 0; i < nv; ++i) {
+      const bool m = obs_w[i]->matched() >= 1 && cmd_r[i]->matched() >= 1;
+      if (m != static_cast<bool>(linked[i])) {
+        linked[i] = m;
+        link_log[i].push_back({{"tick", k}, {"event", m ? "matched again" : "unmatched (lease expired)"}});
+        log_line(who, "tick " + std::to_string(k) + ": " + (i == 0 ? std::string("target") : "vehicle " + std::to_string(vs[i].id)) +
+                          (m ? " is back on DDS" : " lost on DDS (its participant's lease expired)"));
+      }
       if (i > 0 && !topo.live(vs[i].id)) continue;
+      const bool has_cmd = pending[i].count(k) > 0;
+      if (!has_cmd && gap_from[i] < 0) gap_from[i] = k;
+      if (has_cmd && gap_from[i] >= 0) {
+        if (k - gap_from[i] > rs.max_missed)
+          link_log[i].push_back({{"tick", gap_from[i]}, {"event", "commands missing"}, {"until_tick", k},
+                                 {"ticks", k - gap_from[i]}});
+        gap_from[i] = -1;
+      }
       auto it = pending[i].find(k);
       if (it != pending[i].end()) {
         cmds[i] = it->second;
@@ -365,6 +448,40 @@ int run_world(const ProcessArgs& a) {
                                 {"command_to_world_p50", percentile(return_ms, 0.5)}};
   if (!lockstep) run["rate"] = a.rate;
   if (fault) run["fault"] = fault_reason;
+  run["injected_events"] = injected_log;
+  {
+    json links = json::object();
+    for (std::size_t i = 0; i < nv; ++i) {
+      if (gap_from[i] >= 0)
+        link_log[i].push_back({{"tick", gap_from[i]}, {"event", "commands missing"}, {"until_tick", nullptr},
+                               {"ticks", k - gap_from[i]}});
+      if (!link_log[i].empty()) links[i == 0 ? "target" : "vehicle-" + std::to_string(vs[i].id)] = link_log[i];
+    }
+    run["links"] = links;
+  }
+  {
+    // Per vehicle and per host: what realtime sample ages across hosts are measured with.
+    json per_vehicle = json::object(), per_host = json::object();
+    char self[256] = {0};
+    ::gethostname(self, sizeof self - 1);
+    for (std::size_t i = 0; i < nv; ++i) {
+      const OffsetEstimate& ce = clock_offset[i];
+      if (ce.bound_ms < 0) continue;
+      const std::string key = i == 0 ? "target" : "vehicle-" + std::to_string(vs[i].id);
+      auto r = ready.find({i == 0 ? "target" : "vehicle", vs[i].id});
+      const std::string host = r != ready.end() ? r->second.host() : "?";
+      per_vehicle[key] = {{"host", host}, {"offset_ms", ce.offset_ms}, {"uncertainty_ms", ce.bound_ms},
+                          {"samples", ce.samples}};
+      if (!per_host.contains(host) || per_host[host]["uncertainty_ms"].get<double>() > ce.bound_ms)
+        per_host[host] = {{"offset_ms", ce.offset_ms}, {"uncertainty_ms", ce.bound_ms}};
+    }
+    run["clock_offset_ms"] = {{"world_host", self}, {"hosts", per_host}, {"processes", per_vehicle}};
+    for (const auto& [host, v] : per_host.items())
+      if (std::abs(v["offset_ms"].get<double>()) > 1.0 + v["uncertainty_ms"].get<double>())
+        log_line(who, "host " + host + ": clock offset " + std::to_string(v["offset_ms"].get<double>()) +
+                          " ms against the world's (synchronise the clocks, e.g. chrony: realtime sample ages "
+                          "across hosts depend on it)");
+  }
   res["run"] = run;
   sim::write_atomic(fs::path(dir) / "result.json", res.dump(2) + "\n");
   json rj = {{"corral_version", CORRAL_VERSION_STRING},

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "corral.h"
 #include "corralPubSubTypes.h"
@@ -61,6 +62,20 @@ class Session {
 
   /// The world side: control and status topics.
   void send_finish(std::int64_t tick, int code, const std::string& reason);
+  /// The world side: any control message (run-time events in force, rejections).
+  void send_control(msg::ControlMsg& m) { control_w_->write(m); }
+  /// The world side: run-time event requests (`corral inject`) received so far.
+  void take_requests(std::vector<msg::ControlMsg>& out) {
+    if (inject_r_) inject_r_->drain(out);
+  }
+
+  /// Others: the run-time events in force (control kind 3) and rejected requests (kind
+  /// 5) received since the last call (finished() reads the control topic and keeps them).
+  void take_events(std::vector<msg::ControlMsg>& out) {
+    (void)finished();
+    for (auto& m : events_) out.push_back(std::move(m));
+    events_.clear();
+  }
 
   Reader<msg::StatusMsg>& status_reader() { return *status_r_; }
   /// The control reader's bit (a wait that must notice `finish` includes it).
@@ -79,6 +94,8 @@ class Session {
   std::unique_ptr<Reader<msg::ControlMsg>> control_r_;
   std::unique_ptr<Writer<msg::ReportMsg>> report_w_;
   std::unique_ptr<Reader<msg::ReportMsg>> report_r_;
+  std::unique_ptr<Reader<msg::ControlMsg>> inject_r_;
+  std::vector<msg::ControlMsg> events_;
   bool finished_ = false;
   std::int64_t finish_tick_ = -1;
   int finish_code_ = 0;

@@ -1,0 +1,99 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "corral/bus/inject.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace corral::bus {
+
+EventSpec event_from_msg(const msg::ControlMsg& m) {
+  EventSpec e;
+  e.kind = static_cast<EventKind>(m.event_kind());
+  e.hunter = m.hunter_id();
+  e.edge.from = m.from_id();
+  e.edge.to = m.to_id();
+  if (m.has_delay()) e.edge.params.delay_s = m.delay_s();
+  if (m.has_loss()) e.edge.params.loss = m.loss_p();
+  if (m.has_jitter()) e.edge.params.jitter_s = m.jitter_s();
+  return e;
+}
+
+void event_to_msg(const EventSpec& e, msg::ControlMsg& m) {
+  m.event_kind(static_cast<int32_t>(e.kind));
+  m.hunter_id(e.hunter);
+  m.from_id(e.edge.from);
+  m.to_id(e.edge.to);
+  m.has_delay(e.edge.params.delay_s.has_value());
+  m.delay_s(e.edge.params.delay_s.value_or(0.0));
+  m.has_loss(e.edge.params.loss.has_value());
+  m.loss_p(e.edge.params.loss.value_or(0.0));
+  m.has_jitter(e.edge.params.jitter_s.has_value());
+  m.jitter_s(e.edge.params.jitter_s.value_or(0.0));
+}
+
+std::string check_event(const EventSpec& e, const Scenario& s) {
+  auto hunter = [&](int id) { return s.hunter_index(id) >= 0; };
+  switch (e.kind) {
+    case EventKind::edge:
+      if (!hunter(e.edge.from)) return "no hunter " + std::to_string(e.edge.from) + " in scenario '" + s.name + "'";
+      if (!hunter(e.edge.to)) return "no hunter " + std::to_string(e.edge.to) + " in scenario '" + s.name + "'";
+      if (e.edge.from == e.edge.to) return "an edge needs two different hunters";
+      [[fallthrough]];
+    case EventKind::all_edges: {
+      const auto& p = e.edge.params;
+      if (!p.delay_s && !p.loss && !p.jitter_s) return "nothing to change: give --delay, --jitter or --loss";
+      if (p.delay_s && !(std::isfinite(*p.delay_s) && *p.delay_s >= 0 && *p.delay_s <= 10))
+        return "delay must be in [0, 10] s";
+      if (p.jitter_s && !(std::isfinite(*p.jitter_s) && *p.jitter_s >= 0 && *p.jitter_s <= 10))
+        return "jitter must be in [0, 10] s";
+      if (p.loss && !(std::isfinite(*p.loss) && *p.loss >= 0 && *p.loss < 1)) return "loss must be in [0, 1)";
+      return {};
+    }
+    case EventKind::cut:
+    case EventKind::restore:
+      if (!hunter(e.hunter)) return "no hunter " + std::to_string(e.hunter) + " in scenario '" + s.name + "'";
+      return {};
+    default:
+      return std::string("a run-time event is edge, all_edges, cut or restore, not ") + to_string(e.kind);
+  }
+}
+
+std::string describe(const EventSpec& e) {
+  std::string out = to_string(e.kind);
+  char buf[64];
+  if (e.kind == EventKind::edge) out += " " + std::to_string(e.edge.from) + "->" + std::to_string(e.edge.to);
+  if (e.kind == EventKind::cut || e.kind == EventKind::restore) out += " " + std::to_string(e.hunter);
+  const auto& p = e.edge.params;
+  if (p.delay_s) std::snprintf(buf, sizeof buf, " delay=%g s", *p.delay_s), out += buf;
+  if (p.jitter_s) std::snprintf(buf, sizeof buf, " jitter=%g s", *p.jitter_s), out += buf;
+  if (p.loss) std::snprintf(buf, sizeof buf, " loss=%g", *p.loss), out += buf;
+  return out;
+}
+
+void RuntimeEvents::add(const msg::ControlMsg& m, std::int64_t applied, bool lockstep) {
+  if (seen_.count(m.seq())) return;
+  std::int64_t k = m.tick_k();
+  if (!lockstep && k <= applied) k = applied + 1;
+  seen_[m.seq()] = k;
+  // Sequence order within a tick: the world numbers events in the order it applies them.
+  auto& v = by_tick_[k];
+  std::size_t pos = 0;
+  for (const auto& [seq, tick] : seen_)
+    if (tick == k && seq < m.seq()) ++pos;
+  v.insert(v.begin() + static_cast<std::ptrdiff_t>(std::min(pos, v.size())), event_from_msg(m));
+}
+
+const std::vector<EventSpec>& RuntimeEvents::at(std::int64_t k) const {
+  static const std::vector<EventSpec> none;
+  auto it = by_tick_.find(k);
+  return it == by_tick_.end() ? none : it->second;
+}
+
+std::int64_t RuntimeEvents::count_up_to(std::int64_t k) const {
+  std::int64_t n = 0;
+  for (const auto& [seq, tick] : seen_)
+    if (tick <= k) ++n;
+  return n;
+}
+
+}  // namespace corral::bus

@@ -1,0 +1,111 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+"""Plots of a `corral sweep` output folder (sweep.json) against its first numeric parameter.
+
+Usage: /usr/bin/python3 sweep_plot.py DIR      (corral sweep runs it; Debian's python3-matplotlib)
+
+Writes DIR/success_rate.png (with the 95 % Wilson interval), DIR/capture_time.png (mean and
+standard deviation over the successful trials) and DIR/collisions.png. One line per value of
+the other parameters (e.g. controller.delay_model). For a sweep of topology.delay the plots
+also show hunting-model.md section 6: the consensus bound of delay_model full,
+tau < pi / (2 k lambda_max(L + B)), and the v_T tau lag of delay_model neighbour against the
+capture tolerance; the delay axis is the realised delay max(1, ticks(tau)) dt.
+"""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def as_number(v):
+    try:
+        return float(v)
+    except ValueError:
+        return v
+
+
+def main():
+    d = sys.argv[1]
+    with open(os.path.join(d, "sweep.json")) as f:
+        sw = json.load(f)
+    params = sw["params"]
+    xkey = next((p["key"] for p in params if p["numeric"]), params[0]["key"])
+    others = [p["key"] for p in params if p["key"] != xkey]
+    delay = xkey == "topology.delay"
+    series = {}
+    for p in sw["points"]:
+        label = ", ".join("%s=%s" % (k, p["values"][k]) for k in others) or sw["scenario"]
+        x = p["prediction"]["realised_delay_s"] if delay else as_number(p["values"][xkey])
+        series.setdefault(label, []).append((x, p))
+    xlabel = "realised delay max(1, ticks(tau)) dt (s)" if delay else xkey
+    title = "%s: %d randomized trials per point (%s)" % (sw["scenario"], sw["trials"], sw["mode"])
+
+    def predictions(ax, with_lag):
+        if not delay or not sw["points"]:
+            return
+        pr = sw["points"][0]["prediction"]
+        ax.axvline(pr["critical_delay_full_s"], color="tab:red", ls="--",
+                   label="full: consensus bound pi/(2 k lambda_max) = %.3f s" % pr["critical_delay_full_s"])
+        if pr["target_speed_mps"] > 0:
+            tau_lag = pr["tolerance_m"] / pr["target_speed_mps"]
+            ax.axvline(tau_lag, color="tab:purple", ls=":",
+                       label="neighbour: v_T tau = tolerance at %.2f s" % tau_lag)
+            if with_lag:
+                ax2 = ax.twinx()
+                xs = sorted({x for s in series.values() for x, _ in s})
+                ax2.plot(xs, [pr["target_speed_mps"] * x for x in xs], color="tab:purple", alpha=0.5,
+                         label="v_T tau (m)")
+                ax2.axhline(pr["tolerance_m"], color="tab:purple", alpha=0.3)
+                ax2.set_ylabel("neighbour: estimate lag v_T tau (m); line: capture tolerance", color="tab:purple")
+
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for label, pts in series.items():
+        xs = [x for x, _ in pts]
+        ys = [p["success_rate"] for _, p in pts]
+        lo = [p["success_rate"] - p["wilson95"][0] for _, p in pts]
+        hi = [p["wilson95"][1] - p["success_rate"] for _, p in pts]
+        ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", capsize=3, label=label)
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("success rate (captured, no collision), 95 % Wilson")
+    predictions(ax, True)
+    ax.legend(loc="lower left", fontsize=8)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, "success_rate.png"), dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for label, pts in series.items():
+        pts = [(x, p) for x, p in pts if p["mean_capture_time_s"] is not None]
+        if pts:
+            ax.errorbar([x for x, _ in pts], [p["mean_capture_time_s"] for _, p in pts],
+                        yerr=[p["sd_capture_time_s"] for _, p in pts], marker="o", capsize=3, label=label)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("capture time of successful trials (s), mean +- sd")
+    predictions(ax, False)
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, "capture_time.png"), dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for label, pts in series.items():
+        ax.plot([x for x, _ in pts], [p["collisions"] / p["trials"] for _, p in pts], marker="o", label=label)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("collision events per trial")
+    predictions(ax, False)
+    ax.legend(loc="upper left", fontsize=8)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(d, "collisions.png"), dpi=110)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
