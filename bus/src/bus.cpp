@@ -6,7 +6,10 @@
 #include <fastrtps/utils/IPLocator.h>
 
 #include <chrono>
+#include <fstream>
 #include <mutex>
+#include <regex>
+#include <sstream>
 
 #include "corral/bus/tick_filter.h"
 
@@ -48,6 +51,27 @@ dds::DomainParticipantQos loopback_qos() {
   return q;
 }
 
+/// The participant profile of an XML profiles file that corral uses: the one marked
+/// is_default_profile="true", else the only one ("" when there is none or several).
+std::string default_participant_profile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  static const std::regex tag(R"(<participant\b([^>]*)>)");
+  static const std::regex name(R"re(profile_name\s*=\s*"([^"]*)")re");
+  static const std::regex dflt(R"re(is_default_profile\s*=\s*"true")re");
+  std::vector<std::string> all;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), tag); it != std::sregex_iterator(); ++it) {
+    const std::string attrs = (*it)[1];
+    std::smatch m;
+    if (!std::regex_search(attrs, m, name)) continue;
+    if (std::regex_search(attrs, dflt)) return m[1];
+    all.push_back(m[1]);
+  }
+  return all.size() == 1 ? all.front() : std::string();
+}
+
 }  // namespace
 
 Participant::Participant(const BusOptions& opt) {
@@ -56,7 +80,16 @@ Participant::Participant(const BusOptions& opt) {
   if (!opt.profile.empty()) {
     if (factory->load_XML_profiles_file(opt.profile) != ReturnCode_t::RETCODE_OK)
       throw BusError(opt.profile + ": not a valid Fast DDS XML profiles file", true);
-    factory->get_default_participant_qos(q);
+    // Loading a file does not change the factory's default participant QoS (Fast DDS
+    // 2.9 computes it once, and set_default_participant_qos(PARTICIPANT_QOS_DEFAULT) does
+    // not re-read it): the profile is taken by name. Without this the file was silently
+    // ignored (builtin UDP + shared memory transports, multicast discovery).
+    const std::string name = default_participant_profile(opt.profile);
+    if (name.empty())
+      throw BusError(opt.profile + ": no <participant profile_name=\"...\"> in it (corral uses the one with "
+                     "is_default_profile=\"true\", or the only one)", true);
+    if (factory->get_participant_qos_from_profile(name, q) != ReturnCode_t::RETCODE_OK)
+      throw BusError(opt.profile + ": participant profile '" + name + "' does not load", true);
   } else {
     q = loopback_qos();
   }

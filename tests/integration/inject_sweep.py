@@ -114,6 +114,7 @@ def test_inject_realtime(corral, domain, src):
                     break
             else:
                 fail("the run never started")
+            time.sleep(2)  # mid-run (not a synchronisation: inject waits for the world itself)
             rc, iout = run([corral, "inject", "--domain", str(domain), "--edge", "1:2", "--delay", "0.5"], 60)
             if rc != 0:
                 fail("inject exited %d: %s" % (rc, iout))
