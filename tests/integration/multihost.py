@@ -94,21 +94,31 @@ class Procs:
         self.logdir = logdir
         self.procs = {}
 
-    def start(self, net, host, argv):
+    def start(self, net, host, argv, env=None):
         ns = net.hosts[host][0]
         log = open(os.path.join(self.logdir, host + ".log"), "w")
         # Own UTS namespace: each "host" has its own host name (what the world reports).
         inner = "hostname %s && exec %s" % (host, " ".join("'%s'" % a for a in argv))
         cmd = ["ip", "netns", "exec", ns, "unshare", "--uts", "sh", "-c", inner]
-        self.procs[host] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        self.procs[host] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+                                            env=dict(os.environ, **(env or {})))
         return self.procs[host]
 
     def shm_mapped(self):
-        """/dev/shm files mapped by any running child."""
+        """/dev/shm files mapped by any running child or its descendants (same session)."""
         found = set()
-        for p in self.procs.values():
+        sessions = {p.pid for p in self.procs.values()}
+        pids = []
+        for n in os.listdir("/proc"):
+            if n.isdigit():
+                try:
+                    if os.getsid(int(n)) in sessions:
+                        pids.append(int(n))
+                except (ProcessLookupError, PermissionError):
+                    pass
+        for pid in pids:
             try:
-                with open("/proc/%d/maps" % p.pid) as f:
+                with open("/proc/%d/maps" % pid) as f:
                     for line in f:
                         if "/dev/shm/" in line:
                             found.add(line.split()[-1])
@@ -202,7 +212,9 @@ def main():
         extra = []
         if mode == "ds":
             ds_addr = net.add_host("discovery")
-            procs.start(net, "discovery", ["fastdds", "discovery", "-i", "0", "-l", ds_addr, "-p", "11811"])
+            # The server too on UDP only: the transports of -x's profile (its default one).
+            procs.start(net, "discovery", ["fastdds", "discovery", "-i", "0", "-l", ds_addr, "-p", "11811",
+                                           "-x", os.path.join(src, "deploy/dds/discovery-server-host.xml")])
             extra = ["--profile", os.path.join(src, "deploy/dds/udp-multicast.xml"),
                      "--discovery-server", ds_addr + ":11811"]
         elif mode == "peers":
@@ -309,7 +321,8 @@ def main():
             print("note: neighbours' and the decision's DDS liveliness reaction (lease/liveliness QoS, graceful "
                   "degradation) is branch `faults`' work; checked here: the world's view and the rejoin")
         if new_shm:
-            print("note: /dev/shm gained %s during the test (not mapped by this test's processes)" % sorted(new_shm))
+            print("note: /dev/shm gained %s during the test (not mapped by this test's processes: another test's)" %
+                  sorted(new_shm))
     finally:
         cleanup()
 
