@@ -203,7 +203,6 @@ int run_vehicle(const ProcessArgs& a) {
           in.push_back({e.edge.from, t,
                         p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(e.edge.from), {true, 64},
                                                                            kTickFilterExpression, {std::to_string(t)})});
-          state_bits |= in.back().reader->bit();
         }
       }
       if (!topo.live(a.id)) continue;
