@@ -5,6 +5,11 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <mutex>
@@ -98,18 +103,28 @@ Participant::Participant(const BusOptions& opt) {
     if (colon == std::string::npos)
       throw BusError("--discovery-server " + opt.discovery_server + ": expected HOST:PORT", true);
     const std::string host = opt.discovery_server.substr(0, colon);
+    const std::string port_text = opt.discovery_server.substr(colon + 1);
     int port = 0;
-    try {
-      port = std::stoi(opt.discovery_server.substr(colon + 1));
-    } catch (...) {
-      port = 0;
-    }
+    if (!port_text.empty() && port_text.size() <= 5 &&
+        std::all_of(port_text.begin(), port_text.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
+      port = std::stoi(port_text);
     if (port <= 0 || port > 65535)
-      throw BusError("--discovery-server " + opt.discovery_server + ": bad port", true);
+      throw BusError("--discovery-server " + opt.discovery_server + ": bad port '" + port_text + "' (1-65535)", true);
     eprosima::fastdds::rtps::RemoteServerAttributes server;
     server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");  // fastdds discovery -i 0
     rtps::Locator_t loc;
-    rtps::IPLocator::setIPv4(loc, host);
+    // A host name or a dotted address, resolved to IPv4 here (Fast DDS's setIPv4 would
+    // take a name it cannot parse as 0.0.0.0 and say nothing).
+    addrinfo hints{};
+    hints.ai_family = AF_INET;
+    hints.ai_socktype = SOCK_DGRAM;
+    addrinfo* res = nullptr;
+    if (host.empty() || ::getaddrinfo(host.c_str(), nullptr, &hints, &res) != 0 || !res)
+      throw BusError("--discovery-server " + opt.discovery_server + ": cannot resolve host '" + host + "' to an IPv4 address", true);
+    char ip[INET_ADDRSTRLEN] = {0};
+    ::inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(res->ai_addr)->sin_addr, ip, sizeof ip);
+    ::freeaddrinfo(res);
+    rtps::IPLocator::setIPv4(loc, std::string(ip));
     loc.port = static_cast<std::uint32_t>(port);
     server.metatrafficUnicastLocatorList.push_back(loc);
     q.wire_protocol().builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;

@@ -40,6 +40,7 @@ struct LaunchArgs {
   bool json = false;
   std::vector<std::string> sets;
   std::string profile;
+  std::string discovery_server;
   int startup_s = 60;
   bool quiet = false;
 };
@@ -162,6 +163,7 @@ int launch(LaunchArgs& a) {
 
   std::vector<std::string> common = {"--domain", std::to_string(domain), "--startup-timeout", std::to_string(a.startup_s)};
   if (!a.profile.empty()) common.insert(common.end(), {"--profile", a.profile});
+  if (!a.discovery_server.empty()) common.insert(common.end(), {"--discovery-server", a.discovery_server});
   std::vector<std::unique_ptr<Child>> kids;
   auto add = [&](const std::string& name, std::vector<std::string> args) {
     auto c = std::make_unique<Child>();
@@ -308,6 +310,9 @@ void add_launch(CLI::App& app) {
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
   cmd->add_option("--set", a->sets, "override a scenario key, KEY=VALUE (repeatable; the world's)");
   cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file for every process")->check(CLI::ExistingFile);
+  cmd->add_option("--discovery-server", a->discovery_server,
+                  "HOST:PORT of a Fast DDS discovery server for every process\n"
+                  "(`fastdds discovery -i 0 -l HOST -p PORT`; see docs/DEPLOY.md)");
   cmd->add_option("--startup-timeout", a->startup_s, "seconds for every process to match (default 60)");
   cmd->add_flag("--json", a->json, "print result.json's object last");
   cmd->add_flag("-q,--quiet", a->quiet, "do not echo the processes' output (it is still in the logs)");
