@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev fastddsgen fastdds-tools
   openssl libssl-dev
+  python3-matplotlib iproute2
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // `corral vehicle --id N`: one hunter as its own process, and `corral target`.
 //
-//   obs/<id> reader --> Observation --\
+//   obs/<id> reader --> Observation --+
 //   state/<j> readers (in-neighbours,  --> agents::Hunter::step --> cmd/<id> writer
 //     content-filtered) -> delivery rule /                       \-> state/<id> writer
 //   decision reader ------------------/
@@ -19,6 +19,7 @@
 #include "corralPubSubTypes.h"
 #include "corral/agents/hunter.h"
 #include "corral/bus/convert.h"
+#include "corral/bus/inject.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
 #include "corral/bus/tick_filter.h"
@@ -95,8 +96,6 @@ int run_vehicle(const ProcessArgs& a) {
                   p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), {true, 64}, kTickFilterExpression,
                                                                      {std::to_string(since)})});
   const int out_readers = static_cast<int>(potential_out_edges(s, a.id).size()) + 1;  // + the decision
-  std::uint64_t state_bits = 0;
-  for (const auto& e : in) state_bits |= e.reader->bit();
   CloseGuard guard{p};
 
   // Ready when every entity is matched with its counterpart.
@@ -128,6 +127,10 @@ int run_vehicle(const ProcessArgs& a) {
   long lost = 0, late = 0;
   std::map<int, std::int64_t> forgotten_before;  // sender -> tick of its last kill
   DecisionInbox decisions;
+  RuntimeEvents injected;              // corral inject (bus/inject.h)
+  std::vector<ControlMsg> ctl_in;
+  // Per sender: (send tick, age in ticks at use) each time the age changes.
+  std::map<int, std::vector<std::pair<std::int64_t, std::int64_t>>> age_changes;
   std::vector<ObservationMsg> obs_in;
   std::vector<DecisionMsg> dec_in;
   std::vector<SharedStateMsg> st_in;
@@ -138,6 +141,10 @@ int run_vehicle(const ProcessArgs& a) {
   std::int64_t steps = 0;
 
   auto drain = [&] {
+    ctl_in.clear();
+    c.ses.take_events(ctl_in);
+    for (const auto& m : ctl_in)
+      if (m.kind() == kEventInForce) injected.add(m, applied, lockstep);
     obs_r->drain(obs_in);
     for (auto& m : obs_in) obs_by_tick[m.tick_k()] = std::move(m);
     obs_in.clear();
@@ -188,6 +195,16 @@ int run_vehicle(const ProcessArgs& a) {
             it = it->first.second < t ? buffered.erase(it) : std::next(it);
         }
       }
+      for (const EventSpec& e : injected.at(t)) {
+        topo.apply(e, t);
+        // An edge into this hunter that it has no reader for: one, from this tick on.
+        if (e.kind == EventKind::edge && e.edge.to == a.id &&
+            std::none_of(in.begin(), in.end(), [&](const InEdge& x) { return x.from == e.edge.from; })) {
+          in.push_back({e.edge.from, t,
+                        p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(e.edge.from), {true, 64},
+                                                                           kTickFilterExpression, {std::to_string(t)})});
+        }
+      }
       if (!topo.live(a.id)) continue;
       for (const Topology::Edge* e : topo.in_edges(a.id)) {
         if (!topo.live(e->from)) continue;
@@ -203,13 +220,21 @@ int run_vehicle(const ProcessArgs& a) {
     // The world's observation is the clock. A dead hunter hears nothing until a revive,
     // so it waits without a stall limit.
     const auto until = hunter ? deadline() : steady_clock::now() + hours(24 * 365);
-    const bool have = c.ses.signal().wait_until(until, [&] {
+    // Lockstep, alive: also the decision's output of the tick before the next one (read
+    // below), so that the last of the two to arrive wakes it, once.
+    const std::int64_t next_k = applied + 1;
+    const bool want_decision = lockstep && hunter && next_k >= 1;
+    const bool have = c.ses.signal().wait_all(until, [&]() -> std::uint64_t {
       drain();
-      return !obs_by_tick.empty() || c.ses.finished() || a.stop->load();
-    }, obs_r->bit() | c.ses.control_bit());
+      if (c.ses.finished() || a.stop->load()) return 0;
+      std::uint64_t m = obs_by_tick.empty() ? obs_r->bit() : 0;
+      if (m == 0 && want_decision && obs_by_tick.begin()->first == next_k && !decisions.at(next_k - 1))
+        m |= dec_r->bit();
+      return m;
+    }, c.ses.control_bit());
     if (a.stop->load()) return kExitSignal;
     if (c.ses.finished() && obs_by_tick.empty()) break;
-    if (!have) {
+    if (!have && obs_by_tick.empty()) {
       log_line(who, "no observation from the world after tick " + std::to_string(applied) + " within " +
                         std::to_string(a.stall_timeout.count()) + " s");
       return kExitFault;
@@ -218,19 +243,34 @@ int run_vehicle(const ProcessArgs& a) {
     const std::int64_t k = lockstep ? obs_by_tick.begin()->first : obs_by_tick.rbegin()->first;
     ObservationMsg om = std::move(obs_by_tick[k]);
     obs_by_tick.erase(obs_by_tick.begin(), obs_by_tick.upper_bound(k));
+    // Lockstep: every run-time event in force by tick k must be here before the tick's
+    // topology is computed (the world counts them in the observation).
+    if (lockstep && injected.count_up_to(k) < om.events_in_force() &&
+        !c.ses.signal().wait_until(deadline(), [&] {
+          drain();
+          return injected.count_up_to(k) >= om.events_in_force() || c.ses.finished() || a.stop->load();
+        }, c.ses.control_bit())) {
+      log_line(who, "stalled at tick " + std::to_string(k) + " waiting for the world's run-time events");
+      return kExitFault;
+    }
+    if (a.stop->load()) return kExitSignal;
     advance(k);
     if (!hunter) continue;  // killed: the world sends nothing more until a revive
 
     // Every neighbour sample due by k that is not lost.
-    auto due_ready = [&] {
-      drain();
-      for (const auto& [key, at] : expected)
-        if (at <= k && !buffered.count(key)) return false;
-      return true;
-    };
     if (lockstep) {
-      if (!c.ses.signal().wait_until(deadline(), [&] { return due_ready() || c.ses.finished() || a.stop->load(); },
-                                     state_bits | c.ses.control_bit())) {
+      // Woken once, by the last of the due samples to arrive (Signal::wait_all).
+      const auto missing = [&]() -> std::uint64_t {
+        drain();
+        if (c.ses.finished() || a.stop->load()) return 0;
+        std::uint64_t m = 0;
+        for (const auto& [key, at] : expected)
+          if (at <= k && !buffered.count(key))
+            for (const auto& e : in)
+              if (e.from == key.first) m |= e.reader->bit();
+        return m;
+      };
+      if (!c.ses.signal().wait_all(deadline(), missing, c.ses.control_bit())) {
         std::string missing;
         for (const auto& [key, at] : expected)
           if (at <= k && !buffered.count(key))
@@ -256,6 +296,8 @@ int run_vehicle(const ProcessArgs& a) {
       }
       hunter->receive(b->second);
       ++age_hist[it->first.first][k - it->first.second];
+      auto& ch = age_changes[it->first.first];
+      if (ch.empty() || ch.back().second != k - it->first.second) ch.emplace_back(it->first.second, k - it->first.second);
       buffered.erase(b);
       it = expected.erase(it);
     }
@@ -322,6 +364,9 @@ int run_vehicle(const ProcessArgs& a) {
     ages[std::to_string(j)] = hj;
   }
   r["sample_age_ticks"] = ages;
+  json changes = json::object();
+  for (const auto& [j, v] : age_changes) changes[std::to_string(j)] = v;
+  r["sample_age_changes"] = changes;  // [send tick, age] where the age changed
   json neighbours = json::array();
   for (const auto& e : in) neighbours.push_back(e.from);
   r["readers"] = neighbours;

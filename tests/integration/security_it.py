@@ -52,7 +52,7 @@ def test_init(corral, domain):
         out = init_store(corral, ks)
         for f in ["identity_ca.pem", "permissions_ca.pem", "governance.p7s", "ca/identity_ca.key",
                   "ca/permissions_ca.key"] + ["%s/%s" % (n, f) for n in
-                                              ["world", "decision", "target", "vehicle-1", "vehicle-2", "vehicle-3",
+                                              ["world", "decision", "target", "inject", "vehicle-1", "vehicle-2", "vehicle-3",
                                                "vehicle-4"] for f in ["cert.pem", "key.pem", "permissions.p7s"]]:
             if not os.path.isfile(os.path.join(ks, f)):
                 fail("security init made no %s:\n%s" % (f, out))
@@ -109,7 +109,7 @@ def test_init(corral, domain):
         rc, out = run([corral, "security", "check", ks], 60)
         if rc != 2 or "does not belong" not in out:
             fail("a key of another identity passed: exit %d: %s" % (rc, out))
-    print("ok: key store made (2 CAs, 7 identities, governance), refuses overwrite, --force, bad args exit 2, "
+    print("ok: key store made (2 CAs, 8 identities, governance), refuses overwrite, --force, bad args exit 2, "
           "tampering caught")
 
 

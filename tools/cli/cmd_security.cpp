@@ -46,7 +46,7 @@ std::vector<Identity> identities(const Scenario& s) {
   // Only the world writes observations, the settings, the clock and the outcome (finish).
   v.push_back({"world",
                {"corral/obs/*", "corral/scenario", "corral/control", "corral/clock", "corral/status"},
-               {"corral/cmd/*", "corral/decision", "corral/status", "corral/report"}});
+               {"corral/cmd/*", "corral/decision", "corral/status", "corral/report", "corral/inject"}});
   // Only the decision writes stages and slots.
   v.push_back({"decision",
                {"corral/decision", "corral/status", "corral/report"},
@@ -54,6 +54,10 @@ std::vector<Identity> identities(const Scenario& s) {
   v.push_back({"target",
                {"corral/cmd/0", "corral/status", "corral/report"},
                {"corral/obs/0", "corral/scenario", "corral/control"}});
+  // The operator's `corral inject` (run-time topology events, which the world applies).
+  v.push_back({"inject",
+               {"corral/inject", "corral/status", "corral/report"},
+               {"corral/scenario", "corral/control"}});
   // Hunter k writes only its own command and state.
   for (int id : s.hunter_ids()) {
     const std::string k = std::to_string(id);
@@ -407,12 +411,13 @@ int intrude(const IntrudeArgs& a) {
 
 }  // namespace
 
-void check_key_store(const std::string& dir, const Scenario& s) {
+void check_key_store(const std::string& dir, const Scenario& s, bool with_inject) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     throw BadInput("--security " + dir + ": no such key store (make one with `corral security init " + dir + "`)");
   try {
-    for (const auto& id : identities(s)) sec::precheck(sec::files_for(dir, id.name));
+    for (const auto& id : identities(s))
+      if (with_inject || id.name != "inject") sec::precheck(sec::files_for(dir, id.name));
   } catch (const bus::BusError& e) {
     throw BadInput(std::string("--security ") + dir + ": " + e.what());
   }
@@ -467,7 +472,7 @@ void add_security(CLI::App& app) {
     cmd->add_option("--scenario", *scen, "scenario (default: the compiled-in paper-5.2)")->check(CLI::ExistingFile);
     cmd->callback([=] {
       const Scenario s = load_scenario(*scen, {});
-      check_key_store(*dir, s);
+      check_key_store(*dir, s, true);
       std::printf("corral security check: %s: %zu identities verified\n", dir->c_str(), identities(s).size());
       g_exit = kOk;
     });

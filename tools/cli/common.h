@@ -4,6 +4,8 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -39,11 +41,34 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 /// A fresh output folder: `out` when given (created), else runs/NAME-YYYYmmdd-HHMMSS.
 std::string make_out_dir(const std::string& out, const std::string& name);
 
-/// Every identity a launch of `s` starts, checked in the key store DIR (cmd_security.cpp).
+/// Every identity a launch of `s` starts (and `inject`, the operator's, when asked),
+/// checked in the key store DIR (cmd_security.cpp).
 /// @throws BadInput naming the file and what is wrong.
-void check_key_store(const std::string& dir, const Scenario& s);
+void check_key_store(const std::string& dir, const Scenario& s, bool with_inject = false);
 
 /// True when standard error is a terminal (progress bars).
 bool stderr_is_tty();
+
+/// A progress bar for long work, on a terminal only (quiet when not a terminal).
+class Progress {
+ public:
+  explicit Progress(bool on) : on_(on), t0_(std::chrono::steady_clock::now()) {}
+  /// Prints "[=====     ] done/total WHAT  elapsed" on standard error (when `on`).
+  void update(int done, int total, const char* what = "trials") {
+    if (!on_) return;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    const int width = 30;
+    const int fill = total ? done * width / total : width;
+    std::fprintf(stderr, "\r[%.*s%*s] %d/%d %s  %.1f s", fill, "==============================",
+                 width - fill, "", done, total, what, el);
+    if (done == total) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  bool on_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
 
 }  // namespace corral::cli
