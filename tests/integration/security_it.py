@@ -253,11 +253,17 @@ def test_lockstep(corral, domain):
 
 
 def profile(path, props):
+    """A profile with security properties; UDP on the loopback only (no shared memory:
+    nothing may be left in /dev/shm, and ctest -j runs other tests beside this one)."""
     items = "".join("<property><name>%s</name><value>%s</value></property>" % kv for kv in props)
     open(path, "w").write(
-        '<?xml version="1.0" encoding="UTF-8"?>\n<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">'
-        '<participant profile_name="p" is_default_profile="true"><rtps><propertiesPolicy><properties>%s'
-        '</properties></propertiesPolicy></rtps></participant></profiles>\n' % items)
+        '<?xml version="1.0" encoding="UTF-8"?>\n<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">'
+        '<profiles><transport_descriptors><transport_descriptor><transport_id>udp</transport_id><type>UDPv4</type>'
+        '<interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList></transport_descriptor>'
+        '</transport_descriptors><participant profile_name="p" is_default_profile="true"><rtps>'
+        '<userTransports><transport_id>udp</transport_id></userTransports>'
+        '<useBuiltinTransports>false</useBuiltinTransports><propertiesPolicy><properties>%s'
+        '</properties></propertiesPolicy></rtps></participant></profiles></dds>\n' % items)
 
 
 def props_for(ks, ident):
