@@ -1,6 +1,7 @@
 # Pure core: standard library + Eigen only (style.md).
 add_library(corral_agents_core
   src/apf.cpp
+  src/contract.cpp
   src/hunter.cpp
   src/strategy.cpp)
 target_include_directories(corral_agents_core PUBLIC

@@ -19,6 +19,7 @@ corral_unit_test(slots_test corral_decision_core)
 corral_unit_test(outcome_test corral_world_core)
 corral_unit_test(world_test corral_world_core)
 corral_unit_test(hunter_test corral_agents_core)
+corral_unit_test(contract_test corral_agents_core)
 
 # Multi-process integration tests: each on its own DDS domain (so ctest -j is safe),
 # waiting on events with bounded timeouts; realtime ones hold a RESOURCE_LOCK so that
@@ -46,6 +47,16 @@ endforeach()
 foreach(f full chain delay-change)
   corral_it(lockstep_equals_oracle.tests-${f} equal ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/${f}.yaml)
 endforeach()
+# The baselines (hunting-model.md section 9): lockstep == oracle per strategy; the contract
+# net's messages cross the delayed topology (events: a cut and a re-auction; directed-lossy:
+# relays one way round, loss, jitter).
+foreach(st classic_apf parallel_guidance contract_net)
+  corral_it(lockstep_equals_oracle.paper-5.2-${st} equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml --strategy ${st})
+endforeach()
+foreach(f events directed-lossy)
+  corral_it(lockstep_equals_oracle.${f}-contract_net equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/${f}.yaml --strategy contract_net)
+endforeach()
+corral_it(scenario_generate_captures generate 3 5 8 16)
 corral_it(topology_chain_no_foreign_samples chain ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/chain.yaml)
 corral_it(topology_sample_age_follows_edge_event age ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/delay-change.yaml)
 corral_it(realtime_default_captures realtime)

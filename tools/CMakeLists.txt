@@ -25,9 +25,13 @@ add_executable(corral
   cli/cmd_check.cpp
   cli/cmd_roles.cpp
   cli/cmd_launch.cpp
-  cli/cmd_bench_dds.cpp)
+  cli/cmd_bench_dds.cpp
+  cli/batch.cpp
+  cli/cmd_bench.cpp
+  cli/cmd_scenario.cpp)
 target_link_libraries(corral PRIVATE corral_sim corral_scenario)
-target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}"
+  CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS corral RUNTIME DESTINATION bin)
 
 # The process shells (thin: DDS entities and the loop over the core calls).

@@ -17,6 +17,7 @@
 
 #include "corral.h"
 #include "corralPubSubTypes.h"
+#include "contract_bus.h"
 #include "corral/agents/hunter.h"
 #include "corral/bus/convert.h"
 #include "corral/bus/process.h"
@@ -88,15 +89,26 @@ int run_vehicle(const ProcessArgs& a) {
     std::int64_t since;
     std::unique_ptr<Reader<SharedStateMsg>> reader;
     long foreign = 0;  // samples whose sender field is not the topic's hunter (dropped)
+    std::unique_ptr<Reader<ContractMsg>> contract;  // contract_net only: same edge, same filter
   };
   std::vector<InEdge> in;
   for (const auto& [j, since] : potential_in_edges(s, a.id))
     in.push_back({j, since,
                   p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), {true, 64}, kTickFilterExpression,
-                                                                     {std::to_string(since)})});
+                                                                     {std::to_string(since)}),
+                  0, nullptr});
+  // contract_net: its packets travel beside the shared state, over the same edges.
+  const bool contract = s.strategy == StrategyKind::contract_net;
+  std::unique_ptr<Writer<ContractMsg>> contract_w;
+  if (contract) {
+    contract_w = p.writer<ContractMsg, ContractMsgPubSubType>(contract_topic(a.id), {true, 64});
+    for (auto& e : in)
+      e.contract = p.reader<ContractMsg, ContractMsgPubSubType>(contract_topic(e.from), {true, 64}, kTickFilterExpression,
+                                                                {std::to_string(e.since)});
+  }
   const int out_readers = static_cast<int>(potential_out_edges(s, a.id).size()) + 1;  // + the decision
   std::uint64_t state_bits = 0;
-  for (const auto& e : in) state_bits |= e.reader->bit();
+  for (const auto& e : in) state_bits |= e.reader->bit() | (e.contract ? e.contract->bit() : 0);
   CloseGuard guard{p};
 
   // Ready when every entity is matched with its counterpart.
@@ -104,7 +116,8 @@ int run_vehicle(const ProcessArgs& a) {
     if (obs_r->matched() < 1 || dec_r->matched() < 1 || cmd_w->matched() < 1) return false;
     if (state_w->matched() < out_readers) return false;
     for (const auto& e : in)
-      if (e.reader->matched() < 1) return false;
+      if (e.reader->matched() < 1 || (e.contract && e.contract->matched() < 1)) return false;
+    if (contract_w && contract_w->matched() < out_readers - 1) return false;  // the decision reads none
     return true;
   };
   if (!c.ses.signal().wait_until(steady_clock::now() + a.startup_timeout,
@@ -123,6 +136,9 @@ int run_vehicle(const ProcessArgs& a) {
   std::int64_t applied = -1;            // last tick whose events were applied
   Keyed<std::int64_t> expected;         // (sender, send tick) -> usable from tick
   Keyed<SharedState> buffered;          // received, not yet used
+  Keyed<agents::ContractPacket> cbuffered;  // contract_net: the same, for contract packets
+  std::vector<ContractMsg> c_in;
+  ContractMsg c_msg;
   std::map<int, long> received_from;    // DDS-level: samples taken per sender
   std::map<int, std::map<std::int64_t, long>> age_hist;  // sender -> age in ticks -> count
   long lost = 0, late = 0;
@@ -157,7 +173,25 @@ int run_vehicle(const ProcessArgs& a) {
         if (f != forgotten_before.end() && m.tick_k() < f->second) continue;  // sent before its kill
         buffered[{e.from, m.tick_k()}] = from_msg(m);
       }
+      if (!e.contract) continue;
+      c_in.clear();
+      e.contract->drain(c_in);
+      for (const auto& m : c_in) {
+        if (m.vid() != e.from) {
+          ++e.foreign;
+          continue;
+        }
+        if (m.tick_k() < topo.revived_at(a.id)) continue;
+        auto f = forgotten_before.find(e.from);
+        if (f != forgotten_before.end() && m.tick_k() < f->second) continue;
+        cbuffered[{e.from, m.tick_k()}] = from_msg(m);
+      }
     }
+  };
+  // Drops buffered samples and packets matching `gone(key)`.
+  auto drop_buffered = [&](auto gone) {
+    for (auto it = buffered.begin(); it != buffered.end();) it = gone(it->first) ? buffered.erase(it) : std::next(it);
+    for (auto it = cbuffered.begin(); it != cbuffered.end();) it = gone(it->first) ? cbuffered.erase(it) : std::next(it);
   };
 
   // Applies the events of ticks applied+1..k and computes the deliveries of every
@@ -172,20 +206,17 @@ int run_vehicle(const ProcessArgs& a) {
           // Receivers forget its samples: those it sent before this tick.
           for (auto it = expected.begin(); it != expected.end();)
             it = (it->first.first == e->hunter && it->first.second < t) ? expected.erase(it) : std::next(it);
-          for (auto it = buffered.begin(); it != buffered.end();)
-            it = (it->first.first == e->hunter && it->first.second < t) ? buffered.erase(it) : std::next(it);
+          drop_buffered([&](const auto& key) { return key.first == e->hunter && key.second < t; });
         } else if (e->kind == EventKind::kill) {
           // This hunter dies. Samples already here that were sent after a later revive
           // (it catches up on several ticks at once) stay; the rest go.
           hunter.reset();
           expected.clear();
-          for (auto it = buffered.begin(); it != buffered.end();)
-            it = it->first.second < t ? buffered.erase(it) : std::next(it);
+          drop_buffered([&](const auto& key) { return key.second < t; });
         } else if (e->kind == EventKind::revive && e->hunter == a.id && !hunter) {
           hunter.emplace(s, a.id);  // empty memory: it sees only samples sent from now on
           expected.clear();
-          for (auto it = buffered.begin(); it != buffered.end();)
-            it = it->first.second < t ? buffered.erase(it) : std::next(it);
+          drop_buffered([&](const auto& key) { return key.second < t; });
         }
       }
       if (!topo.live(a.id)) continue;
@@ -222,10 +253,14 @@ int run_vehicle(const ProcessArgs& a) {
     if (!hunter) continue;  // killed: the world sends nothing more until a revive
 
     // Every neighbour sample due by k that is not lost.
+    // Here: the sample, and with contract_net its packet too.
+    auto here = [&](const std::pair<int, std::int64_t>& key) {
+      return buffered.count(key) && (!contract || cbuffered.count(key));
+    };
     auto due_ready = [&] {
       drain();
       for (const auto& [key, at] : expected)
-        if (at <= k && !buffered.count(key)) return false;
+        if (at <= k && !here(key)) return false;
       return true;
     };
     if (lockstep) {
@@ -233,7 +268,7 @@ int run_vehicle(const ProcessArgs& a) {
                                      state_bits | c.ses.control_bit())) {
         std::string missing;
         for (const auto& [key, at] : expected)
-          if (at <= k && !buffered.count(key))
+          if (at <= k && !here(key))
             missing += " " + std::to_string(key.first) + "@" + std::to_string(key.second);
         log_line(who, "stalled at tick " + std::to_string(k) + " waiting for neighbour samples (id@tick):" + missing);
         return kExitFault;
@@ -249,19 +284,23 @@ int run_vehicle(const ProcessArgs& a) {
         continue;
       }
       auto b = buffered.find(it->first);
-      if (b == buffered.end()) {  // realtime: not here yet, counted late, used when it comes
+      if (b == buffered.end() || !here(it->first)) {  // realtime: not here yet, counted late, used when it comes
         ++late;
         ++it;
         continue;
       }
       hunter->receive(b->second);
+      if (contract) {
+        auto cb = cbuffered.find(it->first);
+        hunter->receive_contract(cb->second);
+        cbuffered.erase(cb);
+      }
       ++age_hist[it->first.first][k - it->first.second];
       buffered.erase(b);
       it = expected.erase(it);
     }
     // Samples nobody expects (the rule lost them): dropped once their tick is applied.
-    for (auto it = buffered.begin(); it != buffered.end();)
-      it = (it->first.second <= applied && !expected.count(it->first)) ? buffered.erase(it) : std::next(it);
+    drop_buffered([&](const auto& key) { return key.second <= applied && !expected.count(key); });
 
     // The decision's output of tick k-1.
     agents::Steering steer;
@@ -301,6 +340,11 @@ int run_vehicle(const ProcessArgs& a) {
     to_msg(hs.shared, st_msg);
     st_msg.sent_wall_ns(wall_ns());
     state_w->write(st_msg);
+    if (contract_w) {
+      to_msg(hs.contract, c_msg);
+      c_msg.sent_wall_ns(wall_ns());
+      contract_w->write(c_msg);
+    }
     ++steps;
   }
 

@@ -6,6 +6,7 @@
 
 #include "corral/agents/apf.h"
 #include "corral/common/heading.h"
+#include "corral/decision/slots.h"
 
 namespace corral::agents {
 
@@ -60,7 +61,12 @@ int SearchGrid::next_goal(const Vec2& p) const {
 }
 
 Hunter::Hunter(const Scenario& s, int id)
-    : s_(s), id_(id), strategy_(make_strategy(s)), grid_(s.arena.min, s.arena.max) {
+    : s_(s),
+      id_(id),
+      strategy_(make_strategy(s)),
+      cnet_(s.strategy == StrategyKind::contract_net ? std::make_unique<ContractNet>(s, id) : nullptr),
+      consensus_(s.strategy == StrategyKind::improved_apf || s.strategy == StrategyKind::classic_apf),
+      grid_(s.arena.min, s.arena.max) {
   vortex_.side.assign(s.obstacles.size(), 0);
 }
 
@@ -89,6 +95,7 @@ void Hunter::forget(int neighbour) {
                                    [&](const SharedState& a) { return a.id == neighbour; }),
                     neighbours_.end());
   reindex_neighbours();
+  if (cnet_) cnet_->forget(neighbour);
 }
 
 void Hunter::reindex_neighbours() {
@@ -128,7 +135,17 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
     if (!estimate_ || newer(own, *estimate_)) estimate_ = own;
   }
 
-  const bool has_slot = steer.slot_rad.has_value();
+  // contract_net: the slot is the auction's, not the decision's.
+  bool has_slot = steer.slot_rad.has_value();
+  const Vec2* slot_dir = &steer.slot_dir;
+  Vec2 awarded_dir(1, 0);
+  if (cnet_) {
+    const std::optional<Vec2> sighting = obs.target ? std::optional<Vec2>(obs.target->position) : std::nullopt;
+    const std::optional<double> awarded = cnet_->step(k, p, sighting, topo, out.contract);
+    has_slot = awarded.has_value();
+    if (awarded) awarded_dir = decision::slot_direction(*awarded);
+    slot_dir = &awarded_dir;
+  }
   StrategyInput in;
   in.obs = &obs;
   in.id = id_;
@@ -150,7 +167,7 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
   std::optional<Vec2> xhat;
   if (estimate_ && has_slot) {
     const double R = s_.capture.radius_m;
-    xhat = xi - (target_pos + R * steer.slot_dir);
+    xhat = xi - (target_pos + R * *slot_dir);
   }
   if (c.delay_model == DelayModel::full) {
     xhat_history_.emplace_back(k, xhat);
@@ -162,6 +179,10 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
     case Mode::search: in.goal_point = grid_.centre(grid_.next_goal(p)); break;
     case Mode::approach: in.goal_point = target_pos; break;
     case Mode::hunt: {
+      if (!consensus_) {  // the baselines fly to the slot point itself
+        in.goal_point = target_pos + s_.capture.radius_m * *slot_dir;
+        break;
+      }
       // Eq 15 bracket: sum over in-neighbours j with a delivered xhat_j, in id order.
       Vec2 sum(0, 0);
       const bool full = c.delay_model == DelayModel::full;

@@ -29,10 +29,12 @@ Mode mode_for(int stage, bool has_estimate, bool has_slot) {
 namespace {
 
 /// The APF family: goal term by mode, obstacle and vehicle repulsion (sections 4.2-4.4).
+/// The baselines of section 9 share the classic repulsion and differ in the goal term
+/// (see `goal_baseline`).
 class ApfStrategy final : public Strategy {
  public:
-  ApfStrategy(const Scenario& s, bool improved)
-      : kind_(improved ? StrategyKind::improved_apf : StrategyKind::classic_apf),
+  ApfStrategy(const Scenario& s, bool improved, StrategyKind kind)
+      : kind_(kind),
         c_(s.controller),
         R_u_(s.vehicle.radius_m),
         v_max_(s.vehicle.max_wheel_speed_mps),
@@ -53,7 +55,11 @@ class ApfStrategy final : public Strategy {
     const Observation& obs = *in.obs;
     Vec2 goal;
     double goal_max, goal_max_sq;
-    if (in.mode == Mode::hunt) {
+    if (baseline_) {
+      goal = goal_baseline(in);
+      goal_max = kInf;
+      goal_max_sq = goal_max_sq_;
+    } else if (in.mode == Mode::hunt) {
       // Eq 15 with the target as the consensus leader.
       goal = -c_.kappa * (c_.w_p / c_.w_c) * in.consensus + in.target_velocity;
       goal_max = v_max_;
@@ -154,7 +160,31 @@ class ApfStrategy final : public Strategy {
     }
   }
 
+  /// The goal term of the baselines (hunting-model.md section 9; docs/MODEL-CHOICES.md).
+  /// parallel_guidance: parallel navigation toward the goal point (the slot point in
+  /// hunt, the target estimate in approach, the cell centre in search): the target's
+  /// velocity plus a closing velocity along the line of sight, so the bearing to the
+  /// goal point stays constant, slowing on arrival: |closing| = min(v_max, k d), k the
+  /// hunt gain kappa w_p / w_c in hunt, phi otherwise. contract_net: classic APF to the
+  /// awarded slot point, phi (slot - xi), plus the target's velocity (without it the
+  /// lag v_T / phi exceeds the capture tolerance); classic APF to the estimate or cell
+  /// otherwise.
+  Vec2 goal_baseline(const StrategyInput& in) const {
+    const bool moving = in.mode != Mode::search;
+    const Vec2 v_T = moving ? in.target_velocity : Vec2(0, 0);
+    if (kind_ == StrategyKind::parallel_guidance) {
+      const Vec2 e = in.goal_point - in.xi;
+      const double d = e.norm();
+      const double k = in.mode == Mode::hunt ? c_.kappa * c_.w_p / c_.w_c : c_.phi;
+      const double closing = std::min(v_max_, k * d);
+      return v_T + (d > 0.0 ? Vec2(e * (closing / d)) : Vec2(0, 0));
+    }
+    const Vec2 a = attraction(in.xi, in.goal_point, c_.phi, c_.d_goal_m, false);
+    return in.mode == Mode::hunt ? Vec2(a + v_T) : a;
+  }
+
   StrategyKind kind_;
+  bool baseline_ = kind_ == StrategyKind::parallel_guidance || kind_ == StrategyKind::contract_net;
   ControllerSpec c_;
   double R_u_;
   double v_max_;
@@ -171,14 +201,12 @@ class ApfStrategy final : public Strategy {
 
 std::unique_ptr<Strategy> make_strategy(const Scenario& s) {
   switch (s.strategy) {
-    case StrategyKind::improved_apf: return std::make_unique<ApfStrategy>(s, true);
-    case StrategyKind::classic_apf: return std::make_unique<ApfStrategy>(s, false);
+    case StrategyKind::improved_apf: return std::make_unique<ApfStrategy>(s, true, s.strategy);
+    case StrategyKind::classic_apf:
     case StrategyKind::parallel_guidance:
-    case StrategyKind::contract_net:
-      break;
+    case StrategyKind::contract_net: return std::make_unique<ApfStrategy>(s, false, s.strategy);
   }
-  throw std::invalid_argument(std::string("strategy '") + to_string(s.strategy) +
-                              "' is not implemented yet (issue: baselines)");
+  throw std::invalid_argument(std::string("unknown strategy '") + to_string(s.strategy) + "'");
 }
 
 }  // namespace corral::agents

@@ -46,12 +46,15 @@ def outcome(path):
     return {k: v for k, v in r.items() if k not in OUTCOME_SKIP}, r
 
 
-def test_equal(corral, domain, scenario):
-    """corral launch --clock lockstep equals corral sim: outcome keys and CSV bytes."""
+def test_equal(corral, domain, scenario, extra=()):
+    """corral launch --clock lockstep equals corral sim: outcome keys and CSV bytes.
+    `extra` (e.g. --strategy contract_net) is passed to both."""
+    extra = list(extra)
     with tempfile.TemporaryDirectory() as d:
         a, b = os.path.join(d, "sim"), os.path.join(d, "launch")
-        rc_sim, out_sim = run([corral, "sim", scenario, "--out", a], 300)
-        rc_l, out_l = run([corral, "launch", scenario, "--clock", "lockstep", "--domain", str(domain), "--out", b, "-q"], 600)
+        rc_sim, out_sim = run([corral, "sim", scenario, "--out", a] + extra, 300)
+        rc_l, out_l = run([corral, "launch", scenario, "--clock", "lockstep", "--domain", str(domain), "--out", b, "-q"]
+                          + extra, 600)
         if rc_l not in (0, 1):
             fail("launch exited %d:\n%s" % (rc_l, out_l[-3000:]))
         if rc_sim != rc_l:
@@ -68,8 +71,11 @@ def test_equal(corral, domain, scenario):
             first = next((i for i in range(min(len(la), len(lb))) if la[i] != lb[i]), min(len(la), len(lb)))
             fail("trajectory CSVs differ first at line %d:\n sim:    %s\n launch: %s" %
                  (first + 1, la[first] if first < len(la) else b"(end)", lb[first] if first < len(lb) else b"(end)"))
-        print("ok: %s: %d ticks, captured=%s, CSV %d bytes identical, %.0f ticks/s" %
-              (os.path.basename(scenario), ob["ticks"], ob["captured"], len(ca), rb["run"].get("ticks_per_s", 0)))
+        if extra and ob.get("strategy") not in extra:
+            fail("the run used strategy %s, not the one asked for (%s)" % (ob.get("strategy"), extra))
+        print("ok: %s %s: %d ticks, captured=%s, CSV %d bytes identical, %.0f ticks/s" %
+              (os.path.basename(scenario), " ".join(extra), ob["ticks"], ob["captured"], len(ca),
+               rb["run"].get("ticks_per_s", 0)))
 
 
 def test_realtime(corral, domain):
@@ -242,6 +248,30 @@ def test_determinism(corral, domain, scenario):
               len(outs[0][1]))
 
 
+def test_generate(corral, domain, sizes):
+    """corral scenario generate: for each N, the file loads strictly (corral check), the
+    same options give the same bytes, and the oracle captures without collision."""
+    with tempfile.TemporaryDirectory() as d:
+        for n in sizes:
+            path = os.path.join(d, "gen-%s.yaml" % n)
+            args = [corral, "scenario", "generate", "--hunters", n, "--obstacles", "3", "--seed", "7"]
+            rc, out = run(args + ["--out", path], 60)
+            if rc != 0:
+                fail("generate --hunters %s exited %d: %s" % (n, rc, out[-1000:]))
+            rc2, again = run(args, 60)
+            if rc2 != 0 or again != open(path).read():
+                fail("generate --hunters %s: not the same text twice" % n)
+            rc, out = run([corral, "check", path], 60)
+            if rc != 0:
+                fail("corral check rejects the generated %s-hunter scenario: %s" % (n, out[-1000:]))
+            out_dir = os.path.join(d, "run-%s" % n)
+            rc, out = run([corral, "sim", path, "--out", out_dir, "--no-csv"], 300)
+            o, _ = outcome(out_dir)
+            if rc != 0 or not o["captured"] or o["collisions"] != 0:
+                fail("generated %s hunters: exit %d, captured %s, collisions %s" % (n, rc, o["captured"], o["collisions"]))
+            print("ok: %s hunters: checked, captured at %.2f s, 0 collisions" % (n, o["capture_time"]))
+
+
 def test_bad_input(corral, domain, bad_dir):
     """Every bad scenario: exit 2, one FILE:LINE:COLUMN line, and nothing written."""
     files = sorted(f for f in os.listdir(bad_dir) if f.endswith(".yaml"))
@@ -264,7 +294,8 @@ def main():
     args = sys.argv[4:]
     shm0 = shm_entries()
     try:
-        {"equal": lambda: test_equal(corral, domain, args[0]),
+        {"equal": lambda: test_equal(corral, domain, args[0], args[1:]),
+         "generate": lambda: test_generate(corral, domain, args),
          "realtime": lambda: test_realtime(corral, domain),
          "chain": lambda: test_chain(corral, domain, args[0]),
          "age": lambda: test_age(corral, domain, args[0]),

@@ -39,6 +39,7 @@ struct LaunchArgs {
   std::string out;
   bool json = false;
   std::vector<std::string> sets;
+  std::string strategy;  // --strategy X: --set strategy=X
   std::string profile;
   int startup_s = 60;
   bool quiet = false;
@@ -307,11 +308,16 @@ void add_launch(CLI::App& app) {
   cmd->add_option("--domain", a->domain, "DDS domain id (default: a free one)")->check(CLI::Range(0, 232));
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
   cmd->add_option("--set", a->sets, "override a scenario key, KEY=VALUE (repeatable; the world's)");
+  cmd->add_option("--strategy", a->strategy,
+      "improved_apf | classic_apf | parallel_guidance | contract_net (shorthand for --set strategy=...)");
   cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file for every process")->check(CLI::ExistingFile);
   cmd->add_option("--startup-timeout", a->startup_s, "seconds for every process to match (default 60)");
   cmd->add_flag("--json", a->json, "print result.json's object last");
   cmd->add_flag("-q,--quiet", a->quiet, "do not echo the processes' output (it is still in the logs)");
-  cmd->callback([a] { g_exit = launch(*a); });
+  cmd->callback([a] {
+    if (!a->strategy.empty()) a->sets.push_back("strategy=" + a->strategy);
+    g_exit = launch(*a);
+  });
 }
 
 }  // namespace corral::cli

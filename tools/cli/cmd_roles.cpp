@@ -15,6 +15,7 @@ struct RoleArgs {
   std::string clock;
   int startup_s = 60;
   int stall_s = 30;
+  std::string strategy;  // world: --strategy X is --set strategy=X
 };
 
 void common_options(CLI::App* cmd, RoleArgs& r, bool world) {
@@ -39,6 +40,7 @@ int run(RoleArgs& r, int (*fn)(const bus::ProcessArgs&)) {
   r.p.startup_timeout = std::chrono::seconds(r.startup_s);
   r.p.stall_timeout = std::chrono::seconds(r.stall_s);
   r.p.command_line = command_line();
+  if (!r.strategy.empty()) r.p.sets.push_back("strategy=" + r.strategy);
   if (!r.clock.empty()) {
     auto c = clock_from_string(r.clock);
     if (!c) throw BadInput("--clock " + r.clock + ": expected realtime or lockstep");
@@ -70,6 +72,9 @@ void add_roles(CLI::App& app) {
                     "realtime: ticks a vehicle may miss before its wheels are zeroed (default 5)")
         ->check(CLI::Range(0, 100000));
     cmd->add_option("--set", r->p.sets, "override a scenario key, KEY=VALUE (repeatable)");
+    cmd->add_option("--strategy", r->strategy,
+        "improved_apf | classic_apf | parallel_guidance | contract_net (shorthand for --set strategy=...;\n"
+        "the other processes take it from the world's published scenario)");
     cmd->add_option("--out", r->p.out, "output folder (default: runs/NAME-PID)");
     cmd->add_flag("--json", r->p.json, "print result.json's object last");
     cmd->add_flag("--trace-hash", r->p.trace_hash, "print a hash of the state per tick ('trace TICK HASH')");

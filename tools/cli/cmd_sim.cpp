@@ -10,6 +10,7 @@
 #include <mutex>
 #include <thread>
 
+#include "batch.h"
 #include "common.h"
 #include "corral/agents/strategy.h"
 #include "corral/scenario/json.h"
@@ -156,26 +157,13 @@ int run_single(const SimArgs& a) {
 int run_batch(const SimArgs& a) {
   const Scenario base = load(a);
   const std::string dir = make_out_dir(a.out, base.name);
-  int jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int jobs = a.jobs > 0 ? a.jobs : default_jobs();
   Progress progress(stderr_is_tty());
-  const auto results = sim::run_batch(base, a.trials, jobs, [&](int d, int n) { progress.update(d, n); }, &g_stop);
-  std::vector<world::Outcome> outcomes;
-  json lines = json::array();
-  bool interrupted = false;
-  for (int k = 0; k < a.trials; ++k) {
-    const auto& r = results[static_cast<std::size_t>(k)];
-    const Scenario sk = randomized_trial(base, k);
-    json j = sim::outcome_json(sk, r.outcome);
-    j["trial"] = k;
-    j["run"] = {{"seed", sk.seed}, {"wall_time_s", r.stats.wall_s}};
-    interrupted = interrupted || r.outcome.interrupted;
-    lines.push_back(j);
-    outcomes.push_back(r.outcome);
-  }
-  json summary = sim::batch_summary(outcomes, base.dt_s);
-  summary["scenario"] = base.name;
-  summary["strategy"] = to_string(base.strategy);
-  summary["interrupted"] = interrupted;
+  const BatchRun b = run_trials(base, a.trials, jobs, [&](int d, int n) { progress.update(d, n); });
+  const json& lines = b.lines;
+  const json& summary = b.summary;
+  const bool interrupted = b.interrupted;
+  const std::vector<world::Outcome>& outcomes = b.outcomes;
   json batch = {{"trials", lines}, {"summary", summary}};
   sim::write_atomic(fs::path(dir) / "batch.json", batch.dump(2) + "\n");
   sim::write_atomic(fs::path(dir) / "run.json", run_json(base, a, -1).dump(2) + "\n");

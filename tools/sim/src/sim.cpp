@@ -66,6 +66,10 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
   const std::size_t nv = vs.size();
   std::vector<std::optional<agents::Hunter>> hunters(nv);
   std::vector<agents::Inbox> inbox(nv);
+  // contract_net: each hunter's contract packets in flight, posted with its shared state
+  // of the same tick (same edge, same due tick); the receiver orders them itself.
+  const bool contract = s.strategy == StrategyKind::contract_net;
+  std::vector<std::vector<std::pair<std::int64_t, agents::ContractPacket>>> cinbox(contract ? nv : 0);
   for (std::size_t i = 1; i < nv; ++i) hunters[i].emplace(s, vs[i].id);
 
   std::vector<Observation> obs(nv);
@@ -96,11 +100,16 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
         for (std::size_t j = 1; j < nv; ++j) {
           inbox[j].forget(e->hunter);
           if (hunters[j]) hunters[j]->forget(e->hunter);
+          if (contract) {
+            auto& q = cinbox[j];
+            q.erase(std::remove_if(q.begin(), q.end(), [&](const auto& x) { return x.second.from == e->hunter; }), q.end());
+          }
         }
         dec.forget(e->hunter);
       } else if (e->kind == EventKind::revive && i > 0 && !hunters[i]) {
         hunters[i].emplace(s, e->hunter);  // empty memory
         inbox[i].clear();
+        if (contract) cinbox[i].clear();
       }
     }
 
@@ -129,6 +138,18 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
       if (!hunters[i]) continue;
       agents::Hunter& h = *hunters[i];
       inbox[i].deliver(k, [&](const SharedState& st) { h.receive(st); });
+      if (contract) {
+        auto& q = cinbox[i];
+        auto keep = q.begin();
+        for (auto& x : q) {
+          if (x.first <= k) h.receive_contract(x.second);
+          else {
+            if (&*keep != &x) *keep = std::move(x);  // never a self-move (it would empty the packet)
+            ++keep;
+          }
+        }
+        q.erase(keep, q.end());
+      }
       w.observe(vs[i].id, obs[i]);
     }
     // The target: only the part of its observation its behaviour reads.
@@ -156,7 +177,11 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
       hunter_cmds.push_back(hs.command);
       std::int64_t due;
       for (const Topology::Edge* e : topo.out_edges(vs[i].id))
-        if (topo.arrives(*e, k, due)) inbox[index_of[static_cast<std::size_t>(e->to)]].post(due, hs.shared);
+        if (topo.arrives(*e, k, due)) {
+          const auto r = static_cast<std::size_t>(index_of[static_cast<std::size_t>(e->to)]);
+          inbox[r].post(due, hs.shared);
+          if (contract) cinbox[r].emplace_back(due, hs.contract);
+        }
       dec.receive(hs.shared);
     }
     const WheelCommand target_cmd = target.step(obs[0]);  // lives to step 4 of this tick

@@ -11,6 +11,7 @@
 #include <optional>
 #include <vector>
 
+#include "corral/agents/contract.h"
 #include "corral/agents/strategy.h"
 #include "corral/common/messages.h"
 #include "corral/common/scenario.h"
@@ -29,6 +30,7 @@ struct HunterStep {
   SharedState shared;    ///< for its out-neighbours and the decision
   WheelCommand command;  ///< for the world
   Mode mode = Mode::search;
+  ContractPacket contract;  ///< strategy contract_net: for its out-neighbours (else empty)
 };
 
 /// The 3 m search grid over the arena (section 4.1), row-major from the min corner.
@@ -62,6 +64,13 @@ class Hunter {
   void receive(const SharedState& s);
   /// Forgets a neighbour's samples (it was killed).
   void forget(int neighbour);
+  /// contract_net: a neighbour's contract packet, delivered with its shared state of the
+  /// same tick (same edge, same rule). Ignored by the other strategies.
+  void receive_contract(const ContractPacket& p) {
+    if (cnet_) cnet_->receive(p);
+  }
+  /// True when the strategy exchanges contract packets (contract_net).
+  bool uses_contract() const { return cnet_ != nullptr; }
 
   /// Tick k: its observation, the decision's output of tick k-1 and the topology in
   /// force. Returns its shared state for k and its wheel command.
@@ -86,6 +95,8 @@ class Hunter {
   Scenario s_;
   int id_;
   std::unique_ptr<Strategy> strategy_;
+  std::unique_ptr<ContractNet> cnet_;  // contract_net only: its slots come from the auction
+  bool consensus_;                     // the hunt goal is Eq 15 (improved / classic APF)
   std::optional<TargetEstimate> estimate_;
   std::vector<SharedState> neighbours_;  // newest delivered sample per neighbour, id order
   std::vector<int> neighbour_index_;     // neighbour id -> index in neighbours_, -1 when none

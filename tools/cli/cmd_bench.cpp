@@ -1,0 +1,358 @@
+// SPDX-License-Identifier: Apache-2.0
+// corral bench: the same N randomized trials of each scenario for each strategy; the
+// paper's Table 1/2 columns and the statistics that say whether a difference is real.
+#include <CLI/CLI.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "batch.h"
+#include "common.h"
+#include "corral/common/rng.h"
+#include "corral/scenario/loader.h"
+#include "corral/sim/result.h"
+
+namespace corral::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr StrategyKind kAll[] = {StrategyKind::improved_apf, StrategyKind::classic_apf,
+                                 StrategyKind::parallel_guidance, StrategyKind::contract_net};
+constexpr int kBootstrap = 10000;             // resamples of the paired difference
+constexpr std::uint64_t kBootstrapSeed = 20220;  // fixed: the same table every time
+
+struct BenchArgs {
+  std::vector<std::string> scenarios;
+  int trials = 100;
+  std::string strategies = "all";
+  int jobs = 0;
+  bool distributed = false;
+  std::string out;
+  bool no_plot = false;
+};
+
+/// One (scenario, strategy) cell: per trial, the capture time of a success (else NaN).
+struct Cell {
+  std::string scenario;
+  StrategyKind strategy;
+  double dt_s = 0;
+  std::vector<world::Outcome> outcomes;
+  std::vector<double> success_time;  // s; NaN when the trial did not succeed
+  double wall_s = 0;
+};
+
+std::vector<StrategyKind> parse_strategies(const std::string& text) {
+  if (text == "all") return {std::begin(kAll), std::end(kAll)};
+  std::vector<StrategyKind> out;
+  std::stringstream ss(text);
+  std::string w;
+  while (std::getline(ss, w, ',')) {
+    auto k = strategy_from_string(w);
+    if (!k)
+      throw BadInput("--strategies: '" + w +
+                     "' is not a strategy (improved_apf, classic_apf, parallel_guidance, contract_net, or all)");
+    if (std::find(out.begin(), out.end(), *k) == out.end()) out.push_back(*k);
+  }
+  if (out.empty()) throw BadInput("--strategies: empty list");
+  return out;
+}
+
+double quantile(std::vector<double> v, double q) {  // linear interpolation (type 7)
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double h = (static_cast<double>(v.size()) - 1) * q;
+  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+/// Mean of the paired differences and its 95 % percentile bootstrap interval.
+struct Paired {
+  int n = 0;
+  double mean = NAN, lo = NAN, hi = NAN;
+};
+Paired paired_difference(const std::vector<double>& a, const std::vector<double>& base) {
+  std::vector<double> d;
+  for (std::size_t k = 0; k < a.size() && k < base.size(); ++k)
+    if (!std::isnan(a[k]) && !std::isnan(base[k])) d.push_back(a[k] - base[k]);
+  Paired p;
+  p.n = static_cast<int>(d.size());
+  if (d.empty()) return p;
+  double s = 0;
+  for (double x : d) s += x;
+  p.mean = s / static_cast<double>(d.size());
+  std::vector<double> means(kBootstrap);
+  for (int b = 0; b < kBootstrap; ++b) {
+    double sum = 0;
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      const double u = rng::uniform(rng::Key(kBootstrapSeed, "bootstrap").with(b).with(static_cast<std::int64_t>(i)));
+      sum += d[std::min(d.size() - 1, static_cast<std::size_t>(u * static_cast<double>(d.size())))];
+    }
+    means[static_cast<std::size_t>(b)] = sum / static_cast<double>(d.size());
+  }
+  p.lo = quantile(means, 0.025);
+  p.hi = quantile(means, 0.975);
+  return p;
+}
+
+std::string fmt(double v, const char* f = "%.2f") {
+  if (std::isnan(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+/// A trial run distributed: `corral launch --clock lockstep` on the trial's resolved
+/// scenario, its result.json read back.
+world::Outcome launch_trial(const Scenario& sk, const fs::path& dir) {
+  fs::create_directories(dir);
+  const fs::path yaml = dir / "scenario.yaml";
+  sim::write_atomic(yaml, scenario::to_yaml(sk));
+  std::string exe = fs::read_symlink("/proc/self/exe").string();
+  const std::string cmd = "'" + exe + "' launch '" + yaml.string() + "' --clock lockstep -q --out '" +
+                          (dir / "run").string() + "' > '" + (dir / "launch.log").string() + "' 2>&1";
+  const int st = std::system(cmd.c_str());
+  world::Outcome o;
+  std::ifstream f(dir / "run" / "result.json");
+  json r = json::parse(f, nullptr, false);
+  if (r.is_discarded() || !r.contains("captured"))
+    throw std::runtime_error("distributed trial failed (status " + std::to_string(st) + "), see " +
+                             (dir / "launch.log").string());
+  o.captured = r["captured"].get<bool>();
+  if (!r["cycles"].is_null()) o.capture_tick = r["cycles"].get<std::int64_t>();
+  o.collisions = r["collisions"].get<std::int64_t>();
+  o.control_effort = r["control_effort"].get<double>();
+  o.interrupted = r.value("interrupted", false);
+  return o;
+}
+
+int run_bench(const BenchArgs& a) {
+  const auto strategies = parse_strategies(a.strategies);
+  // Every scenario loads before anything runs or is written.
+  std::vector<Scenario> bases;
+  for (const auto& f : a.scenarios) bases.push_back(load_scenario(f, {}));
+  const std::string dir = make_out_dir(a.out, bases.size() == 1 ? "bench-" + bases[0].name : "bench");
+  const int jobs = a.jobs > 0 ? a.jobs : default_jobs();
+  const bool tty = stderr_is_tty();
+  const auto t0 = std::chrono::steady_clock::now();
+  const int total_cells = static_cast<int>(bases.size() * strategies.size());
+  std::vector<Cell> cells;
+  json trials_json = json::array();
+  bool interrupted = false;
+  int cell_no = 0;
+  for (const Scenario& base0 : bases) {
+    for (StrategyKind st : strategies) {
+      ++cell_no;
+      Scenario base = base0;
+      base.strategy = st;
+      Cell c;
+      c.scenario = base.name;
+      c.strategy = st;
+      c.dt_s = base.dt_s;
+      const auto c0 = std::chrono::steady_clock::now();
+      auto progress = [&](int d, int n) {
+        if (!tty) return;
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::fprintf(stderr, "\r[%d/%d] %-20s %-18s %4d/%d trials  %.1f s   ", cell_no, total_cells,
+                     base.name.c_str(), to_string(st), d, n, el);
+        std::fflush(stderr);
+      };
+      if (!a.distributed) {
+        BatchRun b = run_trials(base, a.trials, jobs, progress);
+        c.outcomes = std::move(b.outcomes);
+        interrupted = interrupted || b.interrupted;
+      } else {
+        c.outcomes.resize(static_cast<std::size_t>(a.trials));
+        std::atomic<int> next{0}, done{0};
+        std::mutex mu;
+        std::string error;
+        auto worker = [&] {
+          for (;;) {
+            const int k = next.fetch_add(1);
+            if (k >= a.trials || g_stop.load()) return;
+            try {
+              c.outcomes[static_cast<std::size_t>(k)] =
+                  launch_trial(randomized_trial(base, k),
+                               fs::path(dir) / "distributed" / (base.name + "-" + to_string(st) + "-" + std::to_string(k)));
+            } catch (const std::exception& e) {
+              std::lock_guard<std::mutex> l(mu);
+              if (error.empty()) error = e.what();
+              g_stop.store(true);
+            }
+            std::lock_guard<std::mutex> l(mu);
+            progress(++done, a.trials);
+          }
+        };
+        std::vector<std::thread> pool;
+        for (int t = 1; t < jobs; ++t) pool.emplace_back(worker);
+        worker();
+        for (auto& t : pool) t.join();
+        if (!error.empty()) throw std::runtime_error(error);
+        if (g_stop.load()) interrupted = true;
+      }
+      c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+      for (std::size_t k = 0; k < c.outcomes.size(); ++k) {
+        const auto& o = c.outcomes[k];
+        const bool ok = sim::succeeded(o);
+        c.success_time.push_back(ok ? static_cast<double>(*o.capture_tick) * base.dt_s : NAN);
+        trials_json.push_back({{"scenario", base.name},
+                               {"strategy", to_string(st)},
+                               {"trial", k},
+                               {"captured", o.captured},
+                               {"collisions", o.collisions},
+                               {"success", ok},
+                               {"capture_time", o.capture_tick ? json(static_cast<double>(*o.capture_tick) * base.dt_s) : json(nullptr)},
+                               {"cycles", o.capture_tick ? json(*o.capture_tick) : json(nullptr)},
+                               {"control_effort", o.control_effort}});
+      }
+      cells.push_back(std::move(c));
+      if (interrupted) break;
+    }
+    if (interrupted) break;
+  }
+  if (tty) std::fprintf(stderr, "\n");
+
+  // The table.
+  json summary = json::array();
+  std::ostringstream csv, md;
+  csv << "scenario,strategy,trials,successes,success_rate,wilson95_lo,wilson95_hi,collisions,mean_cycles,"
+         "mean_time_s,median_time_s,iqr_time_s,q1_time_s,q3_time_s,mean_control_effort,paired_n,"
+         "diff_vs_improved_s,diff_ci95_lo_s,diff_ci95_hi_s,wall_s\n";
+  md << "| scenario | strategy | successful hunts | Wilson 95 % | collisions | mean cycles | mean time (s) | median time (s) | IQR (s) | control effort | time vs improved_apf (s) [95 % CI], pairs |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Cell& c : cells) {
+    const long n = static_cast<long>(c.outcomes.size());
+    long succ = 0, coll = 0;
+    double effort = 0, sum_t = 0;
+    std::vector<double> times;
+    for (std::size_t k = 0; k < c.outcomes.size(); ++k) {
+      coll += c.outcomes[k].collisions;
+      effort += c.outcomes[k].control_effort;
+      if (!std::isnan(c.success_time[k])) {
+        ++succ;
+        sum_t += c.success_time[k];
+        times.push_back(c.success_time[k]);
+      }
+    }
+    const auto [lo, hi] = sim::wilson_interval(succ, n);
+    const double mean_t = succ ? sum_t / static_cast<double>(succ) : NAN;
+    const double q1 = quantile(times, 0.25), q3 = quantile(times, 0.75), med = quantile(times, 0.5);
+    const double mean_effort = n ? effort / static_cast<double>(n) : NAN;
+    Paired p;
+    const Cell* ref = nullptr;
+    for (const Cell& r : cells)
+      if (r.scenario == c.scenario && r.strategy == StrategyKind::improved_apf) ref = &r;
+    if (ref && c.strategy != StrategyKind::improved_apf) p = paired_difference(c.success_time, ref->success_time);
+    const std::string st = to_string(c.strategy);
+    csv << c.scenario << "," << st << "," << n << "," << succ << "," << fmt(n ? double(succ) / n : NAN, "%.4f") << ","
+        << fmt(lo, "%.4f") << "," << fmt(hi, "%.4f") << "," << coll << "," << fmt(mean_t / c.dt_s) << ","
+        << fmt(mean_t, "%.3f") << "," << fmt(med, "%.3f") << "," << fmt(q3 - q1, "%.3f") << "," << fmt(q1, "%.3f")
+        << "," << fmt(q3, "%.3f") << "," << fmt(mean_effort, "%.4f") << "," << p.n << "," << fmt(p.mean, "%.3f")
+        << "," << fmt(p.lo, "%.3f") << "," << fmt(p.hi, "%.3f") << "," << fmt(c.wall_s, "%.2f") << "\n";
+    std::string diff = ref && c.strategy != StrategyKind::improved_apf
+                           ? (std::isnan(p.mean) ? "-" : (p.mean >= 0 ? "+" : "") + fmt(p.mean) + " [" + fmt(p.lo) + ", " + fmt(p.hi) + "], " + std::to_string(p.n))
+                           : "(reference)";
+    if (!ref) diff = "-";
+    md << "| " << c.scenario << " | " << st << " | " << succ << "/" << n << " | " << fmt(100 * lo, "%.1f") << "-"
+       << fmt(100 * hi, "%.1f") << " % | " << coll << " | " << fmt(mean_t / c.dt_s) << " | " << fmt(mean_t) << " | "
+       << fmt(med) << " | " << fmt(q3 - q1) << " | " << fmt(mean_effort, "%.3f") << " | " << diff << " |\n";
+    summary.push_back({{"scenario", c.scenario},
+                       {"strategy", st},
+                       {"trials", n},
+                       {"successes", succ},
+                       {"wilson95", {lo, hi}},
+                       {"collisions", coll},
+                       {"mean_capture_time", std::isnan(mean_t) ? json(nullptr) : json(mean_t)},
+                       {"median_capture_time", std::isnan(med) ? json(nullptr) : json(med)},
+                       {"iqr_capture_time", std::isnan(q1) ? json(nullptr) : json(q3 - q1)},
+                       {"mean_control_effort", mean_effort},
+                       {"paired_n", p.n},
+                       {"diff_vs_improved", std::isnan(p.mean) ? json(nullptr) : json({p.mean, p.lo, p.hi})}});
+  }
+  const std::string note =
+      "Success = captured with no collision event. Times and cycles (ticks) are over the successful trials; "
+      "IQR = Q3 - Q1 of the capture time. Control effort = mean over all trials of the sum over hunters and "
+      "ticks of |u|^2 dt (result.json `control_effort`, m^2/s). The last column is the mean paired difference "
+      "of capture time against improved_apf over the trials both succeed in (negative: faster), with a 95 % "
+      "percentile bootstrap interval (" + std::to_string(kBootstrap) + " resamples, fixed seed).\n";
+  md << "\n" << note;
+  sim::write_atomic(fs::path(dir) / "bench.csv", csv.str());
+  sim::write_atomic(fs::path(dir) / "bench.md", md.str());
+  json bj = {{"corral_version", CORRAL_VERSION},
+             {"command", command_line()},
+             {"trials_per_cell", a.trials},
+             {"mode", a.distributed ? "distributed (corral launch --clock lockstep)" : "oracle"},
+             {"summary", summary},
+             {"trials", trials_json},
+             {"interrupted", interrupted}};
+  sim::write_atomic(fs::path(dir) / "bench.json", bj.dump(1) + "\n");
+
+  std::printf("corral bench: %d randomized trials per strategy (%s), %zu scenario%s, %.1f s\n\n", a.trials,
+              a.distributed ? "distributed, lockstep" : "oracle", bases.size(), bases.size() == 1 ? "" : "s",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  std::printf("%s\n", md.str().c_str());
+
+  // The capture-time distributions (matplotlib); a missing plotter is said, not fatal.
+  if (!a.no_plot && !interrupted) {
+    fs::path script = fs::path(CORRAL_SOURCE_DIR) / "tools" / "plot" / "bench_plot.py";
+    if (!fs::exists(script)) script = fs::path(fs::read_symlink("/proc/self/exe")).parent_path() / "../share/corral/bench_plot.py";
+    const std::string png = (fs::path(dir) / "capture_times.png").string();
+    const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + (fs::path(dir) / "bench.json").string() +
+                            "' '" + png + "' > /dev/null 2> '" + (fs::path(dir) / "plot.log").string() + "'";
+    const int rc = fs::exists(script) ? std::system(cmd.c_str()) : -1;
+    if (rc == 0)
+      std::printf("plot: %s\n", png.c_str());
+    else
+      std::fprintf(stderr, "corral bench: no plot written (needs /usr/bin/python3 with matplotlib; see %s/plot.log)\n",
+                   dir.c_str());
+  }
+  std::printf("output: %s (bench.csv, bench.md, bench.json)\n", dir.c_str());
+  std::fflush(stdout);
+  return interrupted ? kInterrupted : kOk;
+}
+
+}  // namespace
+
+void add_bench(CLI::App& app) {
+  auto a = std::make_shared<BenchArgs>();
+  auto* cmd = app.add_subcommand(
+      "bench",
+      "Compare hunting strategies: the same N randomized trials of each SCENARIO (trial k: seed\n"
+      "+ k, the scenario's `randomize`) for each strategy. Prints and writes into --out\n"
+      "bench.csv, bench.md and bench.json: successful hunts, mean cycles and mean time (the\n"
+      "paper's Table 1/2 columns), collisions, the 95 % Wilson interval of the success rate,\n"
+      "median and IQR of the capture time, control effort, and the paired difference in\n"
+      "capture time against improved_apf with a 95 % bootstrap interval; and\n"
+      "capture_times.png (needs /usr/bin/python3 with matplotlib). --distributed runs every\n"
+      "trial through `corral launch --clock lockstep` instead of the oracle (slow; same\n"
+      "outcomes). Exit: 0 finished, 2 bad input, 130 interrupted (what ran is written).");
+  cmd->add_option("SCENARIO", a->scenarios, "scenario YAML files")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--trials", a->trials, "randomized trials per scenario and strategy (default 100)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--strategies", a->strategies,
+                  "comma-separated list, or all (default): improved_apf,classic_apf,parallel_guidance,contract_net");
+  cmd->add_option("-j,--jobs", a->jobs, "threads (distributed: launches at a time; default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_flag("--distributed", a->distributed, "run each trial as separate processes in lockstep (corral launch)");
+  cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
+  cmd->add_flag("--no-plot", a->no_plot, "do not draw capture_times.png");
+  cmd->callback([a] {
+    install_signal_handlers();
+    g_exit = run_bench(*a);
+  });
+}
+
+}  // namespace corral::cli
