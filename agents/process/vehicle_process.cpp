@@ -233,7 +233,10 @@ int run_vehicle(const ProcessArgs& a) {
   for (;;) {
     // The world's observation is the clock. A dead hunter hears nothing until a revive,
     // so it waits without a stall limit.
-    const auto until = hunter ? deadline() : steady_clock::now() + hours(24 * 365);
+    // The first observation comes once every process is ready: the start-up limit.
+    const auto until = !hunter ? steady_clock::now() + hours(24 * 365)
+                       : applied < 0 ? steady_clock::now() + a.startup_timeout
+                                     : deadline();
     const bool have = c.ses.signal().wait_until(until, [&] {
       drain();
       return !obs_by_tick.empty() || c.ses.finished() || a.stop->load();
@@ -401,7 +404,8 @@ int run_target(const ProcessArgs& a) {
   std::int64_t steps = 0;
   for (;;) {
     in.clear();
-    const bool have = c.ses.signal().wait_until(steady_clock::now() + a.stall_timeout, [&] {
+    // The first observation comes once every process is ready: the start-up limit.
+    const bool have = c.ses.signal().wait_until(steady_clock::now() + (steps == 0 ? a.startup_timeout : a.stall_timeout), [&] {
       return !obs_r->empty() || c.ses.finished() || a.stop->load();
     });
     if (a.stop->load()) return kExitSignal;

@@ -113,7 +113,8 @@ int run_decision(const ProcessArgs& a) {
     for (int id : topo.live_ids()) expected[{id, k}] = 1;
     const std::int64_t usable = k - d_dec;
     if (lockstep) {
-      const bool ok = ses.signal().wait_until(steady_clock::now() + a.stall_timeout, [&] {
+      // Tick 0 starts once every process is ready: the start-up limit.
+      const bool ok = ses.signal().wait_until(steady_clock::now() + (k == 0 ? a.startup_timeout : a.stall_timeout), [&] {
         drain();
         if (ses.finished() || a.stop->load()) return true;
         for (const auto& [key, _] : expected)

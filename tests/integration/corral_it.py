@@ -272,6 +272,37 @@ def test_generate(corral, domain, sizes):
             print("ok: %s hunters: checked, captured at %.2f s, 0 collisions" % (n, o["capture_time"]))
 
 
+def test_scale(corral, domain, hunters):
+    """N hunter processes (a generated scenario, dt 0.1 s: 10 Hz control) capture in
+    realtime through corral launch, with under 1 % of the commands late or missing."""
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "scale.yaml")
+        rc, out = run([corral, "scenario", "generate", "--hunters", hunters, "--obstacles", "4", "--seed", "1",
+                       "--dt", "0.1", "--out", path], 60)
+        if rc != 0:
+            fail("generate exited %d: %s" % (rc, out[-1000:]))
+        out_dir = os.path.join(d, "run")
+        rc, out = run([corral, "launch", path, "--clock", "realtime", "--domain", str(domain), "--out", out_dir, "-q",
+                       "--discovery-server", "auto", "--nice", "-10", "--startup-timeout", "240"], 500)
+        if rc not in (0, 1):
+            fail("launch exited %d:\n%s" % (rc, out[-3000:]))
+        o, r = outcome(out_dir)
+        ru = r["run"]
+        commands = o["ticks"] * (int(hunters) + 1)
+        bad = ru["late_commands"] + ru["missing_commands"]
+        lat = ru.get("loop_latency_ms", {})
+        if not o["captured"] or o["collisions"] != 0:
+            fail("%s hunters: captured %s, collisions %s" % (hunters, o["captured"], o["collisions"]))
+        if bad >= 0.01 * commands:
+            fail("%s hunters: %d late + %d missing of %d commands (>= 1 %%); by tick %s; latency %s" %
+                 (hunters, ru["late_commands"], ru["missing_commands"], commands,
+                  json.dumps(ru.get("missing_commands_by_tick", {}))[:500], lat))
+        print("ok: %s hunter processes captured at %.2f s in realtime; %d late, %d missing of %d commands; "
+              "loop latency p50 %.1f ms, p99 %.1f ms, max %.1f ms" %
+              (hunters, o["capture_time"], ru["late_commands"], ru["missing_commands"], commands,
+               lat.get("p50", 0), lat.get("p99", 0), lat.get("max", 0)))
+
+
 def test_bad_input(corral, domain, bad_dir):
     """Every bad scenario: exit 2, one FILE:LINE:COLUMN line, and nothing written."""
     files = sorted(f for f in os.listdir(bad_dir) if f.endswith(".yaml"))
@@ -296,6 +327,7 @@ def main():
     try:
         {"equal": lambda: test_equal(corral, domain, args[0], args[1:]),
          "generate": lambda: test_generate(corral, domain, args),
+         "scale": lambda: test_scale(corral, domain, args[0]),
          "realtime": lambda: test_realtime(corral, domain),
          "chain": lambda: test_chain(corral, domain, args[0]),
          "age": lambda: test_age(corral, domain, args[0]),

@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -40,13 +41,16 @@ struct LaunchArgs {
   bool json = false;
   std::vector<std::string> sets;
   std::string strategy;  // --strategy X: --set strategy=X
+  std::string discovery_server;  // HOST:PORT for every child, or "auto": start one
   std::string profile;
   int startup_s = 60;
   bool quiet = false;
+  int nice = 0;
 };
 
 struct Child {
   std::string name;  // "world", "decision", "target", "vehicle 3"
+  std::string program;  // what to exec; empty: this corral binary
   std::vector<std::string> argv;
   pid_t pid = -1;
   int out_fd = -1;
@@ -56,6 +60,7 @@ struct Child {
 };
 
 std::mutex g_out_mu;
+int g_child_nice = 0;  // --nice: the children's niceness (0: inherited)
 
 std::string self_exe() {
   std::error_code ec;
@@ -112,12 +117,16 @@ void spawn(Child& c, const std::string& exe, const fs::path& log_path, bool quie
     ::setpgid(0, 0);
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(130);
+    if (g_child_nice != 0 && ::setpriority(PRIO_PROCESS, 0, g_child_nice) != 0) {
+      const char msg[] = "corral launch: --nice: cannot set the priority (needs root or CAP_SYS_NICE); running at the inherited one\n";
+      (void)!::write(pipefd[1], msg, sizeof msg - 1);
+    }
     ::dup2(pipefd[1], 1);
     ::dup2(pipefd[1], 2);
     std::vector<char*> av;
     for (auto& s : c.argv) av.push_back(const_cast<char*>(s.c_str()));
     av.push_back(nullptr);
-    ::execv(exe.c_str(), av.data());
+    ::execv(c.program.empty() ? exe.c_str() : c.program.c_str(), av.data());
     std::perror("exec");
     ::_exit(127);
   }
@@ -151,9 +160,21 @@ void spawn(Child& c, const std::string& exe, const fs::path& log_path, bool quie
 
 int launch(LaunchArgs& a) {
   install_signal_handlers();
+  g_child_nice = a.nice;
+  {
+    // Two pipes and a log per child, and each child's sockets: the soft limit of open
+    // files up to the hard one (children inherit it), so that 64 hunters never meet 1024.
+    struct rlimit rl {};
+    if (::getrlimit(RLIMIT_NOFILE, &rl) == 0 && rl.rlim_cur < rl.rlim_max) {
+      rl.rlim_cur = rl.rlim_max;
+      (void)::setrlimit(RLIMIT_NOFILE, &rl);
+    }
+  }
   // Bad input is found here, before any process starts or anything is written.
   const Scenario s = load_scenario(a.scenario, a.sets);
   if (!a.clock.empty() && !clock_from_string(a.clock)) throw BadInput("--clock " + a.clock + ": expected realtime or lockstep");
+  if (a.discovery_server == "auto" && !fs::exists("/usr/bin/fast-discovery-server"))
+    throw BadInput("--discovery-server auto: /usr/bin/fast-discovery-server is missing (Debian package fastdds-tools)");
   int lock_fd = -1;
   const int domain = a.domain >= 0 ? a.domain : pick_domain(lock_fd);
   const std::string dir = make_out_dir(a.out, s.name);
@@ -163,6 +184,19 @@ int launch(LaunchArgs& a) {
 
   std::vector<std::string> common = {"--domain", std::to_string(domain), "--startup-timeout", std::to_string(a.startup_s)};
   if (!a.profile.empty()) common.insert(common.end(), {"--profile", a.profile});
+  // A discovery server: with many processes simple discovery floods every participant
+  // with every endpoint; a server sends each client only the endpoints it matches.
+  std::unique_ptr<Child> server;
+  if (a.discovery_server == "auto") {
+    const int port = 21000 + domain;  // one per domain, so that launches side by side do not meet
+    server = std::make_unique<Child>();
+    server->name = "discovery server";
+    server->program = "/usr/bin/fast-discovery-server";
+    server->argv = {"fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", std::to_string(port)};
+    common.insert(common.end(), {"--discovery-server", "127.0.0.1:" + std::to_string(port)});
+  } else if (!a.discovery_server.empty()) {
+    common.insert(common.end(), {"--discovery-server", a.discovery_server});
+  }
   std::vector<std::unique_ptr<Child>> kids;
   auto add = [&](const std::string& name, std::vector<std::string> args) {
     auto c = std::make_unique<Child>();
@@ -187,6 +221,7 @@ int launch(LaunchArgs& a) {
     std::fprintf(stderr, "corral launch: %s, %zu processes on domain %d, output %s\n", s.name.c_str(), kids.size(),
                  domain, dir.c_str());
   }
+  if (server) spawn(*server, exe, fs::path(dir) / "logs" / "discovery-server.log", true);
   for (auto& c : kids) {
     std::string file = c->name;
     std::replace(file.begin(), file.end(), ' ', '-');
@@ -207,6 +242,7 @@ int launch(LaunchArgs& a) {
           c->exited = true;
           c->status = status;
         }
+      if (server && server->pid == pid) server->exited = true;
     }
   };
   auto all_exited = [&] {
@@ -267,6 +303,18 @@ int launch(LaunchArgs& a) {
       if (c.get() != world_c && c->exited && !(WIFEXITED(c->status) && (WEXITSTATUS(c->status) == 0 || stopping)))
         std::fprintf(stderr, "corral launch: %s %s\n", c->name.c_str(), describe(c->status).c_str());
   }
+  if (server) {  // last: everyone else has gone
+    if (!server->exited) ::kill(server->pid, SIGTERM);
+    for (int n = 0; n < 300 && !server->exited; ++n) {
+      if (::waitpid(server->pid, nullptr, WNOHANG) == server->pid) server->exited = true;
+      else std::this_thread::sleep_for(milliseconds(10));
+    }
+    if (!server->exited) {
+      ::kill(server->pid, SIGKILL);
+      ::waitpid(server->pid, nullptr, 0);
+    }
+    if (server->pump.joinable()) server->pump.join();
+  }
   for (auto& c : kids)
     if (c->pump.joinable()) c->pump.join();
   // Shared-memory segments our children left (none with the default UDP profile).
@@ -310,6 +358,14 @@ void add_launch(CLI::App& app) {
   cmd->add_option("--set", a->sets, "override a scenario key, KEY=VALUE (repeatable; the world's)");
   cmd->add_option("--strategy", a->strategy,
       "improved_apf | classic_apf | parallel_guidance | contract_net (shorthand for --set strategy=...)");
+  cmd->add_option("--discovery-server", a->discovery_server,
+                  "HOST:PORT of a Fast DDS discovery server for every process, or `auto`: start one\n"
+                  "(fast-discovery-server on 127.0.0.1, port 21000 + domain) and stop it at the end;\n"
+                  "for many processes (64 hunters), where simple discovery floods every participant");
+  cmd->add_option("--nice", a->nice,
+                  "niceness of every process (-20..19; negative raises the priority, needs root):\n"
+                  "realtime runs of many processes on a loaded machine keep their 10 Hz loop")
+      ->check(CLI::Range(-20, 19));
   cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file for every process")->check(CLI::ExistingFile);
   cmd->add_option("--startup-timeout", a->startup_s, "seconds for every process to match (default 60)");
   cmd->add_flag("--json", a->json, "print result.json's object last");

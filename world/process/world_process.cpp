@@ -149,6 +149,7 @@ int run_world(const ProcessArgs& a) {
   std::vector<WheelCommand> hunter_cmds;
   std::vector<double> latency_ms, vehicle_ms, return_ms;
   long late = 0, missing = 0, zeroed = 0, bad_cmd = 0;
+  std::map<std::int64_t, long> missing_at;  // realtime: tick -> commands missing at its end
   std::vector<std::map<std::int64_t, WheelCommand>> pending(nv);  // commands by tick
   std::int64_t k = 0;
   const double period_s = s.dt_s / (a.rate > 0 ? a.rate : 1.0);
@@ -282,6 +283,7 @@ int run_world(const ProcessArgs& a) {
       } else {
         // Realtime: keep the last command; zero the wheels after max_missed ticks.
         ++missing;
+        ++missing_at[k];
         cmds[i] = last_cmd[i];
         cmds[i].tick = k;
         if (++missed[i] > rs.max_missed) {
@@ -352,6 +354,11 @@ int run_world(const ProcessArgs& a) {
               {"ticks_per_s", wall_s > 0 ? static_cast<double>(o.ticks()) / wall_s : 0.0},
               {"late_commands", late},
               {"missing_commands", missing},
+              {"missing_commands_by_tick", [&] {
+                 nlohmann::json j = nlohmann::json::object();
+                 for (const auto& [t, n] : missing_at) j[std::to_string(t)] = n;
+                 return j;
+               }()},
               {"zeroed_commands", zeroed},
               {"bad_commands_dropped", bad_cmd},
               {"processes", reports}};
