@@ -42,6 +42,7 @@ struct BenchArgs {
   bool distributed = false;
   std::string out;
   bool no_plot = false;
+  std::vector<std::string> sets;
 };
 
 /// One (scenario, strategy) cell: per trial, the capture time of a success (else NaN).
@@ -143,7 +144,7 @@ int run_bench(const BenchArgs& a) {
   const auto strategies = parse_strategies(a.strategies);
   // Every scenario loads before anything runs or is written.
   std::vector<Scenario> bases;
-  for (const auto& f : a.scenarios) bases.push_back(load_scenario(f, {}));
+  for (const auto& f : a.scenarios) bases.push_back(load_scenario(f, a.sets));
   const std::string dir = make_out_dir(a.out, bases.size() == 1 ? "bench-" + bases[0].name : "bench");
   const int jobs = a.jobs > 0 ? a.jobs : default_jobs();
   const bool tty = stderr_is_tty();
@@ -349,6 +350,7 @@ void add_bench(CLI::App& app) {
   cmd->add_flag("--distributed", a->distributed, "run each trial as separate processes in lockstep (corral launch)");
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
   cmd->add_flag("--no-plot", a->no_plot, "do not draw capture_times.png");
+  cmd->add_option("--set", a->sets, "override a scenario key in every SCENARIO, KEY=VALUE (repeatable), e.g. controller.vortex=false");
   cmd->callback([a] {
     install_signal_handlers();
     g_exit = run_bench(*a);
