@@ -1,0 +1,250 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+"""corral's performance benchmarks in one run: prints a table and writes it into
+docs/BENCHMARKS.md (the section between the bench-perf markers; appended when absent).
+
+Usage: /usr/bin/python3 deploy/bench-perf.py [--corral build/bin/corral] [--quick] [--no-write]
+
+1. oracle hunter-steps/s            corral bench-sim
+2. lockstep ticks/s beside a raw    corral bench-lockstep (same run)
+   Fast DDS ping-pong round trip
+3. realtime control-loop latency    corral launch --clock realtime on generated scenarios
+   p50/p99/max for 4, 16, 64        (dt 0.1 s: 10 Hz), --discovery-server auto --nice -20
+   hunter processes; late/missing
+   commands
+4. time until every process is      the world's "every process is ready" line, from the
+   matched vs number of processes,  launch; simple discovery and a discovery server
+   simple and discovery server
+5. resident memory per process      VmRSS of every process of the realtime runs, sampled
+                                    while running, by role
+"""
+import argparse
+import datetime
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BEGIN, END = "<!-- bench-perf begin -->", "<!-- bench-perf end -->"
+
+
+def sh(cmd, timeout=900):
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=timeout)
+    return p.returncode, p.stdout
+
+
+def progress(msg):
+    if sys.stderr.isatty():
+        print("bench-perf: " + msg, file=sys.stderr, flush=True)
+
+
+def generate(corral, n, d, duration=None):
+    path = os.path.join(d, "gen-%d.yaml" % n)
+    rc, out = sh([corral, "scenario", "generate", "--hunters", str(n), "--obstacles", "4", "--seed", "1",
+                  "--dt", "0.1", "--out", path])
+    if rc != 0:
+        sys.exit("bench-perf: generate failed: " + out)
+    return path
+
+
+def rss_by_role(domain):
+    """VmRSS (MiB) of every corral process on `domain`, keyed by role."""
+    out = {}
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            cmd = open("/proc/%s/cmdline" % pid, "rb").read().split(b"\0")
+            args = [a.decode() for a in cmd if a]
+            if not args or "--domain" not in args or args[args.index("--domain") + 1] != str(domain):
+                continue
+            if len(args) < 2 or args[1] not in ("world", "decision", "target", "vehicle"):
+                continue
+            for line in open("/proc/%s/status" % pid):
+                if line.startswith("VmRSS:"):
+                    out.setdefault(args[1], []).append(int(line.split()[1]) / 1024.0)
+        except (OSError, IndexError, ValueError):
+            continue
+    return out
+
+
+def launch(corral, scenario, domain, out_dir, clock, extra, timeout, sample_rss=False):
+    """Runs corral launch, timing the world's ready line; returns (rc, seconds to ready or None, rss)."""
+    # Not -q: the ready line is read from the echoed output.
+    cmd = [corral, "launch", scenario, "--clock", clock, "--domain", str(domain), "--out", out_dir] + extra
+    t0 = time.monotonic()
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    ready = [None]
+    rss = {}
+
+    def sampler():
+        time.sleep(2.0)
+        if p.poll() is None:
+            rss.update(rss_by_role(domain))
+
+    def reader():
+        for line in p.stderr:
+            if ready[0] is None and "every process is ready" in line:
+                ready[0] = time.monotonic() - t0
+                if sample_rss:
+                    threading.Thread(target=sampler, daemon=True).start()
+
+    t = threading.Thread(target=reader, daemon=True)
+    t.start()
+    try:
+        rc = p.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        p.terminate()
+        rc = p.wait(timeout=30)
+    t.join(timeout=10)
+    time.sleep(0.1)
+    return rc, ready[0], rss
+
+
+def result(out_dir):
+    try:
+        with open(os.path.join(out_dir, "result.json")) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--corral", default=os.path.join(ROOT, "build", "bin", "corral"))
+    ap.add_argument("--quick", action="store_true", help="fewer sizes and repeats (a smoke run)")
+    ap.add_argument("--no-write", action="store_true", help="print only; leave docs/BENCHMARKS.md alone")
+    ap.add_argument("--domain", type=int, default=150, help="first DDS domain id to use (default 150)")
+    a = ap.parse_args()
+    corral = os.path.abspath(a.corral)
+    if not os.access(corral, os.X_OK):
+        print("bench-perf: %s is not an executable (build first)" % corral, file=sys.stderr)
+        return 2
+    rows = []
+    dom = a.domain
+    load0 = os.getloadavg()[0]
+
+    progress("oracle step rate (bench-sim)")
+    rc, out = sh([corral, "bench-sim", "--seconds", "1" if a.quick else "3"])
+    m = re.search(r"([0-9.e+]+) hunter-steps/s", out)
+    oracle = float(m.group(1)) if m else float("nan")
+
+    progress("lockstep ticks/s and ping-pong (bench-lockstep)")
+    rc, out = sh([corral, "bench-lockstep", "--repeats", "1" if a.quick else "3", "--domain", str(dom)])
+    dom += 1
+    m = re.search(r"round trip ([0-9.]+) us .*lockstep ([0-9.]+) ticks/s .*period ([0-9.]+) round trips", out)
+    rtt, tps, ratio = (float(m.group(1)), float(m.group(2)), float(m.group(3))) if m else (float("nan"),) * 3
+
+    sizes = [4, 16] if a.quick else [4, 16, 64]
+    realtime = []
+    rss_all = {}
+    with tempfile.TemporaryDirectory() as d:
+        for n in sizes:
+            progress("realtime, %d hunter processes" % n)
+            path = generate(corral, n, d)
+            od = os.path.join(d, "rt-%d" % n)
+            rc, ready, rss = launch(corral, path, dom, od, "realtime",
+                                    ["--discovery-server", "auto", "--nice", "-20", "--startup-timeout", "240"],
+                                    600, sample_rss=True)
+            dom += 1
+            r = result(od)
+            if r:
+                ru = r["run"]
+                lat = ru.get("loop_latency_ms", {})
+                commands = r["ticks"] * (n + 1)
+                realtime.append((n, n + 3, r["captured"], r.get("capture_time"), lat.get("p50"), lat.get("p99"),
+                                 lat.get("max"), ru["late_commands"], ru["missing_commands"], commands))
+            else:
+                realtime.append((n, n + 3, None, None, None, None, None, None, None, None))
+            rss_all[n] = rss
+        match = []
+        msizes = [4, 16] if a.quick else [4, 16, 32, 64]
+        for n in msizes:
+            path = generate(corral, n, d)
+            for mode, extra in (("simple", []), ("discovery server", ["--discovery-server", "auto"])):
+                progress("time to match, %d hunters, %s discovery" % (n, mode))
+                od = os.path.join(d, "m-%d-%s" % (n, mode[0]))
+                rc, ready, _ = launch(corral, path, dom, od, "lockstep",
+                                      ["--startup-timeout", "120", "--set", "duration=1"] + extra, 300)
+                dom += 1
+                match.append((n, n + 3, mode, ready, rc))
+
+    # The table.
+    load1 = os.getloadavg()[0]
+    when = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
+    L = []
+    L.append("Measured %s by `/usr/bin/python3 deploy/bench-perf.py` (%s, 2 cores, load average %.1f at the "
+             "start, %.1f at the end: the machine is shared, so read ratios and orders of magnitude)." %
+             (when, "quick" if a.quick else "full", load0, load1))
+    L.append("")
+    L.append("| benchmark | figure |")
+    L.append("|---|---|")
+    L.append("| oracle (`corral bench-sim`, paper-5.2, one core) | %.2f M hunter-steps/s |" % (oracle / 1e6))
+    L.append("| lockstep (`corral bench-lockstep`, paper-5.2, 7 processes) | %.0f ticks/s |" % tps)
+    L.append("| raw Fast DDS ping-pong round trip, same run | %.1f us (a lockstep tick = %.2f round trips) |" % (rtt, ratio))
+    L.append("")
+    L.append("Realtime control loop (generated scenarios, dt 0.1 s = 10 Hz, `corral launch --clock realtime "
+             "--discovery-server auto --nice -20`); latency = the world writes an observation until that tick's "
+             "command is back at the world:")
+    L.append("")
+    L.append("| hunter processes | processes | captured | capture time | p50 | p99 | max | late + missing commands |")
+    L.append("|---|---|---|---|---|---|---|---|")
+    for n, procs, cap, ct, p50, p99, mx, late, miss, cmds in realtime:
+        if cap is None:
+            L.append("| %d | %d | run failed | | | | | |" % (n, procs))
+            continue
+        L.append("| %d | %d | %s | %.2f s | %.1f ms | %.1f ms | %.1f ms | %d + %d of %d (%.2f %%) |" %
+                 (n, procs, "yes" if cap else "no", ct or 0, p50, p99, mx, late, miss, cmds,
+                  100.0 * (late + miss) / cmds))
+    L.append("")
+    L.append("Time from `corral launch` until the world has every process matched and ready (lockstep, "
+             "generated scenarios):")
+    L.append("")
+    L.append("| hunters | processes | simple discovery | discovery server |")
+    L.append("|---|---|---|---|")
+    by = {}
+    for n, procs, mode, ready, rc in match:
+        by.setdefault((n, procs), {})[mode] = ("%.1f s" % ready) if ready is not None else "not within 120 s (exit %d)" % rc
+    for (n, procs), v in sorted(by.items()):
+        L.append("| %d | %d | %s | %s |" % (n, procs, v.get("simple", "-"), v.get("discovery server", "-")))
+    L.append("")
+    L.append("Resident memory (VmRSS, MiB) per process, sampled 2 s into each realtime run:")
+    L.append("")
+    L.append("| hunter processes | world | decision | target | vehicle (mean, max) |")
+    L.append("|---|---|---|---|---|")
+    for n in sizes:
+        r = rss_all.get(n, {})
+
+        def one(role):
+            v = r.get(role)
+            return "%.1f" % v[0] if v else "-"
+        veh = r.get("vehicle")
+        vs = "%.1f, %.1f" % (sum(veh) / len(veh), max(veh)) if veh else "-"
+        L.append("| %d | %s | %s | %s | %s |" % (n, one("world"), one("decision"), one("target"), vs))
+    text = "\n".join(L) + "\n"
+    print(text)
+
+    if not a.no_write:
+        path = os.path.join(ROOT, "docs", "BENCHMARKS.md")
+        doc = open(path).read() if os.path.exists(path) else "# Benchmarks\n"
+        section = (BEGIN + "\n## Performance at scale (issue 6)\n\n```sh\n/usr/bin/python3 deploy/bench-perf.py"
+                   "          # about 5 minutes; --quick for a smoke run\n```\n\n" + text + END)
+        if BEGIN in doc and END in doc:
+            doc = doc[:doc.index(BEGIN)] + section + doc[doc.index(END) + len(END):]
+        else:
+            doc = doc.rstrip("\n") + "\n\n" + section + "\n"
+        tmp = path + ".tmp"
+        with open(tmp, "w") as f:
+            f.write(doc)
+        os.replace(tmp, path)
+        print("bench-perf: wrote the table into %s" % path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
