@@ -31,6 +31,9 @@ namespace {
 /// The APF family: goal term by mode, obstacle and vehicle repulsion (sections 4.2-4.4).
 /// The baselines of section 9 share the classic repulsion and differ in the goal term
 /// (see `goal_baseline`).
+/// kBaseline: the goal term of section 9's baselines, chosen at compile time so that the
+/// improved APF's path carries no test for them.
+template <bool kBaseline>
 class ApfStrategy final : public Strategy {
  public:
   ApfStrategy(const Scenario& s, bool improved, StrategyKind kind)
@@ -55,7 +58,7 @@ class ApfStrategy final : public Strategy {
     const Observation& obs = *in.obs;
     Vec2 goal;
     double goal_max, goal_max_sq;
-    if (baseline_) {
+    if constexpr (kBaseline) {
       goal = goal_baseline(in);
       goal_max = kInf;
       goal_max_sq = goal_max_sq_;
@@ -184,7 +187,6 @@ class ApfStrategy final : public Strategy {
   }
 
   StrategyKind kind_;
-  bool baseline_ = kind_ == StrategyKind::parallel_guidance || kind_ == StrategyKind::contract_net;
   ControllerSpec c_;
   double R_u_;
   double v_max_;
@@ -201,10 +203,10 @@ class ApfStrategy final : public Strategy {
 
 std::unique_ptr<Strategy> make_strategy(const Scenario& s) {
   switch (s.strategy) {
-    case StrategyKind::improved_apf: return std::make_unique<ApfStrategy>(s, true, s.strategy);
-    case StrategyKind::classic_apf:
+    case StrategyKind::improved_apf: return std::make_unique<ApfStrategy<false>>(s, true, s.strategy);
+    case StrategyKind::classic_apf: return std::make_unique<ApfStrategy<false>>(s, false, s.strategy);
     case StrategyKind::parallel_guidance:
-    case StrategyKind::contract_net: return std::make_unique<ApfStrategy>(s, false, s.strategy);
+    case StrategyKind::contract_net: return std::make_unique<ApfStrategy<true>>(s, false, s.strategy);
   }
   throw std::invalid_argument(std::string("unknown strategy '") + to_string(s.strategy) + "'");
 }
