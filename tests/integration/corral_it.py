@@ -283,7 +283,7 @@ def test_scale(corral, domain, hunters):
             fail("generate exited %d: %s" % (rc, out[-1000:]))
         out_dir = os.path.join(d, "run")
         rc, out = run([corral, "launch", path, "--clock", "realtime", "--domain", str(domain), "--out", out_dir, "-q",
-                       "--discovery-server", "auto", "--nice", "-10", "--startup-timeout", "240"], 500)
+                       "--discovery-server", "auto", "--nice", "-20", "--startup-timeout", "240"], 500)
         if rc not in (0, 1):
             fail("launch exited %d:\n%s" % (rc, out[-3000:]))
         o, r = outcome(out_dir)
