@@ -193,6 +193,9 @@ int launch(LaunchArgs& a) {
     server->name = "discovery server";
     server->program = "/usr/bin/fast-discovery-server";
     server->argv = {"fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", std::to_string(port)};
+    // UDP only, no shared memory (deploy/dds/discovery-server-host.xml; -l and -p win).
+    const fs::path server_profile = fs::path(CORRAL_SOURCE_DIR) / "deploy" / "dds" / "discovery-server-host.xml";
+    if (fs::exists(server_profile)) server->argv.insert(server->argv.end(), {"-x", server_profile.string()});
     common.insert(common.end(), {"--discovery-server", "127.0.0.1:" + std::to_string(port)});
   } else if (!a.discovery_server.empty()) {
     common.insert(common.end(), {"--discovery-server", a.discovery_server});
