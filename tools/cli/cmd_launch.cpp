@@ -362,7 +362,8 @@ void add_launch(CLI::App& app) {
   cmd->add_option("--strategy", a->strategy,
       "improved_apf | classic_apf | parallel_guidance | contract_net (shorthand for --set strategy=...)");
   cmd->add_option("--discovery-server", a->discovery_server,
-                  "HOST:PORT of a Fast DDS discovery server for every process, or `auto`: start one\n"
+                  "HOST:PORT of a Fast DDS discovery server for every process (`fastdds discovery\n"
+                  "-i 0 -l HOST -p PORT`; see docs/DEPLOY.md), or `auto`: start one\n"
                   "(fast-discovery-server on 127.0.0.1, port 21000 + domain) and stop it at the end;\n"
                   "for many processes (64 hunters), where simple discovery floods every participant");
   cmd->add_option("--nice", a->nice,
