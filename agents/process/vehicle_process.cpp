@@ -233,7 +233,11 @@ int run_vehicle(const ProcessArgs& a) {
             std::none_of(in.begin(), in.end(), [&](const InEdge& x) { return x.from == e.edge.from; })) {
           in.push_back({e.edge.from, t,
                         p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(e.edge.from), {true, 64},
-                                                                           kTickFilterExpression, {std::to_string(t)})});
+                                                                           kTickFilterExpression, {std::to_string(t)}),
+                        0, nullptr});
+          if (contract)  // its contract packets travel the new edge too
+            in.back().contract = p.reader<ContractMsg, ContractMsgPubSubType>(
+                contract_topic(e.edge.from), {true, 64}, kTickFilterExpression, {std::to_string(t)});
         }
       }
       if (!topo.live(a.id)) continue;
