@@ -11,7 +11,9 @@
 // sample of that tick becomes usable (or that it is lost); in lockstep it waits for each
 // sample due that is not lost, so a run never depends on how fast DDS delivered.
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <thread>
 #include <nlohmann/json.hpp>
 
@@ -19,6 +21,8 @@
 #include "corralPubSubTypes.h"
 #include "corral/agents/hunter.h"
 #include "corral/bus/convert.h"
+#include "corral/bus/fleet.h"
+#include "corral/bus/validate.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
 #include "corral/bus/tick_filter.h"
@@ -58,6 +62,14 @@ class DecisionInbox {
     return &std::prev(it)->second;
   }
   void drop_before(std::int64_t k) { by_tick_.erase(by_tick_.begin(), by_tick_.lower_bound(k)); }
+  /// Realtime: keeps the newest output at or before k (a hunter keeps its last stage
+  /// while the decision process is away) and everything after.
+  void keep_newest_up_to(std::int64_t k) {
+    auto it = by_tick_.upper_bound(k);
+    if (it == by_tick_.begin()) return;
+    by_tick_.erase(by_tick_.begin(), std::prev(it));
+  }
+  bool empty() const { return by_tick_.empty(); }
 
  private:
   std::map<std::int64_t, msg::DecisionMsg> by_tick_;
@@ -77,10 +89,12 @@ int run_vehicle(const ProcessArgs& a) {
   const bool lockstep = c.rs.clock == ClockMode::lockstep;
   Participant& p = c.ses.participant();
   using namespace msg;
-  auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(a.id), {true, 64});
-  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256});
-  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(a.id), {true, 64});
-  auto state_w = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(a.id), {true, 64});
+  const double deadline_s = topic_deadline_s(c.rs);  // the same on both sides (fleet.h)
+  auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(a.id), {true, 64, deadline_s});
+  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256, deadline_s});
+  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(a.id), {true, 64, deadline_s});
+  auto state_w = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(a.id), {true, 64, deadline_s});
+  auto fleet_r = p.reader<FleetMsg, FleetMsgPubSubType>(kFleetTopic, {true, 64});
   // The topology enforced with DDS means: readers only for in-neighbours, each filtered
   // to the ticks its edge exists (an edge added by an event is filtered until then).
   struct InEdge {
@@ -92,16 +106,23 @@ int run_vehicle(const ProcessArgs& a) {
   std::vector<InEdge> in;
   for (const auto& [j, since] : potential_in_edges(s, a.id))
     in.push_back({j, since,
-                  p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), {true, 64}, kTickFilterExpression,
-                                                                     {std::to_string(since)})});
+                  p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), {true, 64, deadline_s},
+                                                                     kTickFilterExpression, {std::to_string(since)})});
   const int out_readers = static_cast<int>(potential_out_edges(s, a.id).size()) + 1;  // + the decision
   std::uint64_t state_bits = 0;
   for (const auto& e : in) state_bits |= e.reader->bit();
   CloseGuard guard{p};
 
-  // Ready when every entity is matched with its counterpart.
+  // Ready when every entity is matched with its counterpart. A process that joins a run
+  // already going (a restart: --rejoin-tick, or decisions already published) waits only
+  // for the world and the decision: a neighbour may be gone, and durability brings the
+  // samples either way.
+  std::vector<DecisionMsg> early;
+  bool joining = a.rejoin_tick >= 0;
   auto matched = [&] {
     if (obs_r->matched() < 1 || dec_r->matched() < 1 || cmd_w->matched() < 1) return false;
+    if (!joining && !lockstep && !dec_r->empty()) joining = true;
+    if (joining) return true;
     if (state_w->matched() < out_readers) return false;
     for (const auto& e : in)
       if (e.reader->matched() < 1) return false;
@@ -115,6 +136,7 @@ int run_vehicle(const ProcessArgs& a) {
   }
   if (a.stop->load()) return kExitSignal;
   c.ses.status(kReady);
+  bool announced = true;
 
   std::optional<agents::Hunter> hunter;
   hunter.emplace(s, a.id);
@@ -136,19 +158,95 @@ int run_vehicle(const ProcessArgs& a) {
   WheelCommandMsg cmd_msg;
   SharedStateMsg st_msg;
   std::int64_t steps = 0;
+  // Bad samples (validate.h): dropped and counted, never used.
+  const SampleRules rules(s);
+  DropCounts drops;
+  TickGate gate;  // obs: sender 0..; decision: -1; states: the neighbour's id
+  const std::string obs_name = obs_topic(a.id);
+  long stale_obs = 0, ignored_before_rejoin = 0;
+  // The world's word on lost / rejoined hunters, applied at its tick (fleet.h).
+  std::map<std::int64_t, std::vector<EventSpec>> fleet_events;
+  std::vector<FleetMsg> fleet_in;
+  std::function<void(const EventSpec&, std::int64_t)> apply_one;
+  auto drain_fleet = [&] {
+    fleet_in.clear();
+    fleet_r->drain(fleet_in);
+    for (const auto& m : fleet_in) {
+      if (!rules.is_hunter(m.vid()) || (m.kind() != kFleetLost && m.kind() != kFleetRejoined) || m.tick_k() < 0 ||
+          m.tick_k() > rules.max_tick()) {
+        drops.add(kFleetTopic, rules.is_hunter(m.vid()) ? Drop::malformed : Drop::unknown_id);
+        continue;
+      }
+      const EventSpec e = fleet_event(m);
+      if (m.vid() == a.id && m.kind() == kFleetLost && announced) {
+        // Declared lost while running: announce again, to rejoin with empty memory.
+        log_line(who, "the world declared this hunter lost at tick " + std::to_string(m.tick_k()) + "; rejoining");
+        c.ses.status(kReady, "rejoin");
+      } else if (m.vid() != a.id) {
+        log_line(who, std::string("the world says hunter ") + std::to_string(m.vid()) +
+                          (m.kind() == kFleetLost ? " is lost" : " rejoined") + " at tick " + std::to_string(m.tick_k()));
+      }
+      if (m.tick_k() <= applied) apply_one(e, m.tick_k());
+      else fleet_events[m.tick_k()].push_back(e);
+    }
+  };
+  std::vector<long> lost_seen(in.size(), 0);
+  auto watch_neighbours = [&] {
+    for (std::size_t x = 0; x < in.size(); ++x) {
+      const long n = in[x].reader->liveliness_lost();
+      if (n == lost_seen[x]) continue;
+      lost_seen[x] = n;
+      const double ms = static_cast<double>(steady_ns() - in[x].reader->lost_at_ns()) * 1e-6;
+      log_line(who, "neighbour hunter " + std::to_string(in[x].from) + " went silent (liveliness lost, noticed " +
+                        std::to_string(static_cast<int>(ms)) + " ms ago)");
+    }
+  };
 
   auto drain = [&] {
+    drain_fleet();
     obs_r->drain(obs_in);
-    for (auto& m : obs_in) obs_by_tick[m.tick_k()] = std::move(m);
+    const std::int64_t now_ns = wall_ns();
+    for (auto& m : obs_in) {
+      Observation o;
+      from_msg(m, o);
+      Drop why = rules.observation(o, a.id);
+      if (why == Drop::ok && !gate.accept(0, o.tick)) why = Drop::old_tick;
+      if (why != Drop::ok) {
+        drops.add(obs_name, why);
+        continue;
+      }
+      if (m.tick_k() < a.rejoin_tick) {  // a restart ignores what the world sent its predecessor
+        ++ignored_before_rejoin;
+        continue;
+      }
+      if (!lockstep && now_ns - m.sent_wall_ns() > 1000000000LL) {  // realtime: older than 1 s
+        ++stale_obs;
+        continue;
+      }
+      obs_by_tick[m.tick_k()] = std::move(m);
+    }
     obs_in.clear();
     dec_r->drain(dec_in);
+    for (auto it = dec_in.begin(); it != dec_in.end();) {
+      Drop why = rules.decision(from_msg(*it), it->stage());
+      if (why == Drop::ok && !gate.accept(-1, it->tick_k())) why = Drop::old_tick;
+      if (why != Drop::ok) {
+        drops.add(kDecisionTopic, why);
+        it = dec_in.erase(it);
+      } else {
+        ++it;
+      }
+    }
     decisions.add(dec_in);
     for (auto& e : in) {
       st_in.clear();
       e.reader->drain(st_in);
       for (const auto& m : st_in) {
-        if (m.vid() != e.from) {
-          ++e.foreign;
+        Drop why = rules.state(from_msg(m), e.from);
+        if (why == Drop::ok && !gate.accept(e.from, m.tick_k())) why = Drop::old_tick;
+        if (why != Drop::ok) {
+          if (why == Drop::wrong_sender || why == Drop::unknown_id) ++e.foreign;
+          drops.add(state_topic(e.from), why);
           continue;
         }
         ++received_from[e.from];
@@ -162,9 +260,10 @@ int run_vehicle(const ProcessArgs& a) {
 
   // Applies the events of ticks applied+1..k and computes the deliveries of every
   // in-neighbour's sample of those ticks (section 2), exactly as the oracle does.
-  auto advance = [&](std::int64_t k) {
-    for (std::int64_t t = applied + 1; t <= k; ++t) {
-      for (const EventSpec* e : sched.at(t)) {
+  apply_one = [&](const EventSpec& ev, std::int64_t t) {
+    const EventSpec* e = &ev;
+    {
+      {
         topo.apply(*e, t);
         if (e->kind == EventKind::kill && e->hunter != a.id) {
           if (hunter) hunter->forget(e->hunter);
@@ -188,6 +287,15 @@ int run_vehicle(const ProcessArgs& a) {
             it = it->first.second < t ? buffered.erase(it) : std::next(it);
         }
       }
+    }
+  };
+  auto advance = [&](std::int64_t k) {
+    for (std::int64_t t = applied + 1; t <= k; ++t) {
+      for (const EventSpec* e : sched.at(t)) apply_one(*e, t);
+      if (auto f = fleet_events.find(t); f != fleet_events.end()) {
+        for (const EventSpec& e : f->second) apply_one(e, t);
+        fleet_events.erase(f);
+      }
       if (!topo.live(a.id)) continue;
       for (const Topology::Edge* e : topo.in_edges(a.id)) {
         if (!topo.live(e->from)) continue;
@@ -198,17 +306,61 @@ int run_vehicle(const ProcessArgs& a) {
     applied = std::max(applied, k);
   };
 
+  // Realtime: a hunter that stops hearing the world (its observation deadline passes)
+  // stops its wheels: zero commands for the ticks the world is at by now.
+  const double period_s = s.dt_s / (c.rs.rate > 0 ? c.rs.rate : 1.0);
+  std::int64_t last_obs_k = -1;
+  std::int64_t last_obs_at = 0;  // steady ns
+  long deaf_seen = 0, stop_commands = 0;
+  std::int64_t first_stop_tick = -1;
+  double deaf_noticed_ms = -1;
+  auto deaf_now = [&] {
+    return !lockstep && hunter && last_obs_k >= 0 && obs_r->deadline_missed() > deaf_seen;
+  };
+  auto stop_wheels = [&] {
+    deaf_seen = obs_r->deadline_missed();
+    const double silent_s = static_cast<double>(steady_ns() - last_obs_at) * 1e-9;
+    WheelCommand stop;
+    stop.id = a.id;
+    stop.tick = last_obs_k + static_cast<std::int64_t>(std::ceil(silent_s / period_s)) + 2;
+    if (stop.tick > rules.max_tick()) return;
+    to_msg(stop, cmd_msg);
+    cmd_msg.obs_sent_wall_ns(0);
+    cmd_msg.sent_wall_ns(wall_ns());
+    cmd_w->write(cmd_msg);
+    if (stop_commands++ == 0) {
+      first_stop_tick = stop.tick;
+      deaf_noticed_ms = silent_s * 1e3;
+      log_line(who, "no observation for " + std::to_string(static_cast<int>(silent_s * 1e3)) + " ms (deadline " +
+                        std::to_string(static_cast<int>(deadline_s * 1e3)) + " ms): wheels stopped from tick " +
+                        std::to_string(stop.tick));
+    }
+  };
+  long decision_lost_seen = 0;
+  auto watch_decision = [&] {
+    if (dec_r->liveliness_lost() == decision_lost_seen) return;
+    decision_lost_seen = dec_r->liveliness_lost();
+    log_line(who, "the decision went silent (liveliness lost); keeping its last stage and slot");
+  };
+
   auto deadline = [&] { return steady_clock::now() + a.stall_timeout; };
   for (;;) {
     // The world's observation is the clock. A dead hunter hears nothing until a revive,
-    // so it waits without a stall limit.
+    // so it waits without a stall limit; nor does a realtime one the world still knows.
     const auto until = hunter ? deadline() : steady_clock::now() + hours(24 * 365);
     const bool have = c.ses.signal().wait_until(until, [&] {
       drain();
-      return !obs_by_tick.empty() || c.ses.finished() || a.stop->load();
+      watch_neighbours();
+      watch_decision();
+      return !obs_by_tick.empty() || c.ses.finished() || a.stop->load() || deaf_now();
     }, obs_r->bit() | c.ses.control_bit());
     if (a.stop->load()) return kExitSignal;
     if (c.ses.finished() && obs_by_tick.empty()) break;
+    if (obs_by_tick.empty() && deaf_now()) {
+      stop_wheels();
+      continue;
+    }
+    if (!have && !lockstep && obs_r->matched() >= 1) continue;
     if (!have) {
       log_line(who, "no observation from the world after tick " + std::to_string(applied) + " within " +
                         std::to_string(a.stall_timeout.count()) + " s");
@@ -218,6 +370,9 @@ int run_vehicle(const ProcessArgs& a) {
     const std::int64_t k = lockstep ? obs_by_tick.begin()->first : obs_by_tick.rbegin()->first;
     ObservationMsg om = std::move(obs_by_tick[k]);
     obs_by_tick.erase(obs_by_tick.begin(), obs_by_tick.upper_bound(k));
+    last_obs_k = k;
+    last_obs_at = steady_ns();
+    deaf_seen = obs_r->deadline_missed();
     advance(k);
     if (!hunter) continue;  // killed: the world sends nothing more until a revive
 
@@ -289,7 +444,8 @@ int run_vehicle(const ProcessArgs& a) {
             steer.slot_dir = decision::slot_direction(sl.phi());
           }
       }
-      decisions.drop_before(k - 1);
+      if (lockstep) decisions.drop_before(k - 1);
+      else decisions.keep_newest_up_to(k - 1);
     }
 
     from_msg(om, obs);
@@ -325,6 +481,12 @@ int run_vehicle(const ProcessArgs& a) {
   json neighbours = json::array();
   for (const auto& e : in) neighbours.push_back(e.from);
   r["readers"] = neighbours;
+  r["bad_samples"] = json::parse(drops.json());
+  r["stale_observations"] = stale_obs;
+  if (a.rejoin_tick >= 0) r["rejoin_tick"] = a.rejoin_tick, r["ignored_before_rejoin"] = ignored_before_rejoin;
+  if (stop_commands)
+    r["deaf"] = {{"first_stop_tick", first_stop_tick}, {"noticed_after_ms", deaf_noticed_ms},
+                 {"stop_commands", stop_commands}};
   c.ses.report(r.dump());
   c.ses.status(kFinished);
   // Give the report time to reach the world before the participant goes.
@@ -338,8 +500,9 @@ int run_target(const ProcessArgs& a) {
   const Scenario& s = c.rs.scenario;
   Participant& p = c.ses.participant();
   using namespace msg;
-  auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(kTargetId), {true, 64});
-  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(kTargetId), {true, 64});
+  const double deadline_s = topic_deadline_s(c.rs);
+  auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(kTargetId), {true, 64, deadline_s});
+  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(kTargetId), {true, 64, deadline_s});
   CloseGuard guard{p};
   if (!c.ses.signal().wait_until(steady_clock::now() + a.startup_timeout, [&] {
         return (obs_r->matched() >= 1 && cmd_w->matched() >= 1) || a.stop->load();
@@ -355,6 +518,9 @@ int run_target(const ProcessArgs& a) {
   Observation obs;
   WheelCommandMsg cm;
   std::int64_t steps = 0;
+  const SampleRules rules(s);
+  DropCounts drops;
+  TickGate gate;
   for (;;) {
     in.clear();
     const bool have = c.ses.signal().wait_until(steady_clock::now() + a.stall_timeout, [&] {
@@ -367,6 +533,18 @@ int run_target(const ProcessArgs& a) {
       return kExitFault;
     }
     obs_r->drain(in);
+    for (auto it = in.begin(); it != in.end();) {  // bad samples: dropped, counted
+      from_msg(*it, obs);
+      Drop why = rules.observation(obs, kTargetId);
+      if (why == Drop::ok && !gate.accept(0, obs.tick)) why = Drop::old_tick;
+      if (why != Drop::ok) {
+        drops.add(obs_topic(kTargetId), why);
+        it = in.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    if (in.empty()) continue;
     // Lockstep: every tick in order (the waypoint index is state); realtime: the newest.
     for (std::size_t i = lockstep ? 0 : in.size() - 1; i < in.size(); ++i) {
       from_msg(in[i], obs);
@@ -377,7 +555,7 @@ int run_target(const ProcessArgs& a) {
       ++steps;
     }
   }
-  c.ses.report(json{{"steps", steps}}.dump());
+  c.ses.report(json{{"steps", steps}, {"bad_samples", json::parse(drops.json())}}.dump());
   c.ses.status(kFinished);
   std::this_thread::sleep_for(milliseconds(100));
   return kExitOk;

@@ -42,10 +42,16 @@ dds::DomainParticipantQos loopback_qos() {
   q.wire_protocol().builtin.initialPeersList.push_back(lo);
   q.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(lo);
   q.wire_protocol().default_unicast_locator_list.push_back(lo);
-  q.wire_protocol().builtin.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(3, 0);
-  q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
-      eprosima::fastrtps::Duration_t(0, 500000000);
   return q;
+}
+
+/// Liveliness and deadline, the same on the writer and on the reader of a topic (Fast
+/// DDS matches only when offered <= requested; equal values always match).
+void set_fault_qos(dds::LivelinessQosPolicy& l, dds::DeadlineQosPolicy& d, const TopicQos& t) {
+  l.kind = dds::AUTOMATIC_LIVELINESS_QOS;
+  l.lease_duration = eprosima::fastrtps::Duration_t(kLivelinessLease_s);
+  l.announcement_period = eprosima::fastrtps::Duration_t(kLivelinessAnnounce_s);
+  if (t.deadline_s > 0) d.period = eprosima::fastrtps::Duration_t(t.deadline_s);
 }
 
 }  // namespace
@@ -83,6 +89,13 @@ Participant::Participant(const BusOptions& opt) {
     q.wire_protocol().builtin.discovery_config.m_DiscoveryServers.push_back(server);
   }
   q.name(opt.name.empty() ? "corral" : opt.name);
+  // Every process shortens its own lease (a profile's too): the lease that tells the
+  // others this process died is its own, and the default 20 s is far beyond 1 s.
+  if (opt.lease_s > 0) {
+    q.wire_protocol().builtin.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(opt.lease_s);
+    q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
+        eprosima::fastrtps::Duration_t(opt.announce_s > 0 ? opt.announce_s : opt.lease_s / 4);
+  }
   participant_ = factory->create_participant(static_cast<dds::DomainId_t>(opt.domain), q);
   if (!participant_) throw BusError("cannot create a DDS participant on domain " + std::to_string(opt.domain));
   static TickFilterFactory tick_filter;  // stateless; shared by every participant
@@ -120,6 +133,7 @@ dds::DataWriterQos Participant::writer_qos(const TopicQos& t) const {
   // on a lockstep tick that doubles the packets (and the wake-ups) for nothing, since a
   // lost sample is still repaired by the periodic heartbeat.
   q.reliable_writer_qos().disable_heartbeat_piggyback = true;
+  set_fault_qos(q.liveliness(), q.deadline(), t);
   return q;
 }
 
@@ -133,6 +147,7 @@ dds::DataReaderQos Participant::reader_qos(const TopicQos& t) const {
   q.resource_limits().max_instances = 1;
   q.resource_limits().max_samples_per_instance = t.depth;
   q.data_sharing().off();
+  set_fault_qos(q.liveliness(), q.deadline(), t);
   return q;
 }
 

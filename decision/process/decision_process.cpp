@@ -12,6 +12,8 @@
 #include "corral.h"
 #include "corralPubSubTypes.h"
 #include "corral/bus/convert.h"
+#include "corral/bus/fleet.h"
+#include "corral/bus/validate.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
 #include "corral/common/topology.h"
@@ -35,14 +37,18 @@ int run_decision(const ProcessArgs& a) {
     std::unique_ptr<Reader<SharedStateMsg>> reader;
   };
   std::vector<In> in;
+  const double deadline_s = topic_deadline_s(rs);  // the same on both sides (fleet.h)
   for (int id : s.hunter_ids())
-    in.push_back({id, p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(id), {true, 64})});
-  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256});
+    in.push_back({id, p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(id), {true, 64, deadline_s})});
+  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256, deadline_s});
   auto clock_r = p.reader<ClockMsg, ClockMsgPubSubType>(kClockTopic, {false, 8});
+  auto fleet_r = p.reader<FleetMsg, FleetMsgPubSubType>(kFleetTopic, {true, 64});
   const int consumers = static_cast<int>(s.hunters.size()) + 1;  // every hunter and the world
   CloseGuard guard{p};
   if (!ses.signal().wait_until(steady_clock::now() + a.startup_timeout, [&] {
         if (a.stop->load()) return true;
+        // Realtime, a restart: the world's clock already runs; a lost hunter never matches.
+        if (!lockstep && !clock_r->empty() && dec_w->matched() >= 1) return true;
         if (dec_w->matched() < consumers) return false;
         for (const auto& x : in)
           if (x.reader->matched() < 1) return false;
@@ -67,14 +73,61 @@ int run_decision(const ProcessArgs& a) {
   std::map<int, std::int64_t> forgotten_before;  // hunter -> tick of its last kill
   DecisionMsg out;
   std::int64_t clock_tick = -1;
+  const SampleRules rules(s);
+  DropCounts drops;
+  TickGate gate;
+  // The world's word on lost / rejoined hunters (fleet.h), applied at its tick.
+  std::map<std::int64_t, std::vector<EventSpec>> fleet_events;
+  std::vector<FleetMsg> fleet_in;
+  std::int64_t applied = -1;  // last tick whose events were applied
+  auto apply_one = [&](const EventSpec& e, std::int64_t t) {
+    topo.apply(e, t);
+    if (e.kind == EventKind::kill) {
+      dec.forget(e.hunter);
+      forgotten_before[e.hunter] = t;
+      for (auto it = buffered.begin(); it != buffered.end();)
+        it = (it->first.first == e.hunter && it->first.second < t) ? buffered.erase(it) : std::next(it);
+      for (auto it = expected.begin(); it != expected.end();)
+        it = (it->first.first == e.hunter && it->first.second < t) ? expected.erase(it) : std::next(it);
+    }
+  };
+  std::vector<long> lost_seen(in.size(), 0);
+  auto drain_fleet = [&] {
+    for (std::size_t x = 0; x < in.size(); ++x) {
+      const long n = in[x].reader->liveliness_lost();
+      if (n == lost_seen[x]) continue;
+      lost_seen[x] = n;
+      const double ms = static_cast<double>(steady_ns() - in[x].reader->lost_at_ns()) * 1e-6;
+      log_line(who, "hunter " + std::to_string(in[x].id) + " went silent (liveliness lost, noticed " +
+                        std::to_string(static_cast<int>(ms)) + " ms ago)");
+    }
+    fleet_in.clear();
+    fleet_r->drain(fleet_in);
+    for (const auto& m : fleet_in) {
+      if (!rules.is_hunter(m.vid()) || (m.kind() != kFleetLost && m.kind() != kFleetRejoined) || m.tick_k() < 0 ||
+          m.tick_k() > rules.max_tick()) {
+        drops.add(kFleetTopic, rules.is_hunter(m.vid()) ? Drop::malformed : Drop::unknown_id);
+        continue;
+      }
+      log_line(who, std::string("hunter ") + std::to_string(m.vid()) +
+                        (m.kind() == kFleetLost ? " lost" : " rejoined") + " at tick " + std::to_string(m.tick_k()) +
+                        ": slots re-assigned over the live hunters");
+      if (m.tick_k() <= applied) apply_one(fleet_event(m), m.tick_k());
+      else fleet_events[m.tick_k()].push_back(fleet_event(m));
+    }
+  };
 
   auto drain = [&] {
+    drain_fleet();
     for (auto& x : in) {
       tmp.clear();
       x.reader->drain(tmp);
       for (const auto& m : tmp) {
-        if (m.vid() != x.id) {
-          ++bad_sender;
+        Drop why = rules.state(from_msg(m), x.id);
+        if (why == Drop::ok && !gate.accept(x.id, m.tick_k())) why = Drop::old_tick;
+        if (why != Drop::ok) {
+          if (why == Drop::wrong_sender || why == Drop::unknown_id) ++bad_sender;
+          drops.add(state_topic(x.id), why);
           continue;
         }
         auto f = forgotten_before.find(x.id);
@@ -99,17 +152,16 @@ int run_decision(const ProcessArgs& a) {
       if (ses.finished()) break;
       k = std::max(k, clock_tick);
     }
-    for (const EventSpec* e : sched.at(k)) {
-      topo.apply(*e, k);
-      if (e->kind == EventKind::kill) {
-        dec.forget(e->hunter);
-        forgotten_before[e->hunter] = k;
-        for (auto it = buffered.begin(); it != buffered.end();)
-          it = (it->first.first == e->hunter && it->first.second < k) ? buffered.erase(it) : std::next(it);
-        for (auto it = expected.begin(); it != expected.end();)
-          it = (it->first.first == e->hunter && it->first.second < k) ? expected.erase(it) : std::next(it);
+    // Every tick's events up to k (realtime may skip ticks), the world's word included.
+    drain_fleet();
+    for (std::int64_t t = applied + 1; t <= k; ++t) {
+      for (const EventSpec* e : sched.at(t)) apply_one(*e, t);
+      if (auto f = fleet_events.find(t); f != fleet_events.end()) {
+        for (const EventSpec& e : f->second) apply_one(e, t);
+        fleet_events.erase(f);
       }
     }
+    applied = std::max(applied, k);
     for (int id : topo.live_ids()) expected[{id, k}] = 1;
     const std::int64_t usable = k - d_dec;
     if (lockstep) {
@@ -151,7 +203,10 @@ int run_decision(const ProcessArgs& a) {
     dec_w->write(out);
     if (ses.finished()) break;
   }
-  ses.report(nlohmann::json{{"ticks", k}, {"bad_sender_dropped", bad_sender}}.dump());
+  ses.report(nlohmann::json{{"ticks", k},
+                            {"bad_sender_dropped", bad_sender},
+                            {"bad_samples", nlohmann::json::parse(drops.json())}}
+                 .dump());
   ses.status(kFinished);
   std::this_thread::sleep_for(milliseconds(100));
   return kExitOk;

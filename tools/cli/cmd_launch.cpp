@@ -42,7 +42,13 @@ struct LaunchArgs {
   std::string profile;
   int startup_s = 60;
   bool quiet = false;
+  std::string on_failure = "stop";    // stop | continue | restart (docs/FAULTS.md)
+  int max_missed = -1;                // the world's --max-missed (-1: its default)
+  std::vector<std::string> cut_obs;   // hidden test hook, passed to the world
 };
+
+/// The fd number the world finds the launcher's request pipe on (--supervisor-fd).
+constexpr int kSupervisorFd = 100;
 
 struct Child {
   std::string name;  // "world", "decision", "target", "vehicle 3"
@@ -52,6 +58,9 @@ struct Child {
   bool exited = false;
   int status = 0;
   std::thread pump;
+  int pass_fd = -1;       // inherited by the child as kSupervisorFd (the world only)
+  bool handled = false;   // its end was expected (a kill event) or dealt with (continue / restart)
+  int restarts = 0;
 };
 
 std::mutex g_out_mu;
@@ -113,6 +122,7 @@ void spawn(Child& c, const std::string& exe, const fs::path& log_path, bool quie
     if (::getppid() != parent) ::_exit(130);
     ::dup2(pipefd[1], 1);
     ::dup2(pipefd[1], 2);
+    if (c.pass_fd >= 0) ::dup2(c.pass_fd, kSupervisorFd);  // dup2 clears close-on-exec
     std::vector<char*> av;
     for (auto& s : c.argv) av.push_back(const_cast<char*>(s.c_str()));
     av.push_back(nullptr);
@@ -153,6 +163,8 @@ int launch(LaunchArgs& a) {
   // Bad input is found here, before any process starts or anything is written.
   const Scenario s = load_scenario(a.scenario, a.sets);
   if (!a.clock.empty() && !clock_from_string(a.clock)) throw BadInput("--clock " + a.clock + ": expected realtime or lockstep");
+  if (a.on_failure != "stop" && a.on_failure != "continue" && a.on_failure != "restart")
+    throw BadInput("--on-failure " + a.on_failure + ": expected stop, continue or restart");
   int lock_fd = -1;
   const int domain = a.domain >= 0 ? a.domain : pick_domain(lock_fd);
   const std::string dir = make_out_dir(a.out, s.name);
@@ -176,7 +188,15 @@ int launch(LaunchArgs& a) {
   if (!a.clock.empty()) world.insert(world.end(), {"--clock", a.clock});
   world.insert(world.end(), {"--rate", std::to_string(a.rate)});
   for (const auto& x : a.sets) world.insert(world.end(), {"--set", x});
+  if (a.max_missed >= 0) world.insert(world.end(), {"--max-missed", std::to_string(a.max_missed)});
+  for (const auto& x : a.cut_obs) world.insert(world.end(), {"--cut-obs", x});
+  // The world asks for kills and starts at scenario events on this pipe (fleet.h).
+  int sup[2] = {-1, -1};
+  if (::pipe2(sup, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
+  ::fcntl(sup[0], F_SETFL, O_NONBLOCK);
+  world.insert(world.end(), {"--supervisor-fd", std::to_string(kSupervisorFd)});
   add("world", world);
+  kids.back()->pass_fd = sup[1];
   add("decision", {"decision"});
   add("target", {"target"});
   for (int id : s.hunter_ids()) add("vehicle " + std::to_string(id), {"vehicle", "--id", std::to_string(id)});
@@ -221,26 +241,109 @@ int launch(LaunchArgs& a) {
     }
   };
 
+  ::close(sup[1]);  // the world holds the write end now
+  auto log_path = [&](const std::string& name) {
+    std::string file = name;
+    std::replace(file.begin(), file.end(), ' ', '-');
+    return fs::path(dir) / "logs" / (file + ".log");
+  };
+  auto say = [&](const std::string& text) {
+    std::lock_guard<std::mutex> l(g_out_mu);
+    std::fprintf(stderr, "corral launch: %s\n", text.c_str());
+  };
+  // A fresh process in place of `old` (same role and arguments, plus `extra`).
+  auto respawn = [&](const Child& old, const std::vector<std::string>& extra) {
+    auto c = std::make_unique<Child>();
+    c->name = old.name;
+    c->argv = old.argv;
+    c->argv.insert(c->argv.end(), extra.begin(), extra.end());
+    c->restarts = old.restarts + 1;
+    spawn(*c, exe, log_path(c->name), a.quiet);
+    kids.push_back(std::move(c));
+  };
+  std::string sup_buf;
+  auto serve_world = [&] {
+    char tmp[512];
+    for (;;) {
+      const ssize_t n = ::read(sup[0], tmp, sizeof tmp);
+      if (n <= 0) break;
+      sup_buf.append(tmp, static_cast<std::size_t>(n));
+    }
+    std::size_t nl;
+    while ((nl = sup_buf.find('\n')) != std::string::npos) {
+      std::istringstream line(sup_buf.substr(0, nl));
+      sup_buf.erase(0, nl + 1);
+      std::string verb, role;
+      int id = 0;
+      long long tick = -1;
+      line >> verb >> role >> id >> tick;
+      const std::string name = "vehicle " + std::to_string(id);
+      Child* cur = nullptr;
+      for (auto& c : kids)
+        if (c->name == name) cur = c.get();  // the newest of that name
+      if (!cur || role != "vehicle") continue;
+      if (verb == "kill" && !cur->exited) {
+        cur->handled = true;
+        ::kill(cur->pid, SIGKILL);
+        say(name + " (pid " + std::to_string(cur->pid) + ") killed at the world's request (scenario kill event)");
+      } else if (verb == "start") {
+        if (!cur->exited) {  // not reaped yet: it was SIGKILLed, wait for it
+          cur->handled = true;
+          ::waitpid(cur->pid, &cur->status, 0);
+          cur->exited = true;
+        }
+        Child base = {};
+        base.name = cur->name;
+        base.argv = cur->argv;
+        // Drop a previous --rejoin-tick: the new one is appended.
+        for (std::size_t i = 0; i + 1 < base.argv.size(); ++i)
+          if (base.argv[i] == "--rejoin-tick") {
+            base.argv.erase(base.argv.begin() + static_cast<long>(i), base.argv.begin() + static_cast<long>(i) + 2);
+            break;
+          }
+        base.restarts = cur->restarts;
+        respawn(base, {"--rejoin-tick", std::to_string(tick)});
+        say(name + " started again at the world's request (scenario revive event at tick " + std::to_string(tick) +
+            ")");
+      }
+    }
+  };
+
   int rc = kOk;
   std::string failure;
   bool stopping = false;
   Child* world_c = kids[0].get();
   for (;;) {
     reap();
+    serve_world();
     if (g_stop.load() && !stopping) {
       stopping = true;
       std::fprintf(stderr, "corral launch: interrupted; stopping every process\n");
       ::kill(world_c->pid, SIGTERM);  // the world marks the result interrupted and says finish
     }
     if (world_c->exited) break;
+    std::vector<Child*> to_restart;
     for (auto& c : kids) {
-      if (c.get() == world_c || !c->exited || stopping) continue;
+      if (c.get() == world_c || !c->exited || stopping || c->handled) continue;
       // Status 0: it finished on the world's word (the world may still be writing).
       if (WIFEXITED(c->status) && WEXITSTATUS(c->status) == 0) continue;
       // A child that ends before the world is a fault (the world has not said finish).
-      failure = c->name + " (pid " + std::to_string(c->pid) + ") " + describe(c->status);
+      const std::string what = c->name + " (pid " + std::to_string(c->pid) + ") " + describe(c->status);
+      if (a.on_failure == "continue") {
+        c->handled = true;
+        say(what + "; the run goes on without it (--on-failure continue)");
+        continue;
+      }
+      if (a.on_failure == "restart" && c->restarts < 3) {
+        c->handled = true;
+        say(what + "; starting it again (--on-failure restart)");
+        to_restart.push_back(c.get());
+        continue;
+      }
+      failure = what;
       break;
     }
+    for (Child* c : to_restart) respawn(*c, {});
     if (!failure.empty()) break;
     std::this_thread::sleep_for(milliseconds(20));
   }
@@ -263,7 +366,8 @@ int launch(LaunchArgs& a) {
     rc = WIFEXITED(ws) ? WEXITSTATUS(ws) : kFault;
     if (stopping) rc = kInterrupted;
     for (auto& c : kids)
-      if (c.get() != world_c && c->exited && !(WIFEXITED(c->status) && (WEXITSTATUS(c->status) == 0 || stopping)))
+      if (c.get() != world_c && c->exited && !c->handled &&
+          !(WIFEXITED(c->status) && (WEXITSTATUS(c->status) == 0 || stopping)))
         std::fprintf(stderr, "corral launch: %s %s\n", c->name.c_str(), describe(c->status).c_str());
   }
   for (auto& c : kids)
@@ -275,6 +379,7 @@ int launch(LaunchArgs& a) {
       fs::remove(fs::path("/dev/shm") / n, ec);
     }
   if (lock_fd >= 0) ::close(lock_fd);
+  ::close(sup[0]);
   if (a.json) {
     std::ifstream f(fs::path(dir) / "result.json");
     if (f) {
@@ -311,6 +416,14 @@ void add_launch(CLI::App& app) {
   cmd->add_option("--startup-timeout", a->startup_s, "seconds for every process to match (default 60)");
   cmd->add_flag("--json", a->json, "print result.json's object last");
   cmd->add_flag("-q,--quiet", a->quiet, "do not echo the processes' output (it is still in the logs)");
+  cmd->add_option("--on-failure", a->on_failure,
+                  "when a process other than the world dies before the end: stop (everything, exit 3;\n"
+                  "the default), continue (without it: the world declares a hunter lost and the\n"
+                  "hunt goes on), restart (start it again, up to 3 times: it rejoins)")
+      ->check(CLI::IsMember({"stop", "continue", "restart"}));
+  cmd->add_option("--max-missed", a->max_missed, "realtime: the world's --max-missed (default 5)")
+      ->check(CLI::Range(0, 100000));
+  cmd->add_option("--cut-obs", a->cut_obs, "test hook: the world stops observing vehicle ID from TICK")->group("");
   cmd->callback([a] { g_exit = launch(*a); });
 }
 

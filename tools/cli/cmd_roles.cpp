@@ -12,6 +12,7 @@ namespace {
 
 struct RoleArgs {
   bus::ProcessArgs p;
+  std::vector<std::string> cut_obs;  // world, test hook: ID@TICK
   std::string clock;
   int startup_s = 60;
   int stall_s = 30;
@@ -39,6 +40,15 @@ int run(RoleArgs& r, int (*fn)(const bus::ProcessArgs&)) {
   r.p.startup_timeout = std::chrono::seconds(r.startup_s);
   r.p.stall_timeout = std::chrono::seconds(r.stall_s);
   r.p.command_line = command_line();
+  for (const auto& c : r.cut_obs) {
+    const auto at = c.find('@');
+    try {
+      if (at == std::string::npos) throw std::invalid_argument(c);
+      r.p.cut_obs.emplace_back(std::stoi(c.substr(0, at)), std::stoll(c.substr(at + 1)));
+    } catch (const std::exception&) {
+      throw BadInput("--cut-obs " + c + ": expected ID@TICK");
+    }
+  }
   if (!r.clock.empty()) {
     auto c = clock_from_string(r.clock);
     if (!c) throw BadInput("--clock " + r.clock + ": expected realtime or lockstep");
@@ -73,6 +83,10 @@ void add_roles(CLI::App& app) {
     cmd->add_option("--out", r->p.out, "output folder (default: runs/NAME-PID)");
     cmd->add_flag("--json", r->p.json, "print result.json's object last");
     cmd->add_flag("--trace-hash", r->p.trace_hash, "print a hash of the state per tick ('trace TICK HASH')");
+    // Hidden: set by `corral launch` (the pipe for kill / start requests) and by tests.
+    cmd->add_option("--supervisor-fd", r->p.supervisor_fd, "pipe to corral launch")->group("");
+    cmd->add_option("--cut-obs", r->cut_obs, "test hook: stop sending vehicle ID its observations from TICK")
+        ->group("");
     cmd->callback([r] {
       install_signal_handlers();
       g_exit = run(*r, bus::run_world);
@@ -92,6 +106,8 @@ void add_roles(CLI::App& app) {
     auto* cmd = app.add_subcommand("vehicle", "One hunter vehicle as its own process.");
     common_options(cmd, *r, false);
     cmd->add_option("--id", r->p.id, "the hunter's id in the scenario")->required()->check(CLI::Range(1, 1000000));
+    // Hidden: a restart at a scenario revive event, started by `corral launch`.
+    cmd->add_option("--rejoin-tick", r->p.rejoin_tick, "ignore observations before TICK")->group("");
     cmd->callback([r] {
       install_signal_handlers();
       g_exit = run(*r, bus::run_vehicle);

@@ -16,6 +16,8 @@
 #include "corral.h"
 #include "corralPubSubTypes.h"
 #include "corral/bus/convert.h"
+#include "corral/bus/fleet.h"
+#include "corral/bus/validate.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
 #include "corral/common/topology.h"
@@ -80,11 +82,13 @@ int run_world(const ProcessArgs& a) {
   const std::size_t nv = vs.size();
   std::vector<std::unique_ptr<Writer<ObservationMsg>>> obs_w(nv);
   std::vector<std::unique_ptr<Reader<WheelCommandMsg>>> cmd_r(nv);
+  const double deadline_s = topic_deadline_s(rs);  // the same on both sides (fleet.h)
   for (std::size_t i = 0; i < nv; ++i) {
-    obs_w[i] = p.writer<ObservationMsg, ObservationMsgPubSubType>(obs_topic(vs[i].id), {true, 64});
-    cmd_r[i] = p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(vs[i].id), {true, 64});
+    obs_w[i] = p.writer<ObservationMsg, ObservationMsgPubSubType>(obs_topic(vs[i].id), {true, 64, deadline_s});
+    cmd_r[i] = p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(vs[i].id), {true, 64, deadline_s});
   }
-  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256});
+  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256, deadline_s});
+  auto fleet_w = p.writer<FleetMsg, FleetMsgPubSubType>(kFleetTopic, {true, 64});
   std::uint64_t cmd_bits = 0;
   for (const auto& r : cmd_r) cmd_bits |= r->bit();
   auto clock_w = p.writer<ClockMsg, ClockMsgPubSubType>(kClockTopic, {false, 8});
@@ -149,6 +153,12 @@ int run_world(const ProcessArgs& a) {
   std::vector<WheelCommand> hunter_cmds;
   std::vector<double> latency_ms, vehicle_ms, return_ms;
   long late = 0, missing = 0, zeroed = 0, bad_cmd = 0;
+  const SampleRules rules(s);
+  DropCounts drops;
+  TickGate cmd_gate, dec_gate;
+  std::vector<std::string> cmd_topics(nv);
+  for (std::size_t i = 0; i < nv; ++i) cmd_topics[i] = cmd_topic(vs[i].id);
+  std::vector<char> seen(nv, 0);  // a command came since the start or the last rejoin
   std::vector<std::map<std::int64_t, WheelCommand>> pending(nv);  // commands by tick
   std::int64_t k = 0;
   const double period_s = s.dt_s / (a.rate > 0 ? a.rate : 1.0);
@@ -160,21 +170,170 @@ int run_world(const ProcessArgs& a) {
       cmd_r[i]->drain(cin);
       const std::int64_t now = wall_ns();
       for (const auto& m : cin) {
-        if (m.vid() != vs[i].id) {
-          ++bad_cmd;
+        const WheelCommand wc = from_msg(m);
+        Drop why = rules.command(wc, vs[i].id);
+        if (why == Drop::ok && !cmd_gate.accept(vs[i].id, wc.tick)) why = Drop::old_tick;
+        if (why != Drop::ok) {
+          if (why == Drop::wrong_sender || why == Drop::unknown_id) ++bad_cmd;
+          drops.add(cmd_topics[i], why);
           continue;
         }
+        seen[i] = 1;
         if (m.obs_sent_wall_ns() > 0) {
           latency_ms.push_back(static_cast<double>(now - m.obs_sent_wall_ns()) * 1e-6);
           vehicle_ms.push_back(static_cast<double>(m.sent_wall_ns() - m.obs_sent_wall_ns()) * 1e-6);
           return_ms.push_back(static_cast<double>(now - m.sent_wall_ns()) * 1e-6);
         }
-        pending[i][m.tick_k()] = from_msg(m);
+        pending[i][m.tick_k()] = wc;
       }
     }
     din.clear();
     dec_r->drain(din);
-    for (const auto& m : din) decisions[m.tick_k()] = from_msg(m);
+    for (const auto& m : din) {
+      decision::DecisionOutput d = from_msg(m);
+      Drop why = rules.decision(d, m.stage());
+      if (why == Drop::ok && !dec_gate.accept(-1, d.tick)) why = Drop::old_tick;
+      if (why != Drop::ok) {
+        drops.add(kDecisionTopic, why);
+        continue;
+      }
+      decisions[m.tick_k()] = std::move(d);
+    }
+  };
+
+  // Graceful degradation (docs/FAULTS.md). A hunter whose command writer is no longer
+  // alive (liveliness) or matched (its participant's lease ended) is declared lost at a
+  // tick: a kill for everyone (corral/fleet); a ready status from it afterwards (a fresh
+  // `corral vehicle --id N`) makes it rejoin: a revive. In lockstep a hunter is declared
+  // lost only once its process is gone as well, so a slow machine never loses one.
+  struct LostRecord {
+    int id;
+    std::int64_t tick;
+    double detect_ms;  // from the liveliness / match loss to the declaration
+    std::string reason;
+  };
+  std::vector<LostRecord> lost_log;
+  std::vector<std::pair<int, std::int64_t>> rejoin_log;
+  std::vector<char> fleet_lost(nv, 0);       // declared lost (not by a scenario event)
+  std::vector<char> ready_since_loss(nv, 0);  // a ready status came after the declaration
+  std::vector<StatusMsg> st_run;
+  auto send_fleet = [&](int id, int kind, std::int64_t tick, const std::string& why) {
+    FleetMsg fm;
+    fm.vid(id);
+    fm.kind(kind);
+    fm.tick_k(tick);
+    fm.reason(why);
+    fleet_w->write(fm);
+  };
+  auto vehicle_status = [&](int id) -> const StatusMsg* {
+    auto it = ready.find({"vehicle", id});
+    return it == ready.end() ? nullptr : &it->second;
+  };
+  auto drain_status = [&] {
+    st_run.clear();
+    ses.status_reader().drain(st_run);
+    for (const auto& m : st_run) {
+      if (m.state() != kReady) continue;
+      if (m.role() == "vehicle") {
+        if (!rules.is_hunter(m.vid())) {
+          drops.add(kStatusTopic, Drop::unknown_id);
+          continue;
+        }
+        const int vi = w.index_of(m.vid());
+        if (vi > 0 && fleet_lost[static_cast<std::size_t>(vi)]) ready_since_loss[static_cast<std::size_t>(vi)] = 1;
+      }
+      ready[{m.role(), m.vid()}] = m;
+    }
+  };
+  std::vector<WheelCommand> last_cmd_zero(nv);
+  // Declares lost / rejoined hunters at tick k; returns true when one changed.
+  auto check_fleet = [&](std::int64_t k, bool mid_tick) {
+    drain_status();
+    bool changed = false;
+    for (std::size_t i = 1; i < nv; ++i) {
+      const int id = vs[i].id;
+      if (fleet_lost[i]) {
+        if (mid_tick || !ready_since_loss[i] || cmd_r[i]->matched() < 1 || obs_w[i]->matched() < 1) continue;
+        fleet_lost[i] = ready_since_loss[i] = 0;
+        seen[i] = 0;
+        if (topo.live(id)) continue;  // a scenario revive came first
+        EventSpec e;
+        e.kind = EventKind::revive;
+        e.hunter = id;
+        topo.apply(e, k);
+        w.apply_event(e);
+        cmd_gate.reset(id);
+        send_fleet(id, kFleetRejoined, k, "ready again");
+        rejoin_log.emplace_back(id, k);
+        log_line(who, "hunter " + std::to_string(id) + " rejoined at tick " + std::to_string(k));
+        changed = true;
+        continue;
+      }
+      if (!topo.live(id) || !seen[i]) continue;
+      const bool unmatched = cmd_r[i]->matched() < 1;
+      const bool dead = unmatched || cmd_r[i]->alive() < 1;
+      if (!dead) continue;
+      if (lockstep) {
+        const StatusMsg* st = vehicle_status(id);
+        if (!st || !process_gone(st->pid(), st->host())) continue;
+      }
+      const std::int64_t since = std::max(cmd_r[i]->lost_at_ns(), cmd_r[i]->unmatched_at_ns());
+      const double detect_ms = since > 0 ? static_cast<double>(steady_ns() - since) * 1e-6 : 0.0;
+      const std::string why = unmatched ? "participant lease expired" : "liveliness lost";
+      EventSpec e;
+      e.kind = EventKind::kill;
+      e.hunter = id;
+      topo.apply(e, k);
+      w.apply_event(e);
+      fleet_lost[i] = 1;
+      ready_since_loss[i] = 0;
+      last_cmd[i] = last_cmd_zero[i];
+      missed[i] = 0;
+      pending[i].clear();
+      send_fleet(id, kFleetLost, k, why);
+      lost_log.push_back({id, k, detect_ms, why});
+      log_line(who, "hunter " + std::to_string(id) + " lost at tick " + std::to_string(k) + " (" + why + ")");
+      changed = true;
+    }
+    return changed;
+  };
+  // Scenario kill / revive in a run under `corral launch`: the launcher kills the
+  // process at the kill's tick and starts a fresh one at the revive's (lockstep).
+  SupervisorLink supervisor(a.supervisor_fd);
+  struct Restart {
+    int id;
+    std::int64_t killed = -1, started = -1;
+  };
+  std::vector<Restart> restarts;
+  std::map<int, int> killed_pid;
+  auto supervise = [&](const EventSpec& e, std::int64_t k) {
+    if (!supervisor.active() || !lockstep) return;
+    if (e.kind == EventKind::kill) {
+      const StatusMsg* st = vehicle_status(e.hunter);
+      killed_pid[e.hunter] = st ? st->pid() : -1;
+      if (supervisor.kill_vehicle(e.hunter)) {
+        restarts.push_back({e.hunter, k, -1});
+        log_line(who, "tick " + std::to_string(k) + ": kill event: vehicle " + std::to_string(e.hunter) +
+                          " stopped by the launcher");
+      }
+    } else if (e.kind == EventKind::revive && killed_pid.count(e.hunter)) {
+      if (!supervisor.start_vehicle(e.hunter, k)) return;
+      for (auto& r : restarts)
+        if (r.id == e.hunter && r.started < 0) r.started = k;
+      // Wait for the fresh process: ready (another pid) and matched.
+      const int vi = w.index_of(e.hunter);
+      const int old = killed_pid[e.hunter];
+      killed_pid.erase(e.hunter);
+      const bool ok = ses.signal().wait_until(steady_clock::now() + a.startup_timeout, [&] {
+        drain_status();
+        const StatusMsg* st = vehicle_status(e.hunter);
+        return (st && st->pid() != old && obs_w[static_cast<std::size_t>(vi)]->matched() >= 1 &&
+                cmd_r[static_cast<std::size_t>(vi)]->matched() >= 1) ||
+               a.stop->load();
+      });
+      log_line(who, "tick " + std::to_string(k) + ": revive event: vehicle " + std::to_string(e.hunter) +
+                        (ok ? " restarted" : " did not come back"));
+    }
   };
 
   bool interrupted = false, fault = false;
@@ -183,7 +342,9 @@ int run_world(const ProcessArgs& a) {
     for (const EventSpec* e : sched.at(k)) {
       topo.apply(*e, k);
       w.apply_event(*e);
+      supervise(*e, k);
     }
+    if (!lockstep) check_fleet(k, false);
     // Step 1: the state at tick k.
     const bool ended = tracker.evaluate(w);
     if (a.stop->load()) interrupted = true;
@@ -214,6 +375,9 @@ int run_world(const ProcessArgs& a) {
       have[i] = 0;
       cmd_ptr[i] = nullptr;
       if (i > 0 && !topo.live(vs[i].id)) continue;
+      bool muted = false;  // test hook: the world stops observing this vehicle
+      for (const auto& [cid, ct] : a.cut_obs) muted = muted || (cid == vs[i].id && k >= ct);
+      if (muted) continue;
       w.observe(vs[i].id, obs[i]);
       to_msg(obs[i], om);
       om.sent_wall_ns(sent);
@@ -241,11 +405,16 @@ int run_world(const ProcessArgs& a) {
       const auto limit = steady_clock::now() + a.stall_timeout;
       ses.signal().wait_until(limit, [&] {
         drain();
+        check_fleet(k, true);
         for (std::size_t i = 0; i < nv; ++i)
           if ((i == 0 || topo.live(vs[i].id)) && !pending[i].count(k)) return a.stop->load();
         return true;
       }, cmd_bits);
-      if (!ses.signal().wait_until(limit, [&] { return complete() || a.stop->load(); })) {
+      // A hunter declared lost meanwhile is no longer waited for: wait again.
+      while (ses.signal().wait_until(limit, [&] { return complete() || check_fleet(k, true) || a.stop->load(); }) &&
+             !complete() && !a.stop->load()) {
+      }
+      if (!complete() && !a.stop->load()) {
         std::string who_missing;
         for (std::size_t i = 0; i < nv; ++i)
           if ((i == 0 || topo.live(vs[i].id)) && !pending[i].count(k))
@@ -331,12 +500,20 @@ int run_world(const ProcessArgs& a) {
   // Everyone's counters, for a moment.
   json reports = json::object();
   std::vector<ReportMsg> rin;
-  const std::size_t expect_reports = nv + 1;
+  std::size_t expect_reports = 2;  // the decision, the target, every hunter live at the end
+  for (int id : topo.ids()) expect_reports += topo.live(id) ? 1 : 0;
   ses.signal().wait_until(steady_clock::now() + seconds(3), [&] {
     ses.report_reader().drain(rin);
     for (const auto& r : rin) {
+      const bool known = (r.role() == "vehicle" && rules.is_hunter(r.vid())) || r.role() == "decision" ||
+                         r.role() == "target";
+      json body = json::parse(r.json(), nullptr, false);
+      if (!known || !body.is_object()) {
+        drops.add(kReportTopic, known ? Drop::malformed : Drop::unknown_id);
+        continue;
+      }
       const std::string key = r.role() == "vehicle" ? "vehicle-" + std::to_string(r.vid()) : r.role();
-      reports[key] = json::parse(r.json(), nullptr, false);
+      reports[key] = std::move(body);
     }
     rin.clear();
     return reports.size() >= expect_reports;
@@ -355,6 +532,35 @@ int run_world(const ProcessArgs& a) {
               {"zeroed_commands", zeroed},
               {"bad_commands_dropped", bad_cmd},
               {"processes", reports}};
+  // Faults (docs/FAULTS.md): hunters lost and rejoined, processes restarted at scenario
+  // events, and every bad sample dropped, the world's and those the others reported.
+  json lost_j = json::array();
+  for (const auto& l : lost_log)
+    lost_j.push_back({{"id", l.id}, {"tick", l.tick}, {"time_s", static_cast<double>(l.tick) * s.dt_s},
+                      {"reason", l.reason}, {"detection_ms", l.detect_ms}});
+  json rejoined_j = json::array();
+  for (const auto& [id, t] : rejoin_log)
+    rejoined_j.push_back({{"id", id}, {"tick", t}, {"time_s", static_cast<double>(t) * s.dt_s}});
+  run["lost"] = lost_j;
+  run["rejoined"] = rejoined_j;
+  if (!restarts.empty()) {
+    json rj2 = json::array();
+    for (const auto& r : restarts) rj2.push_back({{"id", r.id}, {"killed_at_tick", r.killed}, {"started_at_tick", r.started}});
+    run["restarted"] = rj2;
+  }
+  {
+    json bad = json::object();
+    long total = drops.total();
+    bad["world"] = json::parse(drops.json());
+    for (auto& [name, rep] : reports.items())
+      if (rep.is_object() && rep.contains("bad_samples") && rep["bad_samples"].is_object()) {
+        bad[name] = rep["bad_samples"];
+        if (rep["bad_samples"].contains("total") && rep["bad_samples"]["total"].is_number_integer())
+          total += rep["bad_samples"]["total"].get<long>();
+      }
+    bad["total"] = total;
+    run["bad_samples"] = bad;
+  }
   if (!latency_ms.empty())
     run["loop_latency_ms"] = {{"p50", percentile(latency_ms, 0.5)},
                               {"p99", percentile(latency_ms, 0.99)},

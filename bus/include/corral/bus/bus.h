@@ -46,13 +46,30 @@ struct BusOptions {
   std::string profile;           ///< Fast DDS XML profiles file; its default participant profile
   std::string discovery_server;  ///< HOST:PORT, a Fast DDS discovery server (client mode)
   std::string name;              ///< participant name, e.g. "corral vehicle 3"
+  /// The participant's own lease (s) and announcement period (s): the lease that tells
+  /// the others this process died is the dying participant's own (docs/FAULTS.md).
+  double lease_s = 0.8;
+  double announce_s = 0.2;
 };
+
+/// Liveliness lease of every corral writer and reader (AUTOMATIC, both sides, s).
+inline constexpr double kLivelinessLease_s = 0.7;
+inline constexpr double kLivelinessAnnounce_s = 0.2;
 
 /// What a topic needs: durability, depth.
 struct TopicQos {
   bool transient_local = true;
   int depth = 64;
+  /// Deadline period (s) set on the writer and on the reader alike (a deadline on the
+  /// reader only breaks matching); 0: none (topics written once, not periodically).
+  double deadline_s = 0.0;
 };
+
+/// Steady clock in ns (for detection times within one process).
+inline std::int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
 
 /// Wakes the process's main loop when anything it waits for arrives or matches. Each
 /// reader has a bit; a wait names the bits it cares about, so that a sample nobody waits
@@ -131,6 +148,11 @@ class Writer : public dds::DataWriterListener {
     matched_.store(s.current_count);
     if (signal_) signal_->notify();
   }
+  void on_offered_deadline_missed(dds::DataWriter*, const dds::OfferedDeadlineMissedStatus& s) override {
+    deadline_missed_.store(s.total_count);
+  }
+  /// Deadlines this writer missed (it wrote nothing for a deadline period).
+  long deadline_missed() const { return deadline_missed_.load(); }
   dds::DataWriter* raw() { return writer_; }
 
  private:
@@ -139,6 +161,7 @@ class Writer : public dds::DataWriterListener {
   Signal* signal_ = nullptr;
   std::atomic<int> matched_{0};
   std::atomic<long> failed_{0};
+  std::atomic<long> deadline_missed_{0};
 };
 
 /// A reader of T: samples are taken in the listener and queued for the main loop.
@@ -160,8 +183,36 @@ class Reader : public dds::DataReaderListener {
   }
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
     matched_.store(s.current_count);
+    if (s.current_count_change < 0) unmatched_at_ns_.store(steady_ns());
     if (signal_) signal_->notify();
   }
+  /// Liveliness (AUTOMATIC, lease kLivelinessLease_s): a writer that stops asserting it
+  /// (its process died) is counted lost here, before its participant's lease ends.
+  void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
+    alive_.store(s.alive_count);
+    if (s.not_alive_count_change > 0) {
+      lost_at_ns_.store(steady_ns());
+      ++liveliness_lost_;
+    }
+    if (s.alive_count_change > 0) ++liveliness_gained_;
+    if (signal_) signal_->notify();
+  }
+  void on_requested_deadline_missed(dds::DataReader*, const dds::RequestedDeadlineMissedStatus& s) override {
+    deadline_at_ns_.store(steady_ns());
+    deadline_missed_.store(s.total_count);
+    if (signal_) signal_->notify();
+  }
+  /// Writers currently alive on this topic (liveliness).
+  int alive() const { return alive_.load(); }
+  /// Times a writer became not alive / alive again, and when it last went (steady ns).
+  long liveliness_lost() const { return liveliness_lost_.load(); }
+  long liveliness_gained() const { return liveliness_gained_.load(); }
+  std::int64_t lost_at_ns() const { return lost_at_ns_.load(); }
+  /// When a writer last unmatched (its participant was dropped or it left), steady ns.
+  std::int64_t unmatched_at_ns() const { return unmatched_at_ns_.load(); }
+  /// Requested deadlines missed so far, and when the last was (steady ns).
+  long deadline_missed() const { return deadline_missed_.load(); }
+  std::int64_t deadline_at_ns() const { return deadline_at_ns_.load(); }
   /// This reader's bit, for Signal::wait_until's interest.
   std::uint64_t bit() const { return bit_; }
   /// Moves every queued sample to `out` (appending); returns how many.
@@ -188,6 +239,9 @@ class Reader : public dds::DataReaderListener {
   std::uint64_t bit_ = Signal::kAll;
   std::atomic<int> matched_{0};
   std::atomic<long> received_{0};
+  std::atomic<int> alive_{0};
+  std::atomic<long> liveliness_lost_{0}, liveliness_gained_{0}, deadline_missed_{0};
+  std::atomic<std::int64_t> lost_at_ns_{0}, unmatched_at_ns_{0}, deadline_at_ns_{0};
 };
 
 /// One DomainParticipant with a publisher and a subscriber, its topics and entities.
@@ -216,8 +270,9 @@ class Participant {
     register_type<P>();
     auto w = std::make_unique<Writer<T>>();
     w->signal_ = &signal_;
-    w->writer_ = publisher_->create_datawriter(get_topic<P>(topic), writer_qos(q), w.get(),
-                                                dds::StatusMask::publication_matched());
+    w->writer_ = publisher_->create_datawriter(
+        get_topic<P>(topic), writer_qos(q), w.get(),
+        dds::StatusMask::publication_matched() << dds::StatusMask::offered_deadline_missed());
     if (!w->writer_) throw BusError("cannot create a writer on " + topic);
     return w;
   }
@@ -241,7 +296,9 @@ class Participant {
     }
     dds::DataReader* dr = subscriber_->create_datareader(
         desc, reader_qos(q), r.get(),
-        dds::StatusMask::data_available() << dds::StatusMask::subscription_matched());
+        dds::StatusMask::data_available() << dds::StatusMask::subscription_matched()
+                                          << dds::StatusMask::liveliness_changed()
+                                          << dds::StatusMask::requested_deadline_missed());
     if (!dr) throw BusError("cannot create a reader on " + topic);
     readers_.push_back(dr);
     return r;
@@ -292,6 +349,7 @@ inline const char* kControlTopic = "corral/control";
 inline const char* kClockTopic = "corral/clock";
 inline const char* kStatusTopic = "corral/status";
 inline const char* kReportTopic = "corral/report";
+inline const char* kFleetTopic = "corral/fleet";
 
 /// Wall clock in ns (system clock: comparable across synchronised hosts).
 std::int64_t wall_ns();

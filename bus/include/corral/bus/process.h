@@ -35,6 +35,10 @@ struct ProcessArgs {
   std::chrono::seconds stall_timeout{30};  ///< lockstep: no progress for this long is a fault
   std::string command_line;
   const std::atomic<bool>* stop = nullptr;
+  // Faults (docs/FAULTS.md).
+  int supervisor_fd = -1;             ///< world: pipe to `corral launch` (kill / start requests)
+  std::vector<std::pair<int, std::int64_t>> cut_obs;  ///< world, test hook: stop observing ID from TICK
+  std::int64_t rejoin_tick = -1;      ///< vehicle: a restart at a revive event; ignores older ticks
 };
 
 int run_world(const ProcessArgs& a);

@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "corral/bus/fleet.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+
+namespace corral::bus {
+
+EventSpec fleet_event(const msg::FleetMsg& m) {
+  EventSpec e;
+  e.kind = m.kind() == kFleetRejoined ? EventKind::revive : EventKind::kill;
+  e.hunter = m.vid();
+  return e;
+}
+
+double topic_deadline_s(const RunSettings& rs) {
+  if (rs.clock == ClockMode::lockstep) return 0.0;
+  const double period = rs.scenario.dt_s / (rs.rate > 0 ? rs.rate : 1.0);
+  return std::max(0.25, 5.0 * period);
+}
+
+bool process_gone(int pid, const std::string& host) {
+  if (pid <= 0) return false;
+  char me[256] = {0};
+  ::gethostname(me, sizeof me - 1);
+  if (host != me) return false;
+  if (::kill(pid, 0) != 0 && errno == ESRCH) return true;
+  // A zombie (killed, not yet reaped by its parent) is gone too.
+  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
+  if (!f) return true;
+  std::string line;
+  std::getline(f, line);
+  const auto paren = line.rfind(')');
+  return paren != std::string::npos && paren + 2 < line.size() && line[paren + 2] == 'Z';
+}
+
+bool SupervisorLink::send(const std::string& line) {
+  if (fd_ < 0) return false;
+  const std::string l = line + "\n";
+  return ::write(fd_, l.data(), l.size()) == static_cast<ssize_t>(l.size());
+}
+
+bool SupervisorLink::kill_vehicle(int id) { return send("kill vehicle " + std::to_string(id)); }
+
+bool SupervisorLink::start_vehicle(int id, std::int64_t rejoin_tick) {
+  return send("start vehicle " + std::to_string(id) + " " + std::to_string(rejoin_tick));
+}
+
+}  // namespace corral::bus
