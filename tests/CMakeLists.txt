@@ -52,3 +52,40 @@ corral_it(realtime_default_captures realtime)
 set_tests_properties(realtime_default_captures PROPERTIES RESOURCE_LOCK realtime)
 corral_it(sigkill_hunter_fault sigkill)
 set_tests_properties(sigkill_hunter_fault PROPERTIES RESOURCE_LOCK realtime)
+
+# Faults (docs/FAULTS.md, issue 7): a hunter lost and rejoining in realtime, kill / revive
+# events in lockstep (the processes really killed and restarted) equal to the oracle, a
+# vehicle cut from the world stopping its wheels, a hostile publisher changing nothing.
+add_executable(corral_hostile fault/hostile.cpp)
+target_link_libraries(corral_hostile PRIVATE corral_bus)
+corral_unit_test(validate_test corral_bus)
+corral_it(fault_hunter_lost_three_capture hunter_loss)
+corral_it(fault_hunter_restarted_rejoins hunter_rejoin)
+corral_it(fault_vehicle_cut_stops_wheels wheels_stop)
+set_tests_properties(fault_hunter_lost_three_capture fault_hunter_restarted_rejoins fault_vehicle_cut_stops_wheels
+  PROPERTIES RESOURCE_LOCK realtime)
+corral_it(fault_kill_revive_lockstep_equals_oracle kill_revive ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/kill-revive.yaml)
+corral_it(fault_hostile_publisher_changes_nothing hostile $<TARGET_FILE:corral_hostile>
+  ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml)
+
+# Fuzzing: a separate clang build (fuzz/, ASan + UBSan), then a bounded run of each target
+# on its seed corpus. CORRAL_FUZZ_SECONDS per target; 0 turns the fuzz tests off.
+set(CORRAL_FUZZ_SECONDS 20 CACHE STRING "seconds each fuzz target runs in the suite (0: none)")
+find_program(CORRAL_CLANGXX clang++)
+if(CORRAL_CLANGXX AND CORRAL_FUZZ_SECONDS GREATER 0)
+  set(fuzz_dir ${CMAKE_BINARY_DIR}/fuzz)
+  add_test(NAME fuzz_build COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}/fuzz -DBIN=${fuzz_dir}
+           -DCXX=${CORRAL_CLANGXX} -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/fault/fuzz_build.cmake)
+  set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP fuzz TIMEOUT 1200 LABELS fuzz)
+  foreach(t scenario observation command state decision)
+    if(t STREQUAL "scenario")
+      set(seeds ${PROJECT_SOURCE_DIR}/deploy/scenarios ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
+    else()
+      set(seeds ${fuzz_dir}/seeds/${t})
+    endif()
+    add_test(NAME fuzz.${t} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fault/run_fuzz.py
+             ${fuzz_dir}/fuzz_${t} ${CORRAL_FUZZ_SECONDS} ${fuzz_dir}/corpus/${t} ${seeds})
+    set_tests_properties(fuzz.${t} PROPERTIES FIXTURES_REQUIRED fuzz TIMEOUT 600 LABELS fuzz)
+  endforeach()
+endif()

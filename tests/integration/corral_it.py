@@ -259,6 +259,244 @@ def test_bad_input(corral, domain, bad_dir):
     print("ok: %d bad scenarios: exit 2, nothing written" % len(files))
 
 
+class Lines:
+    """A child's output lines, read in a thread, each with the time it arrived."""
+
+    def __init__(self, proc):
+        import queue
+        import threading
+        self.q = queue.Queue()
+        self.all = []
+        self.proc = proc
+        threading.Thread(target=self._pump, daemon=True).start()
+
+    def _pump(self):
+        for line in self.proc.stdout:
+            self.q.put((time.time(), line))
+        self.q.put((time.time(), None))
+
+    def wait_for(self, pred, timeout):
+        """The (time, line) of the first line with pred(line) true, or None at timeout / EOF."""
+        import queue
+        end = time.time() + timeout
+        while time.time() < end:
+            try:
+                t, line = self.q.get(timeout=max(0.01, end - time.time()))
+            except queue.Empty:
+                return None
+            if line is None:
+                self.q.put((t, None))
+                return None
+            self.all.append(line)
+            if pred(line):
+                return t, line
+        return None
+
+    def rest(self, timeout):
+        self.wait_for(lambda l: False, timeout)
+        return "".join(self.all)
+
+
+def pid_of(pattern):
+    out = subprocess.run(["pgrep", "-f", pattern], stdout=subprocess.PIPE, text=True).stdout.split()
+    return int(out[0]) if out else None
+
+
+def test_hunter_loss(corral, domain, restart):
+    """SIGKILL of hunter 3 of 4 in realtime with --on-failure continue: the world, the
+    decision and hunter 3's neighbours (2 and 4, the ring) notice within 1 s, the three
+    left capture and the result lists the lost hunter; with `restart`, a fresh
+    `corral vehicle --id 3` rejoins before the capture and four capture."""
+    limit = 1.0
+    with tempfile.TemporaryDirectory() as d:
+        p = subprocess.Popen([corral, "launch", "--clock", "realtime", "--on-failure", "continue",
+                              "--domain", str(domain), "--out", d],
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        out = Lines(p)
+        again = None
+        try:
+            if not out.wait_for(lambda l: "started at tick 0" in l, 120):
+                fail("the run never started:\n" + out.rest(1)[-3000:])
+            # Mid-run, early enough for a restart to rejoin well before the capture (~20 s).
+            out.wait_for(lambda l: False, 1.5)
+            pid = pid_of("corral vehicle --id 3 --domain %d( |$)" % domain)
+            if pid is None:
+                fail("no vehicle 3 process")
+            t0 = time.time()
+            os.kill(pid, signal.SIGKILL)
+            want = {"world": lambda l: l.startswith("[world]") and "hunter 3 lost at tick" in l,
+                    "decision": lambda l: l.startswith("[decision]") and "hunter 3 went silent" in l,
+                    "vehicle 2": lambda l: l.startswith("[vehicle 2]") and "neighbour hunter 3 went silent" in l,
+                    "vehicle 4": lambda l: l.startswith("[vehicle 4]") and "neighbour hunter 3 went silent" in l}
+            seen = {}
+            while len(seen) < len(want):
+                got = out.wait_for(lambda l: any(f(l) for k, f in want.items() if k not in seen), 10)
+                if not got:
+                    fail("not noticed by %s within 10 s:\n%s" % (sorted(set(want) - set(seen)), "".join(out.all[-30:])))
+                for k, f in want.items():
+                    if k not in seen and f(got[1]):
+                        seen[k] = got[0] - t0
+            slow = {k: v for k, v in seen.items() if v > limit}
+            figures = ", ".join("%s %.3f s" % (k, v) for k, v in sorted(seen.items()))
+            print("detection after SIGKILL: " + figures, flush=True)
+            if slow:
+                fail("noticed later than %.1f s: %s" % (limit, figures))
+            if restart:
+                again = subprocess.Popen([corral, "vehicle", "--id", "3", "--domain", str(domain)],
+                                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                t1 = time.time()
+                if not out.wait_for(lambda l: l.startswith("[world]") and "hunter 3 rejoined at tick" in l, 60):
+                    fail("the restarted hunter 3 did not rejoin:\n" + "".join(out.all[-30:]))
+                print("restarted hunter 3 rejoined %.2f s after its start" % (time.time() - t1), flush=True)
+            out.rest(120)
+            rc = p.wait(timeout=120)
+        finally:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+            if again is not None:
+                try:
+                    again.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    again.kill()
+                    again.wait()
+        o, r = outcome(d)
+        run = r["run"]
+        lost = [x for x in run.get("lost", []) if x["id"] == 3]
+        if not lost:
+            fail("run.lost does not list hunter 3: %s" % json.dumps(run.get("lost")))
+        if not o["captured"] or rc not in (0, 1):
+            fail("exit %d, captured %s:\n%s" % (rc, o["captured"], "".join(out.all[-40:])))
+        if restart:
+            rej = [x for x in run.get("rejoined", []) if x["id"] == 3]
+            if not rej or rej[0]["tick"] <= lost[0]["tick"]:
+                fail("run.rejoined does not list hunter 3 after its loss: %s" % json.dumps(run.get("rejoined")))
+            if o["lost"]:
+                fail("hunters %s not live at the end: four should capture" % o["lost"])
+            if again.returncode != 0:
+                fail("the restarted vehicle exited %s" % again.returncode)
+            print("ok: hunter 3 lost at tick %d (world's detection %.0f ms after its last sign), rejoined at tick %d; "
+                  "four captured at %.2f s" % (lost[0]["tick"], lost[0]["detection_ms"], rej[0]["tick"], o["capture_time"]))
+        else:
+            if o["lost"] != [3]:
+                fail("outcome lost %s, expected [3]" % o["lost"])
+            print("ok: hunter 3 lost at tick %d (world's detection %.0f ms after its last sign); the three left "
+                  "captured at %.2f s, collisions %d" % (lost[0]["tick"], lost[0]["detection_ms"], o["capture_time"],
+                                                        o["collisions"]))
+
+
+def test_kill_revive(corral, domain, scenario):
+    """kill / revive events in lockstep: the launcher really kills and restarts the
+    hunter's process at the events' ticks, and the run equals the oracle's."""
+    with tempfile.TemporaryDirectory() as d:
+        a, b = os.path.join(d, "sim"), os.path.join(d, "launch")
+        rc_sim, _ = run([corral, "sim", scenario, "--out", a], 300)
+        rc_l, out_l = run([corral, "launch", scenario, "--clock", "lockstep", "--domain", str(domain), "--out", b], 600)
+        if rc_l not in (0, 1) or rc_sim != rc_l:
+            fail("exit status: sim %d, launch %d:\n%s" % (rc_sim, rc_l, out_l[-3000:]))
+        oa, _ = outcome(a)
+        ob, rb = outcome(b)
+        if oa != ob:
+            fail("outcomes differ: %s" % json.dumps({k: (oa.get(k), ob.get(k)) for k in oa if oa.get(k) != ob.get(k)}))
+        if open(os.path.join(a, "trajectory.csv"), "rb").read() != open(os.path.join(b, "trajectory.csv"), "rb").read():
+            fail("trajectory CSVs differ")
+        with open(os.path.join(b, "run.json")) as f:
+            scen = json.load(f)["scenario"]
+        dt = scen["dt"]
+        kills = [int(-(-round(e["at"] / dt * 1e9) // 10**9)) for e in scen["events"] if "kill" in e]
+        revives = [int(-(-round(e["at"] / dt * 1e9) // 10**9)) for e in scen["events"] if "revive" in e]
+        restarted = rb["run"].get("restarted", [])
+        got = [(r["killed_at_tick"], r["started_at_tick"]) for r in restarted]
+        if got != list(zip(kills, revives)):
+            fail("run.restarted %s, expected kills at %s and restarts at %s" % (restarted, kills, revives))
+        if "killed at the world's request" not in out_l or "started again at the world's request" not in out_l:
+            fail("the launcher did not kill and restart the process:\n" + out_l[-3000:])
+        rep = rb["run"]["processes"].get("vehicle-%d" % restarted[0]["id"], {})
+        if rep.get("rejoin_tick") != revives[0]:
+            fail("the report of the hunter is not the restarted process's: %s" % json.dumps(rep)[:500])
+        print("ok: vehicle %d killed at tick %d and restarted at tick %d by the launcher; outcome and CSV equal "
+              "the oracle's (captured=%s)" % (restarted[0]["id"], kills[0], revives[0], ob["captured"]))
+
+
+def test_hostile(corral, domain, hostile, scenario):
+    """A hostile publisher on the run's domain (NaN poses, unknown ids, commands for
+    other vehicles) changes nothing in a lockstep run (equal to the oracle), and the
+    counters under run.bad_samples show the drops."""
+    with tempfile.TemporaryDirectory() as d:
+        a, b = os.path.join(d, "sim"), os.path.join(d, "launch")
+        rc_sim, _ = run([corral, "sim", scenario, "--out", a], 300)
+        h = subprocess.Popen([hostile, str(domain), "600"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            first = h.stdout.readline()
+            if "publishing" not in first:
+                fail("the hostile publisher did not start: " + first)
+            rc_l, out_l = run([corral, "launch", scenario, "--clock", "lockstep", "--domain", str(domain),
+                               "--out", b, "-q"], 600)
+        finally:
+            h.terminate()
+            h.wait(timeout=30)
+        if rc_l not in (0, 1) or rc_sim != rc_l:
+            fail("exit status: sim %d, launch %d:\n%s" % (rc_sim, rc_l, out_l[-3000:]))
+        oa, _ = outcome(a)
+        ob, rb = outcome(b)
+        if oa != ob:
+            fail("outcomes differ: %s" % json.dumps({k: (oa.get(k), ob.get(k)) for k in oa if oa.get(k) != ob.get(k)}))
+        if open(os.path.join(a, "trajectory.csv"), "rb").read() != open(os.path.join(b, "trajectory.csv"), "rb").read():
+            fail("trajectory CSVs differ")
+        bad = rb["run"]["bad_samples"]
+        reasons = {}
+        for who, c in bad.items():
+            if isinstance(c, dict):
+                for k, n in c.get("by_reason", {}).items():
+                    reasons[k] = reasons.get(k, 0) + n
+        for k in ("non_finite", "unknown_id", "wrong_sender"):
+            if not reasons.get(k):
+                fail("no %s drops counted: %s" % (k, json.dumps(bad)[:2000]))
+        for who in ("world", "decision", "vehicle-1", "vehicle-2", "target"):
+            if not bad.get(who, {}).get("total"):
+                fail("%s counted no drop: %s" % (who, json.dumps(bad)[:2000]))
+        print("ok: outcome and CSV equal the oracle's under a hostile publisher; %d samples dropped: %s" %
+              (bad["total"], reasons))
+
+
+def test_wheels_stop(corral, domain):
+    """The world stops observing hunter 2 at tick 60 (a test hook); hunter 2 notices the
+    missed deadline and stops its wheels: its pose stays put from then on."""
+    cut = 60
+    with tempfile.TemporaryDirectory() as d:
+        rc, out = run([corral, "launch", "--clock", "realtime", "--domain", str(domain), "--out", d,
+                       "--set", "duration=7", "--max-missed", "100000", "--cut-obs", "2@%d" % cut], 300)
+        if rc not in (0, 1):
+            fail("launch exited %d:\n%s" % (rc, out[-3000:]))
+        _, r = outcome(d)
+        rep = r["run"]["processes"].get("vehicle-2", {})
+        deaf = rep.get("deaf")
+        if not deaf:
+            fail("vehicle 2 never noticed the silence: %s\n%s" % (json.dumps(rep)[:1000], out[-2000:]))
+        poses = {}
+        with open(os.path.join(d, "trajectory.csv")) as f:
+            head = f.readline().strip().split(",")
+            ik, iv, ix, iy = head.index("tick"), head.index("id"), head.index("x"), head.index("y")
+            for line in f:
+                c = line.strip().split(",")
+                if c[iv] == "2":
+                    poses[int(c[ik])] = (c[ix], c[iy])
+        last = max(poses)
+        moving_after = [k for k in range(cut, last) if poses[k + 1] != poses[k]]
+        stopped_at = (moving_after[-1] + 1) if moving_after else cut
+        with open(os.path.join(d, "run.json")) as f:
+            dt = json.load(f)["scenario"]["dt"]
+        deadline_ticks = int(-(-max(0.25, 5 * dt) // dt))
+        if stopped_at - cut > deadline_ticks + 3:
+            fail("hunter 2 still moved until tick %d, %d ticks after the cut (deadline %d ticks)" %
+                 (stopped_at, stopped_at - cut, deadline_ticks))
+        if any(poses[k] != poses[stopped_at] for k in range(stopped_at, last + 1)):
+            fail("hunter 2 moved again after stopping")
+        print("ok: observations to hunter 2 cut at tick %d; it noticed after %.0f ms and its wheels stopped at tick %d "
+              "(%.2f s after the cut; deadline %.2f s)" % (cut, deaf["noticed_after_ms"], stopped_at,
+                                                           (stopped_at - cut) * dt, deadline_ticks * dt))
+
+
 def main():
     corral, test, domain = sys.argv[1], sys.argv[2], int(sys.argv[3])
     args = sys.argv[4:]
@@ -269,6 +507,11 @@ def main():
          "chain": lambda: test_chain(corral, domain, args[0]),
          "age": lambda: test_age(corral, domain, args[0]),
          "sigkill": lambda: test_sigkill(corral, domain),
+         "hunter_loss": lambda: test_hunter_loss(corral, domain, False),
+         "kill_revive": lambda: test_kill_revive(corral, domain, args[0]),
+         "hostile": lambda: test_hostile(corral, domain, args[0], args[1]),
+         "wheels_stop": lambda: test_wheels_stop(corral, domain),
+         "hunter_rejoin": lambda: test_hunter_loss(corral, domain, True),
          "capture": lambda: test_capture(corral, domain, args[0]),
          "determinism": lambda: test_determinism(corral, domain, args[0]),
          "bad_input": lambda: test_bad_input(corral, domain, args[0])}[test]()

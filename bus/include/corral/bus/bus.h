@@ -5,6 +5,7 @@
 /// on (listeners only queue samples; no work happens in a callback, style.md 5).
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -48,8 +49,8 @@ struct BusOptions {
   std::string name;              ///< participant name, e.g. "corral vehicle 3"
   /// The participant's own lease (s) and announcement period (s): the lease that tells
   /// the others this process died is the dying participant's own (docs/FAULTS.md).
-  double lease_s = 0.8;
-  double announce_s = 0.2;
+  double lease_s = 0.6;
+  double announce_s = 0.15;
 };
 
 /// Liveliness lease of every corral writer and reader (AUTOMATIC, both sides, s).
@@ -134,6 +135,31 @@ class Signal {
 
 class Participant;
 
+/// The generated PubSubType P, with a deserialisation that never throws: fastddsgen's
+/// catches only Fast CDR's NotEnoughMemoryException, so a hostile sample declaring a
+/// sequence of 2^32 elements (a bad_alloc) or a bad encapsulation would end the process
+/// from a DDS thread. Such a sample is refused (not delivered) instead (docs/FAULTS.md).
+template <class P>
+class SafeType : public P {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return P::deserialize(payload, data);
+    } catch (const std::exception&) {
+      ++refused_;
+      return false;
+    } catch (...) {
+      ++refused_;
+      return false;
+    }
+  }
+  /// Samples refused by every SafeType<P> of this process.
+  static long refused() { return refused_.load(); }
+
+ private:
+  static inline std::atomic<long> refused_{0};
+};
+
 /// A writer of T (a fastddsgen type) with its PubSubType P.
 template <class T>
 class Writer : public dds::DataWriterListener {
@@ -183,7 +209,10 @@ class Reader : public dds::DataReaderListener {
   }
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
     matched_.store(s.current_count);
-    if (s.current_count_change < 0) unmatched_at_ns_.store(steady_ns());
+    if (s.current_count_change < 0) {
+      unmatched_at_ns_.store(steady_ns());
+      ++unmatched_;
+    }
     if (signal_) signal_->notify();
   }
   /// Liveliness (AUTOMATIC, lease kLivelinessLease_s): a writer that stops asserting it
@@ -208,8 +237,13 @@ class Reader : public dds::DataReaderListener {
   long liveliness_lost() const { return liveliness_lost_.load(); }
   long liveliness_gained() const { return liveliness_gained_.load(); }
   std::int64_t lost_at_ns() const { return lost_at_ns_.load(); }
-  /// When a writer last unmatched (its participant was dropped or it left), steady ns.
+  /// When a writer last unmatched (its participant was dropped or it left), steady ns,
+  /// and how many times one did.
   std::int64_t unmatched_at_ns() const { return unmatched_at_ns_.load(); }
+  long unmatched() const { return unmatched_.load(); }
+  /// Times a writer went away: not alive any more, or unmatched; and when it last did.
+  long gone() const { return liveliness_lost_.load() + unmatched_.load(); }
+  std::int64_t gone_at_ns() const { return std::max(lost_at_ns_.load(), unmatched_at_ns_.load()); }
   /// Requested deadlines missed so far, and when the last was (steady ns).
   long deadline_missed() const { return deadline_missed_.load(); }
   std::int64_t deadline_at_ns() const { return deadline_at_ns_.load(); }
@@ -240,7 +274,7 @@ class Reader : public dds::DataReaderListener {
   std::atomic<int> matched_{0};
   std::atomic<long> received_{0};
   std::atomic<int> alive_{0};
-  std::atomic<long> liveliness_lost_{0}, liveliness_gained_{0}, deadline_missed_{0};
+  std::atomic<long> liveliness_lost_{0}, liveliness_gained_{0}, deadline_missed_{0}, unmatched_{0};
   std::atomic<std::int64_t> lost_at_ns_{0}, unmatched_at_ns_{0}, deadline_at_ns_{0};
 };
 
@@ -258,7 +292,7 @@ class Participant {
   /// Registers type P (a fastddsgen PubSubType) once.
   template <class P>
   void register_type() {
-    dds::TypeSupport ts(new P());
+    dds::TypeSupport ts(new SafeType<P>());
     if (registered_.count(ts.get_type_name())) return;
     if (ts.register_type(participant_) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
       throw BusError("cannot register type " + ts.get_type_name());

@@ -1,0 +1,18 @@
+# Configures and builds the fuzz targets (fuzz/, clang) and writes their seed corpora.
+# cmake -DSRC=fuzz -DBIN=build/fuzz -DCXX=clang++ [-DLAUNCHER=ccache] -P fuzz_build.cmake
+set(args -S ${SRC} -B ${BIN} -DCMAKE_CXX_COMPILER=${CXX})
+if(LAUNCHER)
+  list(APPEND args -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} ${args} RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "configuring the fuzz targets failed")
+endif()
+execute_process(COMMAND nice ${CMAKE_COMMAND} --build ${BIN} -j2 RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "building the fuzz targets failed")
+endif()
+execute_process(COMMAND ${BIN}/fuzz_seeds ${BIN}/seeds RESULT_VARIABLE rc)
+if(rc)
+  message(FATAL_ERROR "writing the seed corpora failed")
+endif()

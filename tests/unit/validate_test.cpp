@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: Apache-2.0
+// The sample validation every handler applies (bus/validate.h): what passes, what is
+// dropped and why.
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "corral/bus/validate.h"
+#include "corral/scenario/loader.h"
+
+namespace corral::bus {
+namespace {
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct ValidateTest : ::testing::Test {
+  Scenario s = scenario::load_default();
+  SampleRules rules{s};
+  Observation obs() const {
+    Observation o;
+    o.tick = 3;
+    o.id = 1;
+    o.pose = Pose{1.0, 2.0, 0.5};
+    return o;
+  }
+  SharedState state() const {
+    SharedState st;
+    st.tick = 5;
+    st.id = 2;
+    st.pose = Pose{0.0, 1.0, 0.0};
+    st.estimate = TargetEstimate{Vec2(0, 2), Vec2(0, 0.1), 4, 4};
+    st.xhat = Vec2(0.1, -0.2);
+    return st;
+  }
+};
+
+TEST_F(ValidateTest, AGoodObservationPasses) { EXPECT_EQ(rules.observation(obs(), 1), Drop::ok); }
+
+TEST_F(ValidateTest, ObservationDrops) {
+  Observation o = obs();
+  o.pose.x = kNaN;
+  EXPECT_EQ(rules.observation(o, 1), Drop::non_finite);
+  o = obs();
+  EXPECT_EQ(rules.observation(o, 2), Drop::wrong_sender);  // hunter 1's on hunter 2's topic
+  o.id = 99;
+  EXPECT_EQ(rules.observation(o, 99), Drop::unknown_id);
+  o = obs();
+  o.tick = -1;
+  EXPECT_EQ(rules.observation(o, 1), Drop::bad_tick);
+  o.tick = rules.max_tick() + 1;
+  EXPECT_EQ(rules.observation(o, 1), Drop::bad_tick);
+  o = obs();
+  o.pose.y = 1e9;
+  EXPECT_EQ(rules.observation(o, 1), Drop::out_of_range);
+  o = obs();
+  o.vehicles.push_back(SensedVehicle{1, Pose{}, 0.18});  // itself
+  EXPECT_EQ(rules.observation(o, 1), Drop::malformed);
+  o = obs();
+  o.obstacles.push_back(SensedObstacle{7, Vec2(0, 0), 0.5, Vec2(0, 0)});  // paper-5.2 has 2
+  EXPECT_EQ(rules.observation(o, 1), Drop::unknown_id);
+}
+
+TEST_F(ValidateTest, CommandDrops) {
+  WheelCommand c{4, 2, 0.3, 0.2, Vec2(0.1, 0.0)};
+  EXPECT_EQ(rules.command(c, 2), Drop::ok);
+  EXPECT_EQ(rules.command(c, 3), Drop::wrong_sender);  // a command for vehicle 2 on 3's topic
+  c.v_l_mps = kNaN;
+  EXPECT_EQ(rules.command(c, 2), Drop::non_finite);
+  c.v_l_mps = 1e6;
+  EXPECT_EQ(rules.command(c, 2), Drop::out_of_range);
+}
+
+TEST_F(ValidateTest, StateDrops) {
+  EXPECT_EQ(rules.state(state(), 2), Drop::ok);
+  SharedState st = state();
+  st.estimate->origin_id = 42;
+  EXPECT_EQ(rules.state(st, 2), Drop::unknown_id);
+  st = state();
+  st.estimate->source_tick = st.tick + 1;  // a sighting from the future
+  EXPECT_EQ(rules.state(st, 2), Drop::bad_tick);
+  st = state();
+  st.xhat = Vec2(kNaN, 0);
+  EXPECT_EQ(rules.state(st, 2), Drop::non_finite);
+}
+
+TEST_F(ValidateTest, DecisionDrops) {
+  decision::DecisionOutput d;
+  d.tick = 7;
+  d.stage = decision::Stage::hunt;
+  d.strength = {0.0, 0.2, 1.0};
+  d.ids = {1, 2, 3, 4};
+  d.distance_m = {1.0, 2.0, kInf, 3.0};  // infinity: no estimate, allowed
+  d.mu.assign(4, decision::Memberships{1.0, 0.0, 0.0});
+  d.slots = {{1, 0.1, {}}, {2, 1.7, {}}};
+  EXPECT_EQ(rules.decision(d, 2), Drop::ok);
+  EXPECT_EQ(rules.decision(d, 5), Drop::malformed);  // no such stage
+  auto e = d;
+  e.slots.push_back({99, 0.0, {}});
+  EXPECT_EQ(rules.decision(e, 2), Drop::unknown_id);
+  e = d;
+  e.mu.pop_back();
+  EXPECT_EQ(rules.decision(e, 2), Drop::malformed);
+  e = d;
+  e.distance_m[0] = kNaN;
+  EXPECT_EQ(rules.decision(e, 2), Drop::non_finite);
+  e = d;
+  e.strength[1] = 1.5;
+  EXPECT_EQ(rules.decision(e, 2), Drop::out_of_range);
+}
+
+TEST_F(ValidateTest, TicksIncreasePerSender) {
+  TickGate g;
+  EXPECT_TRUE(g.accept(1, 5));
+  EXPECT_FALSE(g.accept(1, 5));  // a duplicate
+  EXPECT_FALSE(g.accept(1, 4));  // a replay
+  EXPECT_TRUE(g.accept(2, 4));   // another sender
+  EXPECT_TRUE(g.accept(1, 6));
+  g.reset(1);
+  EXPECT_TRUE(g.accept(1, 2));
+}
+
+TEST_F(ValidateTest, CountsBySourceAndReason) {
+  DropCounts c;
+  c.add("corral/cmd/2", Drop::wrong_sender);
+  c.add("corral/cmd/2", Drop::wrong_sender);
+  c.add("corral/obs/1", Drop::non_finite);
+  c.add("corral/obs/1", Drop::ok);  // not a drop
+  EXPECT_EQ(c.total(), 3);
+  EXPECT_EQ(c.json(),
+            "{\"total\":3,\"by_reason\":{\"non_finite\":1,\"wrong_sender\":2},\"by_source\":{\"corral/cmd/2\":"
+            "{\"wrong_sender\":2},\"corral/obs/1\":{\"non_finite\":1}}}");
+}
+
+}  // namespace
+}  // namespace corral::bus
