@@ -193,11 +193,11 @@ int run_vehicle(const ProcessArgs& a) {
   std::vector<long> lost_seen(in.size(), 0);
   auto watch_neighbours = [&] {
     for (std::size_t x = 0; x < in.size(); ++x) {
-      const long n = in[x].reader->liveliness_lost();
+      const long n = in[x].reader->gone();
       if (n == lost_seen[x]) continue;
       lost_seen[x] = n;
-      const double ms = static_cast<double>(steady_ns() - in[x].reader->lost_at_ns()) * 1e-6;
-      log_line(who, "neighbour hunter " + std::to_string(in[x].from) + " went silent (liveliness lost, noticed " +
+      const double ms = static_cast<double>(steady_ns() - in[x].reader->gone_at_ns()) * 1e-6;
+      log_line(who, "neighbour hunter " + std::to_string(in[x].from) + " went silent (liveliness lost or lease expired, noticed " +
                         std::to_string(static_cast<int>(ms)) + " ms ago)");
     }
   };
@@ -338,8 +338,8 @@ int run_vehicle(const ProcessArgs& a) {
   };
   long decision_lost_seen = 0;
   auto watch_decision = [&] {
-    if (dec_r->liveliness_lost() == decision_lost_seen) return;
-    decision_lost_seen = dec_r->liveliness_lost();
+    if (dec_r->gone() == decision_lost_seen) return;
+    decision_lost_seen = dec_r->gone();
     log_line(who, "the decision went silent (liveliness lost); keeping its last stage and slot");
   };
 

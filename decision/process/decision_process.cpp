@@ -94,11 +94,11 @@ int run_decision(const ProcessArgs& a) {
   std::vector<long> lost_seen(in.size(), 0);
   auto drain_fleet = [&] {
     for (std::size_t x = 0; x < in.size(); ++x) {
-      const long n = in[x].reader->liveliness_lost();
+      const long n = in[x].reader->gone();
       if (n == lost_seen[x]) continue;
       lost_seen[x] = n;
-      const double ms = static_cast<double>(steady_ns() - in[x].reader->lost_at_ns()) * 1e-6;
-      log_line(who, "hunter " + std::to_string(in[x].id) + " went silent (liveliness lost, noticed " +
+      const double ms = static_cast<double>(steady_ns() - in[x].reader->gone_at_ns()) * 1e-6;
+      log_line(who, "hunter " + std::to_string(in[x].id) + " went silent (liveliness lost or lease expired, noticed " +
                         std::to_string(static_cast<int>(ms)) + " ms ago)");
     }
     fleet_in.clear();
