@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // `corral vehicle --id N`: one hunter as its own process, and `corral target`.
 //
-//   obs/<id> reader --> Observation --\
+//   obs/<id> reader --> Observation --+
 //   state/<j> readers (in-neighbours,  --> agents::Hunter::step --> cmd/<id> writer
 //     content-filtered) -> delivery rule /                       \-> state/<id> writer
 //   decision reader ------------------/
@@ -23,6 +23,7 @@
 #include "corral/bus/convert.h"
 #include "corral/bus/fleet.h"
 #include "corral/bus/validate.h"
+#include "corral/bus/inject.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
 #include "corral/bus/tick_filter.h"
@@ -69,7 +70,6 @@ class DecisionInbox {
     if (it == by_tick_.begin()) return;
     by_tick_.erase(by_tick_.begin(), std::prev(it));
   }
-  bool empty() const { return by_tick_.empty(); }
 
  private:
   std::map<std::int64_t, msg::DecisionMsg> by_tick_;
@@ -106,11 +106,9 @@ int run_vehicle(const ProcessArgs& a) {
   std::vector<InEdge> in;
   for (const auto& [j, since] : potential_in_edges(s, a.id))
     in.push_back({j, since,
-                  p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), {true, 64, deadline_s},
-                                                                     kTickFilterExpression, {std::to_string(since)})});
+                  p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), {true, 64, deadline_s}, kTickFilterExpression,
+                                                                     {std::to_string(since)})});
   const int out_readers = static_cast<int>(potential_out_edges(s, a.id).size()) + 1;  // + the decision
-  std::uint64_t state_bits = 0;
-  for (const auto& e : in) state_bits |= e.reader->bit();
   CloseGuard guard{p};
 
   // Ready when every entity is matched with its counterpart. A process that joins a run
@@ -123,6 +121,7 @@ int run_vehicle(const ProcessArgs& a) {
     if (obs_r->matched() < 1 || dec_r->matched() < 1 || cmd_w->matched() < 1) return false;
     if (!joining && !lockstep && !dec_r->empty()) joining = true;
     if (joining) return true;
+
     if (state_w->matched() < out_readers) return false;
     for (const auto& e : in)
       if (e.reader->matched() < 1) return false;
@@ -150,6 +149,10 @@ int run_vehicle(const ProcessArgs& a) {
   long lost = 0, late = 0;
   std::map<int, std::int64_t> forgotten_before;  // sender -> tick of its last kill
   DecisionInbox decisions;
+  RuntimeEvents injected;              // corral inject (bus/inject.h)
+  std::vector<ControlMsg> ctl_in;
+  // Per sender: (send tick, age in ticks at use) each time the age changes.
+  std::map<int, std::vector<std::pair<std::int64_t, std::int64_t>>> age_changes;
   std::vector<ObservationMsg> obs_in;
   std::vector<DecisionMsg> dec_in;
   std::vector<SharedStateMsg> st_in;
@@ -204,6 +207,10 @@ int run_vehicle(const ProcessArgs& a) {
 
   auto drain = [&] {
     drain_fleet();
+    ctl_in.clear();
+    c.ses.take_events(ctl_in);
+    for (const auto& m : ctl_in)
+      if (m.kind() == kEventInForce) injected.add(m, applied, lockstep);
     obs_r->drain(obs_in);
     const std::int64_t now_ns = wall_ns();
     for (auto& m : obs_in) {
@@ -296,6 +303,16 @@ int run_vehicle(const ProcessArgs& a) {
         for (const EventSpec& e : f->second) apply_one(e, t);
         fleet_events.erase(f);
       }
+      for (const EventSpec& e : injected.at(t)) {
+        topo.apply(e, t);
+        // An edge into this hunter that it has no reader for: one, from this tick on.
+        if (e.kind == EventKind::edge && e.edge.to == a.id &&
+            std::none_of(in.begin(), in.end(), [&](const InEdge& x) { return x.from == e.edge.from; })) {
+          in.push_back({e.edge.from, t,
+                        p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(e.edge.from), {true, 64, deadline_s},
+                                                                           kTickFilterExpression, {std::to_string(t)})});
+        }
+      }
       if (!topo.live(a.id)) continue;
       for (const Topology::Edge* e : topo.in_edges(a.id)) {
         if (!topo.live(e->from)) continue;
@@ -346,22 +363,31 @@ int run_vehicle(const ProcessArgs& a) {
   auto deadline = [&] { return steady_clock::now() + a.stall_timeout; };
   for (;;) {
     // The world's observation is the clock. A dead hunter hears nothing until a revive,
-    // so it waits without a stall limit; nor does a realtime one the world still knows.
+    // so it waits without a stall limit.
     const auto until = hunter ? deadline() : steady_clock::now() + hours(24 * 365);
-    const bool have = c.ses.signal().wait_until(until, [&] {
+    // Lockstep, alive: also the decision's output of the tick before the next one (read
+    // below), so that the last of the two to arrive wakes it, once.
+    const std::int64_t next_k = applied + 1;
+    const bool want_decision = lockstep && hunter && next_k >= 1;
+    const bool have = c.ses.signal().wait_all(until, [&]() -> std::uint64_t {
       drain();
       watch_neighbours();
       watch_decision();
-      return !obs_by_tick.empty() || c.ses.finished() || a.stop->load() || deaf_now();
-    }, obs_r->bit() | c.ses.control_bit());
+      if (c.ses.finished() || a.stop->load() || (obs_by_tick.empty() && deaf_now())) return 0;
+      std::uint64_t m = obs_by_tick.empty() ? obs_r->bit() : 0;
+      if (m == 0 && want_decision && obs_by_tick.begin()->first == next_k && !decisions.at(next_k - 1))
+        m |= dec_r->bit();
+      return m;
+    }, c.ses.control_bit());
     if (a.stop->load()) return kExitSignal;
     if (c.ses.finished() && obs_by_tick.empty()) break;
     if (obs_by_tick.empty() && deaf_now()) {
       stop_wheels();
       continue;
     }
-    if (!have && !lockstep && obs_r->matched() >= 1) continue;
-    if (!have) {
+    // Realtime: a hunter the world still knows waits (its wheels stopped) rather than fail.
+    if (!have && obs_by_tick.empty() && !lockstep && obs_r->matched() >= 1) continue;
+    if (!have && obs_by_tick.empty()) {
       log_line(who, "no observation from the world after tick " + std::to_string(applied) + " within " +
                         std::to_string(a.stall_timeout.count()) + " s");
       return kExitFault;
@@ -373,19 +399,34 @@ int run_vehicle(const ProcessArgs& a) {
     last_obs_k = k;
     last_obs_at = steady_ns();
     deaf_seen = obs_r->deadline_missed();
+    // Lockstep: every run-time event in force by tick k must be here before the tick's
+    // topology is computed (the world counts them in the observation).
+    if (lockstep && injected.count_up_to(k) < om.events_in_force() &&
+        !c.ses.signal().wait_until(deadline(), [&] {
+          drain();
+          return injected.count_up_to(k) >= om.events_in_force() || c.ses.finished() || a.stop->load();
+        }, c.ses.control_bit())) {
+      log_line(who, "stalled at tick " + std::to_string(k) + " waiting for the world's run-time events");
+      return kExitFault;
+    }
+    if (a.stop->load()) return kExitSignal;
     advance(k);
     if (!hunter) continue;  // killed: the world sends nothing more until a revive
 
     // Every neighbour sample due by k that is not lost.
-    auto due_ready = [&] {
-      drain();
-      for (const auto& [key, at] : expected)
-        if (at <= k && !buffered.count(key)) return false;
-      return true;
-    };
     if (lockstep) {
-      if (!c.ses.signal().wait_until(deadline(), [&] { return due_ready() || c.ses.finished() || a.stop->load(); },
-                                     state_bits | c.ses.control_bit())) {
+      // Woken once, by the last of the due samples to arrive (Signal::wait_all).
+      const auto missing = [&]() -> std::uint64_t {
+        drain();
+        if (c.ses.finished() || a.stop->load()) return 0;
+        std::uint64_t m = 0;
+        for (const auto& [key, at] : expected)
+          if (at <= k && !buffered.count(key))
+            for (const auto& e : in)
+              if (e.from == key.first) m |= e.reader->bit();
+        return m;
+      };
+      if (!c.ses.signal().wait_all(deadline(), missing, c.ses.control_bit())) {
         std::string missing;
         for (const auto& [key, at] : expected)
           if (at <= k && !buffered.count(key))
@@ -411,6 +452,8 @@ int run_vehicle(const ProcessArgs& a) {
       }
       hunter->receive(b->second);
       ++age_hist[it->first.first][k - it->first.second];
+      auto& ch = age_changes[it->first.first];
+      if (ch.empty() || ch.back().second != k - it->first.second) ch.emplace_back(it->first.second, k - it->first.second);
       buffered.erase(b);
       it = expected.erase(it);
     }
@@ -478,6 +521,9 @@ int run_vehicle(const ProcessArgs& a) {
     ages[std::to_string(j)] = hj;
   }
   r["sample_age_ticks"] = ages;
+  json changes = json::object();
+  for (const auto& [j, v] : age_changes) changes[std::to_string(j)] = v;
+  r["sample_age_changes"] = changes;  // [send tick, age] where the age changed
   json neighbours = json::array();
   for (const auto& e : in) neighbours.push_back(e.from);
   r["readers"] = neighbours;
@@ -488,6 +534,7 @@ int run_vehicle(const ProcessArgs& a) {
     r["deaf"] = {{"first_stop_tick", first_stop_tick}, {"noticed_after_ms", deaf_noticed_ms},
                  {"stop_commands", stop_commands}};
   c.ses.report(r.dump());
+
   c.ses.status(kFinished);
   // Give the report time to reach the world before the participant goes.
   std::this_thread::sleep_for(milliseconds(100));

@@ -5,8 +5,16 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <arpa/inet.h>
+#include <netdb.h>
+#include <netinet/in.h>
+
+#include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <mutex>
+#include <regex>
+#include <sstream>
 
 #include "corral/bus/tick_filter.h"
 
@@ -54,6 +62,27 @@ void set_fault_qos(dds::LivelinessQosPolicy& l, dds::DeadlineQosPolicy& d, const
   if (t.deadline_s > 0) d.period = eprosima::fastrtps::Duration_t(t.deadline_s);
 }
 
+/// The participant profile of an XML profiles file that corral uses: the one marked
+/// is_default_profile="true", else the only one ("" when there is none or several).
+std::string default_participant_profile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  static const std::regex tag(R"(<participant\b([^>]*)>)");
+  static const std::regex name(R"re(profile_name\s*=\s*"([^"]*)")re");
+  static const std::regex dflt(R"re(is_default_profile\s*=\s*"true")re");
+  std::vector<std::string> all;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), tag); it != std::sregex_iterator(); ++it) {
+    const std::string attrs = (*it)[1];
+    std::smatch m;
+    if (!std::regex_search(attrs, m, name)) continue;
+    if (std::regex_search(attrs, dflt)) return m[1];
+    all.push_back(m[1]);
+  }
+  return all.size() == 1 ? all.front() : std::string();
+}
+
 }  // namespace
 
 Participant::Participant(const BusOptions& opt) {
@@ -62,7 +91,16 @@ Participant::Participant(const BusOptions& opt) {
   if (!opt.profile.empty()) {
     if (factory->load_XML_profiles_file(opt.profile) != ReturnCode_t::RETCODE_OK)
       throw BusError(opt.profile + ": not a valid Fast DDS XML profiles file", true);
-    factory->get_default_participant_qos(q);
+    // Loading a file does not change the factory's default participant QoS (Fast DDS
+    // 2.9 computes it once, and set_default_participant_qos(PARTICIPANT_QOS_DEFAULT) does
+    // not re-read it): the profile is taken by name. Without this the file was silently
+    // ignored (builtin UDP + shared memory transports, multicast discovery).
+    const std::string name = default_participant_profile(opt.profile);
+    if (name.empty())
+      throw BusError(opt.profile + ": no <participant profile_name=\"...\"> in it (corral uses the one with "
+                     "is_default_profile=\"true\", or the only one)", true);
+    if (factory->get_participant_qos_from_profile(name, q) != ReturnCode_t::RETCODE_OK)
+      throw BusError(opt.profile + ": participant profile '" + name + "' does not load", true);
   } else {
     q = loopback_qos();
   }
@@ -71,18 +109,28 @@ Participant::Participant(const BusOptions& opt) {
     if (colon == std::string::npos)
       throw BusError("--discovery-server " + opt.discovery_server + ": expected HOST:PORT", true);
     const std::string host = opt.discovery_server.substr(0, colon);
+    const std::string port_text = opt.discovery_server.substr(colon + 1);
     int port = 0;
-    try {
-      port = std::stoi(opt.discovery_server.substr(colon + 1));
-    } catch (...) {
-      port = 0;
-    }
+    if (!port_text.empty() && port_text.size() <= 5 &&
+        std::all_of(port_text.begin(), port_text.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
+      port = std::stoi(port_text);
     if (port <= 0 || port > 65535)
-      throw BusError("--discovery-server " + opt.discovery_server + ": bad port", true);
+      throw BusError("--discovery-server " + opt.discovery_server + ": bad port '" + port_text + "' (1-65535)", true);
     eprosima::fastdds::rtps::RemoteServerAttributes server;
     server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");  // fastdds discovery -i 0
     rtps::Locator_t loc;
-    rtps::IPLocator::setIPv4(loc, host);
+    // A host name or a dotted address, resolved to IPv4 here (Fast DDS's setIPv4 would
+    // take a name it cannot parse as 0.0.0.0 and say nothing).
+    addrinfo hints{};
+    hints.ai_family = AF_INET;
+    hints.ai_socktype = SOCK_DGRAM;
+    addrinfo* res = nullptr;
+    if (host.empty() || ::getaddrinfo(host.c_str(), nullptr, &hints, &res) != 0 || !res)
+      throw BusError("--discovery-server " + opt.discovery_server + ": cannot resolve host '" + host + "' to an IPv4 address", true);
+    char ip[INET_ADDRSTRLEN] = {0};
+    ::inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(res->ai_addr)->sin_addr, ip, sizeof ip);
+    ::freeaddrinfo(res);
+    rtps::IPLocator::setIPv4(loc, std::string(ip));
     loc.port = static_cast<std::uint32_t>(port);
     server.metatrafficUnicastLocatorList.push_back(loc);
     q.wire_protocol().builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
