@@ -195,6 +195,7 @@ int run_vehicle(const ProcessArgs& a) {
   };
   std::vector<long> lost_seen(in.size(), 0);
   auto watch_neighbours = [&] {
+    lost_seen.resize(in.size(), 0);  // an injected edge adds a reader (inject.h)
     for (std::size_t x = 0; x < in.size(); ++x) {
       const long n = in[x].reader->gone();
       if (n == lost_seen[x]) continue;
