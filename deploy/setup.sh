@@ -11,6 +11,7 @@ packages=(
   libfastrtps-dev fastddsgen fastdds-tools
   openssl libssl-dev
   python3-matplotlib iproute2
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -19,6 +19,7 @@ corral_unit_test(slots_test corral_decision_core)
 corral_unit_test(outcome_test corral_world_core)
 corral_unit_test(world_test corral_world_core)
 corral_unit_test(hunter_test corral_agents_core)
+corral_unit_test(contract_test corral_agents_core)
 
 # Multi-process integration tests: each on its own DDS domain (so ctest -j is safe),
 # waiting on events with bounded timeouts; realtime ones hold a RESOURCE_LOCK so that
@@ -46,6 +47,19 @@ endforeach()
 foreach(f full chain delay-change)
   corral_it(lockstep_equals_oracle.tests-${f} equal ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/${f}.yaml)
 endforeach()
+# The baselines (hunting-model.md section 9): lockstep == oracle per strategy; the contract
+# net's messages cross the delayed topology (events: a cut and a re-auction; directed-lossy:
+# relays one way round, loss, jitter).
+foreach(st classic_apf parallel_guidance contract_net)
+  corral_it(lockstep_equals_oracle.paper-5.2-${st} equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml --strategy ${st})
+endforeach()
+foreach(f events directed-lossy)
+  corral_it(lockstep_equals_oracle.${f}-contract_net equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/${f}.yaml --strategy contract_net)
+endforeach()
+corral_it(scenario_generate_captures generate 3 5 8 16)
+# Scale: 64 hunter processes (67 in all) at 10 Hz in realtime, through a discovery server.
+corral_it(realtime_64_hunters_capture scale 64)
+set_tests_properties(realtime_64_hunters_capture PROPERTIES RESOURCE_LOCK realtime TIMEOUT 600)
 corral_it(topology_chain_no_foreign_samples chain ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/chain.yaml)
 corral_it(topology_sample_age_follows_edge_event age ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/delay-change.yaml)
 corral_it(realtime_default_captures realtime)
@@ -65,6 +79,43 @@ corral_security_it(security_lockstep_equals_oracle_with_intruders lockstep)
 corral_security_it(security_bad_config_exit_2 badconfig)
 corral_security_it(security_realtime_latency bench)
 set_tests_properties(security_realtime_latency PROPERTIES RESOURCE_LOCK realtime)
+# Faults (docs/FAULTS.md, issue 7): a hunter lost and rejoining in realtime, kill / revive
+# events in lockstep (the processes really killed and restarted) equal to the oracle, a
+# vehicle cut from the world stopping its wheels, a hostile publisher changing nothing.
+add_executable(corral_hostile fault/hostile.cpp)
+target_link_libraries(corral_hostile PRIVATE corral_bus)
+corral_unit_test(validate_test corral_bus)
+corral_it(fault_hunter_lost_three_capture hunter_loss)
+corral_it(fault_hunter_restarted_rejoins hunter_rejoin)
+corral_it(fault_vehicle_cut_stops_wheels wheels_stop)
+set_tests_properties(fault_hunter_lost_three_capture fault_hunter_restarted_rejoins fault_vehicle_cut_stops_wheels
+  PROPERTIES RESOURCE_LOCK realtime)
+corral_it(fault_kill_revive_lockstep_equals_oracle kill_revive ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/kill-revive.yaml)
+corral_it(fault_hostile_publisher_changes_nothing hostile $<TARGET_FILE:corral_hostile>
+  ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml)
+
+# Fuzzing: a separate clang build (fuzz/, ASan + UBSan), then a bounded run of each target
+# on its seed corpus. CORRAL_FUZZ_SECONDS per target; 0 turns the fuzz tests off.
+set(CORRAL_FUZZ_SECONDS 20 CACHE STRING "seconds each fuzz target runs in the suite (0: none)")
+find_program(CORRAL_CLANGXX clang++)
+if(CORRAL_CLANGXX AND CORRAL_FUZZ_SECONDS GREATER 0)
+  set(fuzz_dir ${CMAKE_BINARY_DIR}/fuzz)
+  add_test(NAME fuzz_build COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR}/fuzz -DBIN=${fuzz_dir}
+           -DCXX=${CORRAL_CLANGXX} -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/fault/fuzz_build.cmake)
+  set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP fuzz TIMEOUT 1200 LABELS fuzz)
+  foreach(t scenario observation command state decision)
+    if(t STREQUAL "scenario")
+      set(seeds ${PROJECT_SOURCE_DIR}/deploy/scenarios ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
+    else()
+      set(seeds ${fuzz_dir}/seeds/${t})
+    endif()
+    add_test(NAME fuzz.${t} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fault/run_fuzz.py
+             ${fuzz_dir}/fuzz_${t} ${CORRAL_FUZZ_SECONDS} ${fuzz_dir}/corpus/${t} ${seeds})
+    set_tests_properties(fuzz.${t} PROPERTIES FIXTURES_REQUIRED fuzz TIMEOUT 600 LABELS fuzz)
+  endforeach()
+endif()
+
 # Run-time topology events (corral inject) and parameter sweeps (corral sweep).
 set(CORRAL_IS ${CMAKE_CURRENT_SOURCE_DIR}/integration/inject_sweep.py)
 macro(corral_is name test)

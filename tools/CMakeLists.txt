@@ -29,9 +29,13 @@ add_executable(corral
   cli/cmd_bench_dds.cpp
   cli/cmd_inject.cpp
   cli/cmd_sweep.cpp
+  cli/batch.cpp
+  cli/cmd_bench.cpp
+  cli/cmd_scenario.cpp
   cli/cmd_security.cpp)
 target_link_libraries(corral PRIVATE corral_sim corral_scenario)
-target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}"
+  CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS corral RUNTIME DESTINATION bin)
 
 # The process shells (thin: DDS entities and the loop over the core calls).

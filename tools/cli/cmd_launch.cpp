@@ -8,6 +8,7 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -39,24 +40,37 @@ struct LaunchArgs {
   std::string out;
   bool json = false;
   std::vector<std::string> sets;
+  std::string strategy;  // --strategy X: --set strategy=X
+  std::string discovery_server;  // HOST:PORT for every child, or "auto": start one
   std::string profile;
   std::string security;
-  std::string discovery_server;
   int startup_s = 60;
   bool quiet = false;
+  int nice = 0;
+  std::string on_failure = "stop";    // stop | continue | restart (docs/FAULTS.md)
+  int max_missed = -1;                // the world's --max-missed (-1: its default)
+  std::vector<std::string> cut_obs;   // hidden test hook, passed to the world
 };
+
+/// The fd number the world finds the launcher's request pipe on (--supervisor-fd).
+constexpr int kSupervisorFd = 100;
 
 struct Child {
   std::string name;  // "world", "decision", "target", "vehicle 3"
+  std::string program;  // what to exec; empty: this corral binary
   std::vector<std::string> argv;
   pid_t pid = -1;
   int out_fd = -1;
   bool exited = false;
   int status = 0;
   std::thread pump;
+  int pass_fd = -1;       // inherited by the child as kSupervisorFd (the world only)
+  bool handled = false;   // its end was expected (a kill event) or dealt with (continue / restart)
+  int restarts = 0;
 };
 
 std::mutex g_out_mu;
+int g_child_nice = 0;  // --nice: the children's niceness (0: inherited)
 
 std::string self_exe() {
   std::error_code ec;
@@ -113,12 +127,17 @@ void spawn(Child& c, const std::string& exe, const fs::path& log_path, bool quie
     ::setpgid(0, 0);
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(130);
+    if (g_child_nice != 0 && ::setpriority(PRIO_PROCESS, 0, g_child_nice) != 0) {
+      const char msg[] = "corral launch: --nice: cannot set the priority (needs root or CAP_SYS_NICE); running at the inherited one\n";
+      (void)!::write(pipefd[1], msg, sizeof msg - 1);
+    }
     ::dup2(pipefd[1], 1);
     ::dup2(pipefd[1], 2);
+    if (c.pass_fd >= 0) ::dup2(c.pass_fd, kSupervisorFd);  // dup2 clears close-on-exec
     std::vector<char*> av;
     for (auto& s : c.argv) av.push_back(const_cast<char*>(s.c_str()));
     av.push_back(nullptr);
-    ::execv(exe.c_str(), av.data());
+    ::execv(c.program.empty() ? exe.c_str() : c.program.c_str(), av.data());
     std::perror("exec");
     ::_exit(127);
   }
@@ -152,10 +171,24 @@ void spawn(Child& c, const std::string& exe, const fs::path& log_path, bool quie
 
 int launch(LaunchArgs& a) {
   install_signal_handlers();
+  g_child_nice = a.nice;
+  {
+    // Two pipes and a log per child, and each child's sockets: the soft limit of open
+    // files up to the hard one (children inherit it), so that 64 hunters never meet 1024.
+    struct rlimit rl {};
+    if (::getrlimit(RLIMIT_NOFILE, &rl) == 0 && rl.rlim_cur < rl.rlim_max) {
+      rl.rlim_cur = rl.rlim_max;
+      (void)::setrlimit(RLIMIT_NOFILE, &rl);
+    }
+  }
   // Bad input is found here, before any process starts or anything is written.
   const Scenario s = load_scenario(a.scenario, a.sets);
   if (!a.clock.empty() && !clock_from_string(a.clock)) throw BadInput("--clock " + a.clock + ": expected realtime or lockstep");
   if (!a.security.empty()) check_key_store(a.security, s);  // before anything starts
+  if (a.discovery_server == "auto" && !fs::exists("/usr/bin/fast-discovery-server"))
+    throw BadInput("--discovery-server auto: /usr/bin/fast-discovery-server is missing (Debian package fastdds-tools)");
+  if (a.on_failure != "stop" && a.on_failure != "continue" && a.on_failure != "restart")
+    throw BadInput("--on-failure " + a.on_failure + ": expected stop, continue or restart");
   int lock_fd = -1;
   const int domain = a.domain >= 0 ? a.domain : pick_domain(lock_fd);
   const std::string dir = make_out_dir(a.out, s.name);
@@ -166,7 +199,22 @@ int launch(LaunchArgs& a) {
   std::vector<std::string> common = {"--domain", std::to_string(domain), "--startup-timeout", std::to_string(a.startup_s)};
   if (!a.profile.empty()) common.insert(common.end(), {"--profile", a.profile});
   if (!a.security.empty()) common.insert(common.end(), {"--security", a.security});
-  if (!a.discovery_server.empty()) common.insert(common.end(), {"--discovery-server", a.discovery_server});
+  // A discovery server: with many processes simple discovery floods every participant
+  // with every endpoint; a server sends each client only the endpoints it matches.
+  std::unique_ptr<Child> server;
+  if (a.discovery_server == "auto") {
+    const int port = 21000 + domain;  // one per domain, so that launches side by side do not meet
+    server = std::make_unique<Child>();
+    server->name = "discovery server";
+    server->program = "/usr/bin/fast-discovery-server";
+    server->argv = {"fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", std::to_string(port)};
+    // UDP only, no shared memory (deploy/dds/discovery-server-host.xml; -l and -p win).
+    const fs::path server_profile = fs::path(CORRAL_SOURCE_DIR) / "deploy" / "dds" / "discovery-server-host.xml";
+    if (fs::exists(server_profile)) server->argv.insert(server->argv.end(), {"-x", server_profile.string()});
+    common.insert(common.end(), {"--discovery-server", "127.0.0.1:" + std::to_string(port)});
+  } else if (!a.discovery_server.empty()) {
+    common.insert(common.end(), {"--discovery-server", a.discovery_server});
+  }
   std::vector<std::unique_ptr<Child>> kids;
   auto add = [&](const std::string& name, std::vector<std::string> args) {
     auto c = std::make_unique<Child>();
@@ -181,7 +229,15 @@ int launch(LaunchArgs& a) {
   if (!a.clock.empty()) world.insert(world.end(), {"--clock", a.clock});
   world.insert(world.end(), {"--rate", std::to_string(a.rate)});
   for (const auto& x : a.sets) world.insert(world.end(), {"--set", x});
+  if (a.max_missed >= 0) world.insert(world.end(), {"--max-missed", std::to_string(a.max_missed)});
+  for (const auto& x : a.cut_obs) world.insert(world.end(), {"--cut-obs", x});
+  // The world asks for kills and starts at scenario events on this pipe (fleet.h).
+  int sup[2] = {-1, -1};
+  if (::pipe2(sup, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
+  ::fcntl(sup[0], F_SETFL, O_NONBLOCK);
+  world.insert(world.end(), {"--supervisor-fd", std::to_string(kSupervisorFd)});
   add("world", world);
+  kids.back()->pass_fd = sup[1];
   add("decision", {"decision"});
   add("target", {"target"});
   for (int id : s.hunter_ids()) add("vehicle " + std::to_string(id), {"vehicle", "--id", std::to_string(id)});
@@ -191,6 +247,7 @@ int launch(LaunchArgs& a) {
     std::fprintf(stderr, "corral launch: %s, %zu processes on domain %d, output %s\n", s.name.c_str(), kids.size(),
                  domain, dir.c_str());
   }
+  if (server) spawn(*server, exe, fs::path(dir) / "logs" / "discovery-server.log", true);
   for (auto& c : kids) {
     std::string file = c->name;
     std::replace(file.begin(), file.end(), ' ', '-');
@@ -211,6 +268,7 @@ int launch(LaunchArgs& a) {
           c->exited = true;
           c->status = status;
         }
+      if (server && server->pid == pid) server->exited = true;
     }
   };
   auto all_exited = [&] {
@@ -226,26 +284,109 @@ int launch(LaunchArgs& a) {
     }
   };
 
+  ::close(sup[1]);  // the world holds the write end now
+  auto log_path = [&](const std::string& name) {
+    std::string file = name;
+    std::replace(file.begin(), file.end(), ' ', '-');
+    return fs::path(dir) / "logs" / (file + ".log");
+  };
+  auto say = [&](const std::string& text) {
+    std::lock_guard<std::mutex> l(g_out_mu);
+    std::fprintf(stderr, "corral launch: %s\n", text.c_str());
+  };
+  // A fresh process in place of `old` (same role and arguments, plus `extra`).
+  auto respawn = [&](const Child& old, const std::vector<std::string>& extra) {
+    auto c = std::make_unique<Child>();
+    c->name = old.name;
+    c->argv = old.argv;
+    c->argv.insert(c->argv.end(), extra.begin(), extra.end());
+    c->restarts = old.restarts + 1;
+    spawn(*c, exe, log_path(c->name), a.quiet);
+    kids.push_back(std::move(c));
+  };
+  std::string sup_buf;
+  auto serve_world = [&] {
+    char tmp[512];
+    for (;;) {
+      const ssize_t n = ::read(sup[0], tmp, sizeof tmp);
+      if (n <= 0) break;
+      sup_buf.append(tmp, static_cast<std::size_t>(n));
+    }
+    std::size_t nl;
+    while ((nl = sup_buf.find('\n')) != std::string::npos) {
+      std::istringstream line(sup_buf.substr(0, nl));
+      sup_buf.erase(0, nl + 1);
+      std::string verb, role;
+      int id = 0;
+      long long tick = -1;
+      line >> verb >> role >> id >> tick;
+      const std::string name = "vehicle " + std::to_string(id);
+      Child* cur = nullptr;
+      for (auto& c : kids)
+        if (c->name == name) cur = c.get();  // the newest of that name
+      if (!cur || role != "vehicle") continue;
+      if (verb == "kill" && !cur->exited) {
+        cur->handled = true;
+        ::kill(cur->pid, SIGKILL);
+        say(name + " (pid " + std::to_string(cur->pid) + ") killed at the world's request (scenario kill event)");
+      } else if (verb == "start") {
+        if (!cur->exited) {  // not reaped yet: it was SIGKILLed, wait for it
+          cur->handled = true;
+          ::waitpid(cur->pid, &cur->status, 0);
+          cur->exited = true;
+        }
+        Child base = {};
+        base.name = cur->name;
+        base.argv = cur->argv;
+        // Drop a previous --rejoin-tick: the new one is appended.
+        for (std::size_t i = 0; i + 1 < base.argv.size(); ++i)
+          if (base.argv[i] == "--rejoin-tick") {
+            base.argv.erase(base.argv.begin() + static_cast<long>(i), base.argv.begin() + static_cast<long>(i) + 2);
+            break;
+          }
+        base.restarts = cur->restarts;
+        respawn(base, {"--rejoin-tick", std::to_string(tick)});
+        say(name + " started again at the world's request (scenario revive event at tick " + std::to_string(tick) +
+            ")");
+      }
+    }
+  };
+
   int rc = kOk;
   std::string failure;
   bool stopping = false;
   Child* world_c = kids[0].get();
   for (;;) {
     reap();
+    serve_world();
     if (g_stop.load() && !stopping) {
       stopping = true;
       std::fprintf(stderr, "corral launch: interrupted; stopping every process\n");
       ::kill(world_c->pid, SIGTERM);  // the world marks the result interrupted and says finish
     }
     if (world_c->exited) break;
+    std::vector<Child*> to_restart;
     for (auto& c : kids) {
-      if (c.get() == world_c || !c->exited || stopping) continue;
+      if (c.get() == world_c || !c->exited || stopping || c->handled) continue;
       // Status 0: it finished on the world's word (the world may still be writing).
       if (WIFEXITED(c->status) && WEXITSTATUS(c->status) == 0) continue;
       // A child that ends before the world is a fault (the world has not said finish).
-      failure = c->name + " (pid " + std::to_string(c->pid) + ") " + describe(c->status);
+      const std::string what = c->name + " (pid " + std::to_string(c->pid) + ") " + describe(c->status);
+      if (a.on_failure == "continue") {
+        c->handled = true;
+        say(what + "; the run goes on without it (--on-failure continue)");
+        continue;
+      }
+      if (a.on_failure == "restart" && c->restarts < 3) {
+        c->handled = true;
+        say(what + "; starting it again (--on-failure restart)");
+        to_restart.push_back(c.get());
+        continue;
+      }
+      failure = what;
       break;
     }
+    for (Child* c : to_restart) respawn(*c, {});
     if (!failure.empty()) break;
     std::this_thread::sleep_for(milliseconds(20));
   }
@@ -273,8 +414,21 @@ int launch(LaunchArgs& a) {
     rc = WIFEXITED(ws) ? WEXITSTATUS(ws) : kFault;
     if (stopping) rc = kInterrupted;
     for (auto& c : kids)
-      if (c.get() != world_c && c->exited && !(WIFEXITED(c->status) && (WEXITSTATUS(c->status) == 0 || stopping)))
+      if (c.get() != world_c && c->exited && !c->handled &&
+          !(WIFEXITED(c->status) && (WEXITSTATUS(c->status) == 0 || stopping)))
         std::fprintf(stderr, "corral launch: %s %s\n", c->name.c_str(), describe(c->status).c_str());
+  }
+  if (server) {  // last: everyone else has gone
+    if (!server->exited) ::kill(server->pid, SIGTERM);
+    for (int n = 0; n < 300 && !server->exited; ++n) {
+      if (::waitpid(server->pid, nullptr, WNOHANG) == server->pid) server->exited = true;
+      else std::this_thread::sleep_for(milliseconds(10));
+    }
+    if (!server->exited) {
+      ::kill(server->pid, SIGKILL);
+      ::waitpid(server->pid, nullptr, 0);
+    }
+    if (server->pump.joinable()) server->pump.join();
   }
   for (auto& c : kids)
     if (c->pump.joinable()) c->pump.join();
@@ -285,6 +439,7 @@ int launch(LaunchArgs& a) {
       fs::remove(fs::path("/dev/shm") / n, ec);
     }
   if (lock_fd >= 0) ::close(lock_fd);
+  ::close(sup[0]);
   if (a.json) {
     std::ifstream f(fs::path(dir) / "result.json");
     if (f) {
@@ -317,17 +472,36 @@ void add_launch(CLI::App& app) {
   cmd->add_option("--domain", a->domain, "DDS domain id (default: a free one)")->check(CLI::Range(0, 232));
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
   cmd->add_option("--set", a->sets, "override a scenario key, KEY=VALUE (repeatable; the world's)");
-  cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file for every process")->check(CLI::ExistingFile);
+  cmd->add_option("--strategy", a->strategy,
+      "improved_apf | classic_apf | parallel_guidance | contract_net (shorthand for --set strategy=...)");
   cmd->add_option("--security", a->security,
                   "DDS Security key store (`corral security init DIR`), passed to every process as\n"
                   "--security DIR; every identity's files are checked before anything starts");
   cmd->add_option("--discovery-server", a->discovery_server,
-                  "HOST:PORT of a Fast DDS discovery server for every process\n"
-                  "(`fastdds discovery -i 0 -l HOST -p PORT`; see docs/DEPLOY.md)");
+                  "HOST:PORT of a Fast DDS discovery server for every process (`fastdds discovery\n"
+                  "-i 0 -l HOST -p PORT`; see docs/DEPLOY.md), or `auto`: start one\n"
+                  "(fast-discovery-server on 127.0.0.1, port 21000 + domain) and stop it at the end;\n"
+                  "for many processes (64 hunters), where simple discovery floods every participant");
+  cmd->add_option("--nice", a->nice,
+                  "niceness of every process (-20..19; negative raises the priority, needs root):\n"
+                  "realtime runs of many processes on a loaded machine keep their 10 Hz loop")
+      ->check(CLI::Range(-20, 19));
+  cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file for every process")->check(CLI::ExistingFile);
   cmd->add_option("--startup-timeout", a->startup_s, "seconds for every process to match (default 60)");
   cmd->add_flag("--json", a->json, "print result.json's object last");
   cmd->add_flag("-q,--quiet", a->quiet, "do not echo the processes' output (it is still in the logs)");
-  cmd->callback([a] { g_exit = launch(*a); });
+  cmd->add_option("--on-failure", a->on_failure,
+                  "when a process other than the world dies before the end: stop (everything, exit 3;\n"
+                  "the default), continue (without it: the world declares a hunter lost and the\n"
+                  "hunt goes on), restart (start it again, up to 3 times: it rejoins)")
+      ->check(CLI::IsMember({"stop", "continue", "restart"}));
+  cmd->add_option("--max-missed", a->max_missed, "realtime: the world's --max-missed (default 5)")
+      ->check(CLI::Range(0, 100000));
+  cmd->add_option("--cut-obs", a->cut_obs, "test hook: the world stops observing vehicle ID from TICK")->group("");
+  cmd->callback([a] {
+    if (!a->strategy.empty()) a->sets.push_back("strategy=" + a->strategy);
+    g_exit = launch(*a);
+  });
 }
 
 }  // namespace corral::cli

@@ -45,12 +45,12 @@ std::vector<Identity> identities(const Scenario& s) {
   std::vector<Identity> v;
   // Only the world writes observations, the settings, the clock and the outcome (finish).
   v.push_back({"world",
-               {"corral/obs/*", "corral/scenario", "corral/control", "corral/clock", "corral/status"},
+               {"corral/obs/*", "corral/scenario", "corral/control", "corral/clock", "corral/fleet", "corral/status"},
                {"corral/cmd/*", "corral/decision", "corral/status", "corral/report", "corral/inject"}});
   // Only the decision writes stages and slots.
   v.push_back({"decision",
                {"corral/decision", "corral/status", "corral/report"},
-               {"corral/state/*", "corral/clock", "corral/scenario", "corral/control"}});
+               {"corral/state/*", "corral/clock", "corral/fleet", "corral/scenario", "corral/control"}});
   v.push_back({"target",
                {"corral/cmd/0", "corral/status", "corral/report"},
                {"corral/obs/0", "corral/scenario", "corral/control"}});
@@ -61,9 +61,11 @@ std::vector<Identity> identities(const Scenario& s) {
   // Hunter k writes only its own command and state.
   for (int id : s.hunter_ids()) {
     const std::string k = std::to_string(id);
+    // (corral/contract/k: the contract-net strategy's bids and awards, per sender.)
     v.push_back({"vehicle-" + k,
-                 {"corral/cmd/" + k, "corral/state/" + k, "corral/status", "corral/report"},
-                 {"corral/obs/" + k, "corral/state/*", "corral/decision", "corral/scenario", "corral/control"}});
+                 {"corral/cmd/" + k, "corral/state/" + k, "corral/contract/" + k, "corral/status", "corral/report"},
+                 {"corral/obs/" + k, "corral/state/*", "corral/contract/*", "corral/decision", "corral/fleet",
+                  "corral/scenario", "corral/control"}});
   }
   return v;
 }

@@ -71,6 +71,8 @@ void add_bench_lockstep(CLI::App& app);
 void add_security(CLI::App& app);
 void add_inject(CLI::App& app);
 void add_sweep(CLI::App& app);
+void add_bench(CLI::App& app);
+void add_scenario(CLI::App& app);
 
 }  // namespace corral::cli
 
@@ -93,6 +95,8 @@ int main(int argc, char** argv) {
   add_security(app);
   add_inject(app);
   add_sweep(app);
+  add_bench(app);
+  add_scenario(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
