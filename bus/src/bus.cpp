@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "corral/bus/tick_filter.h"
+#include "corralPubSubTypes.h"
 
 namespace corral::bus {
 
@@ -152,6 +153,35 @@ Participant::Participant(const BusOptions& opt) {
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw BusError("cannot create a DDS publisher or subscriber");
+  reserve_liveliness_readers();
+}
+
+void Participant::reserve_liveliness_readers() {
+  // Fast DDS 2.9.1 walks its list of local readers (WLP::readers_, a std::vector) on
+  // every liveliness change of a remote writer, from a receive thread and without a
+  // lock, while creating a reader appends to it (Fast DDS issue #2110): when the append
+  // reallocates, the walk reads freed memory, and a process crashes at start-up now and
+  // then. Creating and deleting kReserve readers here, before this participant has a
+  // reader any remote writer could match (so nothing walks the list yet), leaves the
+  // list's capacity at kReserve: later readers are appended without reallocating.
+  constexpr int kReserve = 256;
+  dds::TypeSupport type(new msg::ClockMsgPubSubType());
+  const std::string type_name = "corral::reserve";  // its own name: the real types register theirs later
+  if (type.register_type(participant_, type_name) != ReturnCode_t::RETCODE_OK) return;
+  dds::Topic* topic = participant_->create_topic("corral/_reserve", type_name, dds::TOPIC_QOS_DEFAULT);
+  if (!topic) return;  // e.g. not allowed by a permissions document: then without it
+  dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
+  q.data_sharing().off();
+  std::vector<dds::DataReader*> readers;
+  readers.reserve(kReserve);
+  for (int i = 0; i < kReserve; ++i) {
+    dds::DataReader* r = subscriber_->create_datareader(topic, q);
+    if (!r) break;
+    readers.push_back(r);
+  }
+  for (auto it = readers.rbegin(); it != readers.rend(); ++it) subscriber_->delete_datareader(*it);
+  participant_->delete_topic(topic);
+  participant_->unregister_type(type_name);
 }
 
 Participant::~Participant() { close(); }

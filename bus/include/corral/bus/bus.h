@@ -392,6 +392,7 @@ class Participant {
   void close();
 
  private:
+  void reserve_liveliness_readers();
   template <class P>
   dds::Topic* get_topic(const std::string& name) {
     auto it = topics_.find(name);
