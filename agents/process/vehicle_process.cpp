@@ -44,7 +44,13 @@ struct Common {
   Session ses;
   RunSettings rs;
   Common(const ProcessArgs& a, const std::string& role, int vid)
-      : ses(a.bus, role, vid), rs(ses.await_settings(a.scenario, a.startup_timeout, *a.stop)) {}
+      : ses(with_reserve(a.bus, 32), role, vid),
+        rs(ses.await_settings(a.scenario, a.startup_timeout, *a.stop)) {}
+  // A hunter's readers: one per in-neighbour beyond its own few (bus.h reserve_readers).
+  static BusOptions with_reserve(BusOptions o, int n) {
+    o.reserve_readers = std::max(o.reserve_readers, n);
+    return o;
+  }
 };
 
 /// Decision outputs by tick (the hunter uses the one of tick k-1).

@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <mutex>
 #include <regex>
@@ -153,18 +155,17 @@ Participant::Participant(const BusOptions& opt) {
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw BusError("cannot create a DDS publisher or subscriber");
-  reserve_liveliness_readers();
+  reserve_liveliness_readers(opt.reserve_readers);
 }
 
-void Participant::reserve_liveliness_readers() {
+void Participant::reserve_liveliness_readers(int reserve) {
   // Fast DDS 2.9.1 walks its list of local readers (WLP::readers_, a std::vector) on
   // every liveliness change of a remote writer, from a receive thread and without a
   // lock, while creating a reader appends to it (Fast DDS issue #2110): when the append
   // reallocates, the walk reads freed memory, and a process crashes at start-up now and
-  // then. Creating and deleting kReserve readers here, before this participant has a
+  // then. Creating and deleting reserve readers here, before this participant has a
   // reader any remote writer could match (so nothing walks the list yet), leaves the
-  // list's capacity at kReserve: later readers are appended without reallocating.
-  constexpr int kReserve = 256;
+  // list's capacity at reserve: later readers are appended without reallocating.
   dds::TypeSupport type(new msg::ClockMsgPubSubType());
   const std::string type_name = "corral::reserve";  // its own name: the real types register theirs later
   if (type.register_type(participant_, type_name) != ReturnCode_t::RETCODE_OK) return;
@@ -172,9 +173,10 @@ void Participant::reserve_liveliness_readers() {
   if (!topic) return;  // e.g. not allowed by a permissions document: then without it
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   q.data_sharing().off();
+  const auto t0 = std::chrono::steady_clock::now();
   std::vector<dds::DataReader*> readers;
-  readers.reserve(kReserve);
-  for (int i = 0; i < kReserve; ++i) {
+  readers.reserve(reserve);
+  for (int i = 0; i < reserve; ++i) {
     dds::DataReader* r = subscriber_->create_datareader(topic, q);
     if (!r) break;
     readers.push_back(r);
@@ -182,6 +184,9 @@ void Participant::reserve_liveliness_readers() {
   for (auto it = readers.rbegin(); it != readers.rend(); ++it) subscriber_->delete_datareader(*it);
   participant_->delete_topic(topic);
   participant_->unregister_type(type_name);
+  if (std::getenv("CORRAL_DEBUG_RESERVE"))
+    std::fprintf(stderr, "corral: %zu readers reserved in %.1f ms\n", readers.size(),
+                 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 }
 
 Participant::~Participant() { close(); }

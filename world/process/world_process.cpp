@@ -75,7 +75,9 @@ int run_world(const ProcessArgs& a) {
   const bool lockstep = rs.clock == ClockMode::lockstep;
 
   const std::string dir = a.out.empty() ? std::string("runs/") + s.name + "-" + std::to_string(::getpid()) : a.out;
-  Session ses(a.bus, "world", -1);  // a bad --profile is found here, before any output
+  BusOptions bus = a.bus;
+  bus.reserve_readers = std::max(bus.reserve_readers, static_cast<int>(s.hunters.size()) + 32);  // a command reader each
+  Session ses(bus, "world", -1);  // a bad --profile is found here, before any output
   fs::create_directories(dir);
   Participant& p = ses.participant();
   using namespace msg;

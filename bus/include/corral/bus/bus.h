@@ -47,6 +47,8 @@ struct BusOptions {
   std::string profile;           ///< Fast DDS XML profiles file; its default participant profile
   std::string discovery_server;  ///< HOST:PORT, a Fast DDS discovery server (client mode)
   std::string name;              ///< participant name, e.g. "corral vehicle 3"
+  /// Readers this participant may have at most (Participant::reserve_liveliness_readers).
+  int reserve_readers = 32;
   /// The participant's own lease (s) and announcement period (s): the lease that tells
   /// the others this process died is the dying participant's own (docs/FAULTS.md).
   double lease_s = 0.6;
@@ -392,7 +394,7 @@ class Participant {
   void close();
 
  private:
-  void reserve_liveliness_readers();
+  void reserve_liveliness_readers(int reserve);
   template <class P>
   dds::Topic* get_topic(const std::string& name) {
     auto it = topics_.find(name);
