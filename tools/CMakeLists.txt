@@ -37,3 +37,6 @@ add_library(corral_processes
   ${PROJECT_SOURCE_DIR}/agents/process/vehicle_process.cpp)
 target_link_libraries(corral_processes PUBLIC corral_bus corral_sim corral_scenario)
 target_link_libraries(corral PRIVATE corral_processes)
+
+# corral record / replay / export / plot (SQLite) and corral view (Boost.Beast).
+add_subdirectory(record)

@@ -79,8 +79,8 @@ int run_vehicle(const ProcessArgs& a) {
   using namespace msg;
   auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(a.id), {true, 64});
   auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256});
-  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(a.id), {true, 64});
-  auto state_w = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(a.id), {true, 64});
+  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(a.id), {true, kTickTopicDepth});
+  auto state_w = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(a.id), {true, kTickTopicDepth});
   // The topology enforced with DDS means: readers only for in-neighbours, each filtered
   // to the ticks its edge exists (an edge added by an event is filtered until then).
   struct InEdge {
@@ -339,7 +339,7 @@ int run_target(const ProcessArgs& a) {
   Participant& p = c.ses.participant();
   using namespace msg;
   auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(kTargetId), {true, 64});
-  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(kTargetId), {true, 64});
+  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(kTargetId), {true, kTickTopicDepth});
   CloseGuard guard{p};
   if (!c.ses.signal().wait_until(steady_clock::now() + a.startup_timeout, [&] {
         return (obs_r->matched() >= 1 && cmd_w->matched() >= 1) || a.stop->load();

@@ -37,7 +37,7 @@ int run_decision(const ProcessArgs& a) {
   std::vector<In> in;
   for (int id : s.hunter_ids())
     in.push_back({id, p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(id), {true, 64})});
-  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256});
+  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, kTickTopicDepth});
   auto clock_r = p.reader<ClockMsg, ClockMsgPubSubType>(kClockTopic, {false, 8});
   const int consumers = static_cast<int>(s.hunters.size()) + 1;  // every hunter and the world
   CloseGuard guard{p};

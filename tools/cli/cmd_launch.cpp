@@ -42,6 +42,7 @@ struct LaunchArgs {
   std::string profile;
   int startup_s = 60;
   bool quiet = false;
+  bool record = false;
 };
 
 struct Child {
@@ -176,6 +177,11 @@ int launch(LaunchArgs& a) {
   if (!a.clock.empty()) world.insert(world.end(), {"--clock", a.clock});
   world.insert(world.end(), {"--rate", std::to_string(a.rate)});
   for (const auto& x : a.sets) world.insert(world.end(), {"--set", x});
+  if (a.record) {
+    // The recorder first; the world waits for it before tick 0 (docs/RECORDING.md).
+    world.push_back("--wait-recorder");
+    add("recorder", {"record", "--out", (fs::path(dir) / "run.db").string()});
+  }
   add("world", world);
   add("decision", {"decision"});
   add("target", {"target"});
@@ -224,7 +230,9 @@ int launch(LaunchArgs& a) {
   int rc = kOk;
   std::string failure;
   bool stopping = false;
-  Child* world_c = kids[0].get();
+  Child* world_c = nullptr;
+  for (auto& c : kids)
+    if (c->name == "world") world_c = c.get();
   for (;;) {
     reap();
     if (g_stop.load() && !stopping) {
@@ -310,6 +318,8 @@ void add_launch(CLI::App& app) {
   cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file for every process")->check(CLI::ExistingFile);
   cmd->add_option("--startup-timeout", a->startup_s, "seconds for every process to match (default 60)");
   cmd->add_flag("--json", a->json, "print result.json's object last");
+  cmd->add_flag("--record", a->record,
+                "record every topic into OUT/run.db (a `corral record` child; docs/RECORDING.md)");
   cmd->add_flag("-q,--quiet", a->quiet, "do not echo the processes' output (it is still in the logs)");
   cmd->callback([a] { g_exit = launch(*a); });
 }

@@ -73,6 +73,8 @@ void add_roles(CLI::App& app) {
     cmd->add_option("--out", r->p.out, "output folder (default: runs/NAME-PID)");
     cmd->add_flag("--json", r->p.json, "print result.json's object last");
     cmd->add_flag("--trace-hash", r->p.trace_hash, "print a hash of the state per tick ('trace TICK HASH')");
+    cmd->add_flag("--wait-recorder", r->p.wait_recorder,
+                  "tick 0 also waits for a `corral record` on the domain (so it records from tick 0)");
     cmd->callback([r] {
       install_signal_handlers();
       g_exit = run(*r, bus::run_world);

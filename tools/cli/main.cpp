@@ -68,6 +68,7 @@ void add_bench_sim(CLI::App& app);
 void add_roles(CLI::App& app);
 void add_launch(CLI::App& app);
 void add_bench_lockstep(CLI::App& app);
+void add_record(CLI::App& app);
 
 }  // namespace corral::cli
 
@@ -87,6 +88,7 @@ int main(int argc, char** argv) {
   add_roles(app);
   add_launch(app);
   add_bench_lockstep(app);
+  add_record(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -81,13 +81,17 @@ int run_world(const ProcessArgs& a) {
   std::vector<std::unique_ptr<Writer<ObservationMsg>>> obs_w(nv);
   std::vector<std::unique_ptr<Reader<WheelCommandMsg>>> cmd_r(nv);
   for (std::size_t i = 0; i < nv; ++i) {
-    obs_w[i] = p.writer<ObservationMsg, ObservationMsgPubSubType>(obs_topic(vs[i].id), {true, 64});
+    obs_w[i] = p.writer<ObservationMsg, ObservationMsgPubSubType>(obs_topic(vs[i].id), {true, kTickTopicDepth});
     cmd_r[i] = p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(vs[i].id), {true, 64});
   }
   auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256});
   std::uint64_t cmd_bits = 0;
   for (const auto& r : cmd_r) cmd_bits |= r->bit();
   auto clock_w = p.writer<ClockMsg, ClockMsgPubSubType>(kClockTopic, {false, 8});
+  // Ground truth and the result, for recorders and viewers (docs/RECORDING.md); no
+  // process of the run reads them, and a writer without readers costs next to nothing.
+  auto truth_w = p.writer<TruthMsg, TruthMsgPubSubType>(kTruthTopic, {true, kTickTopicDepth});
+  auto result_w = p.writer<ReportMsg, ReportMsgPubSubType>(kReportTopic, {true, 256});
   CloseGuard guard{p};
   ses.publish_settings(rs, a.scenario.empty() ? "(compiled-in default)" : a.scenario, source_text);
 
@@ -100,6 +104,7 @@ int run_world(const ProcessArgs& a) {
     for (const auto& m : st)
       if (m.state() == kReady) ready[{m.role(), m.vid()}] = m;
     if (!ready.count({"decision", -1}) || !ready.count({"target", 0})) return false;
+    if (a.wait_recorder && !ready.count({"recorder", -1})) return false;
     for (std::size_t i = 1; i < nv; ++i)
       if (!ready.count({"vehicle", vs[i].id})) return false;
     for (std::size_t i = 0; i < nv; ++i)
@@ -113,6 +118,7 @@ int run_world(const ProcessArgs& a) {
     std::string missing;
     if (!ready.count({"decision", -1})) missing += " decision";
     if (!ready.count({"target", 0})) missing += " target";
+    if (a.wait_recorder && !ready.count({"recorder", -1})) missing += " recorder";
     for (std::size_t i = 1; i < nv; ++i)
       if (!ready.count({"vehicle", vs[i].id})) missing += " vehicle-" + std::to_string(vs[i].id);
     log_line(who, "start-up timed out after " + std::to_string(a.startup_timeout.count()) + " s; not ready:" +
@@ -153,6 +159,35 @@ int run_world(const ProcessArgs& a) {
   std::int64_t k = 0;
   const double period_s = s.dt_s / (a.rate > 0 ? a.rate : 1.0);
   const auto rt0 = steady_clock::now();
+  bool interrupted = false, fault = false;
+  auto interrupted_now = [&] { return interrupted; };
+
+  TruthMsg truth;
+  truth.vehicles().resize(nv);
+  auto publish_truth = [&](bool last) {
+    truth.tick_k(k);
+    truth.t(static_cast<double>(k) * s.dt_s);
+    truth.stage(static_cast<std::uint8_t>(steering.stage));
+    truth.last(last);
+    truth.captured(last && tracker.outcome().captured);
+    truth.interrupted(last && interrupted_now());
+    for (std::size_t i = 0; i < nv; ++i) {
+      TruthVehicleMsg& v = truth.vehicles()[i];
+      v.vid(vs[i].id);
+      v.pose().x(vs[i].pose.x);
+      v.pose().y(vs[i].pose.y);
+      v.pose().theta(vs[i].pose.theta);
+      v.live(i == 0 || topo.live(vs[i].id));
+      const WheelCommand* c = last ? nullptr : cmd_ptr[i];
+      v.has_cmd(c != nullptr);
+      v.v_r(c ? c->v_r_mps : 0.0);
+      v.v_l(c ? c->v_l_mps : 0.0);
+      v.u().x(c ? c->u.x() : 0.0);
+      v.u().y(c ? c->u.y() : 0.0);
+    }
+    truth.sent_wall_ns(wall_ns());
+    truth_w->write(truth);
+  };
 
   auto drain = [&] {
     for (std::size_t i = 0; i < nv; ++i) {
@@ -177,7 +212,6 @@ int run_world(const ProcessArgs& a) {
     for (const auto& m : din) decisions[m.tick_k()] = from_msg(m);
   };
 
-  bool interrupted = false, fault = false;
   std::string fault_reason;
   for (k = 0;; ++k) {
     for (const EventSpec* e : sched.at(k)) {
@@ -206,6 +240,7 @@ int run_world(const ProcessArgs& a) {
         tracker.outcome().interrupted = true;
         tracker.outcome().end_tick = k;
       }
+      publish_truth(true);
       break;
     }
     // Each live vehicle gets its observation.
@@ -309,6 +344,7 @@ int run_world(const ProcessArgs& a) {
     for (std::size_t i = 0; i < nv; ++i)
       csv.row(k, static_cast<double>(k) * s.dt_s, vs[i].id, vs[i].pose, cmd_ptr[i],
               i == 0 ? "" : decision::to_string(steering.stage));
+    publish_truth(false);
     if (a.trace_hash) {
       std::printf("trace %lld %016llx\n", static_cast<long long>(k),
                   static_cast<unsigned long long>(sim::TickHasher::of_tick(k, vs, cmd_ptr)));
@@ -367,6 +403,13 @@ int run_world(const ProcessArgs& a) {
   if (fault) run["fault"] = fault_reason;
   res["run"] = run;
   sim::write_atomic(fs::path(dir) / "result.json", res.dump(2) + "\n");
+  {
+    ReportMsg rm;  // the result for recorders (role "result"); the world's reader ignores it now
+    rm.role("result");
+    rm.vid(-1);
+    rm.json(res.dump());
+    result_w->write(rm);
+  }
   json rj = {{"corral_version", CORRAL_VERSION_STRING},
              {"command", a.command_line},
              {"scenario", scenario::to_json(s)},

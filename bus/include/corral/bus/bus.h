@@ -48,6 +48,13 @@ struct BusOptions {
   std::string name;              ///< participant name, e.g. "corral vehicle 3"
 };
 
+/// Writer history of the per-tick topics (observations, commands, states, decisions,
+/// truth). The processes of a run never need more than a few samples (each waits for
+/// its counterparts every tick), but a recorder or viewer that nobody waits for may miss
+/// a UDP packet; the writer repairs it on the next heartbeat (100 ms), which at lockstep
+/// rates (~1000 ticks/s) is hundreds of samples later: a deep history keeps it there.
+constexpr int kTickTopicDepth = 2048;
+
 /// What a topic needs: durability, depth.
 struct TopicQos {
   bool transient_local = true;
@@ -153,6 +160,7 @@ class Reader : public dds::DataReaderListener {
       if (!info.valid_data) continue;
       std::lock_guard<std::mutex> l(mu_);
       q_.push_back(sample);
+      if (stamped_) rx_.push_back(rx_wall_ns());
       ++received_;
       any = true;
     }
@@ -170,11 +178,29 @@ class Reader : public dds::DataReaderListener {
     const std::size_t n = q_.size();
     for (auto& s : q_) out.push_back(std::move(s));
     q_.clear();
+    rx_.clear();
     return n;
   }
   bool empty() const {
     std::lock_guard<std::mutex> l(mu_);
     return q_.empty();
+  }
+  /// Stamps every sample with the wall clock (ns) when the listener took it (recorders).
+  void set_stamped(bool on) {
+    std::lock_guard<std::mutex> l(mu_);
+    stamped_ = on;
+  }
+  /// drain(), with each sample's reception stamp in `rx` (0 before set_stamped).
+  std::size_t drain(std::vector<T>& out, std::vector<std::int64_t>& rx) {
+    std::lock_guard<std::mutex> l(mu_);
+    const std::size_t n = q_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      out.push_back(std::move(q_[i]));
+      rx.push_back(i < rx_.size() ? rx_[i] : 0);
+    }
+    q_.clear();
+    rx_.clear();
+    return n;
   }
   int matched() const { return matched_.load(); }
   /// Samples taken from DDS so far (a DDS-level counter).
@@ -182,8 +208,14 @@ class Reader : public dds::DataReaderListener {
 
  private:
   friend class Participant;
+  static std::int64_t rx_wall_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch()).count();
+  }
   mutable std::mutex mu_;
   std::deque<T> q_;
+  std::deque<std::int64_t> rx_;
+  bool stamped_ = false;
   Signal* signal_ = nullptr;
   std::uint64_t bit_ = Signal::kAll;
   std::atomic<int> matched_{0};
@@ -292,6 +324,7 @@ inline const char* kControlTopic = "corral/control";
 inline const char* kClockTopic = "corral/clock";
 inline const char* kStatusTopic = "corral/status";
 inline const char* kReportTopic = "corral/report";
+inline const char* kTruthTopic = "corral/truth";
 
 /// Wall clock in ns (system clock: comparable across synchronised hosts).
 std::int64_t wall_ns();

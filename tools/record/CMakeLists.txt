@@ -1,0 +1,13 @@
+# Recording, replay and export (docs/RECORDING.md): SQLite from Debian's libsqlite3.
+find_package(SQLite3 REQUIRED)
+add_library(corral_record src/db.cpp src/recorder.cpp src/export.cpp src/replay.cpp)
+target_include_directories(corral_record PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(corral_record PUBLIC corral_bus SQLite::SQLite3 nlohmann_json::nlohmann_json)
+
+target_sources(corral PRIVATE ${PROJECT_SOURCE_DIR}/tools/cli/cmd_record.cpp)
+target_link_libraries(corral PRIVATE corral_record)
+include(GNUInstallDirs)
+target_compile_definitions(corral PRIVATE
+  CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CORRAL_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/corral")
+install(FILES ${PROJECT_SOURCE_DIR}/tools/plot/corral_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/corral/plot)

@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file record.h
+/// `corral record`, `corral replay`, `corral export`: a run's topics in one SQLite file
+/// (schema: db.h, docs/RECORDING.md), back onto DDS, and out as CSV.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <string>
+
+#include "corral/bus/bus.h"
+
+namespace corral::record {
+
+struct RecordArgs {
+  bus::BusOptions bus;
+  std::string out;                              ///< the database file (must not exist)
+  std::chrono::seconds startup_timeout{60};     ///< for the world's scenario
+  std::chrono::milliseconds commit_period{100}; ///< one transaction per period
+  bool progress = false;                        ///< a status line on stderr (a terminal)
+  const std::atomic<bool>* stop = nullptr;
+};
+
+/// Records one run: waits for the world's scenario, subscribes to every topic, says
+/// `ready` on corral/status (a world started with --wait-recorder waits for it), commits
+/// what arrived every commit_period, and ends once the world's result is in (or on a
+/// signal). Returns an exit status (0, 3 fault, 130 signal). @throws bus::BusError, DbError
+int run_record(const RecordArgs& a);
+
+struct ReplayArgs {
+  bus::BusOptions bus;
+  std::string db;
+  double rate = 1.0;     ///< times the recorded sim time; <= 0: as fast as possible
+  bool progress = false;
+  const std::atomic<bool>* stop = nullptr;
+};
+
+/// Publishes a recording on DDS: the scenario, then each tick's samples on their
+/// topics (same types and QoS), paced by sim time / rate, then finish and the result.
+int run_replay(const ReplayArgs& a);
+
+/// Writes every table of RUN as DIR/<table>.csv, and DIR/trajectory.csv from the truth
+/// table (the world's trajectory.csv, byte for byte). RUN is a recording (.db) or a
+/// `corral sim` / `corral launch` output folder (its trajectory.csv, result.json and
+/// run.json, loaded into the same tables). Returns the tables written.
+/// @throws DbError, std::runtime_error (a file that cannot be read or written)
+int export_csv(const std::string& run, const std::string& dir);
+
+/// Loads an output folder (trajectory.csv, result.json, run.json) into a fresh database
+/// at `db_path` (":memory:" allowed) with the recording's schema.
+void import_folder(const std::string& folder, const std::string& db_path);
+
+/// Stage names as stored ("search", "approach", "hunt").
+const char* stage_name(int stage);
+
+}  // namespace corral::record
