@@ -1,0 +1,412 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+"""corral's figures (the paper's Figs 6-15), with Debian's matplotlib.
+
+As a program (what `corral plot` runs):
+
+    /usr/bin/python3 corral_plot.py run RUN [--out DIR] [--kind K ...]
+
+RUN is a recording (.db, `corral record` / `corral launch --record`) or a `corral sim` /
+`corral launch` output folder (trajectory.csv, run.json, result.json; decision.csv when
+`corral sim` wrote one). Exit status 0, 2 for a RUN that cannot be read.
+
+As a module (batch and sweep commands draw with the same code and style):
+
+    import corral_plot as cp
+    run = cp.load_run("runs/x/run.db")      # or an output folder
+    cp.plot_all(run, "out/", kinds=None)     # every figure; returns the files written
+    cp.plot_trajectories(run, "traj.png")    # one figure
+    cp.line_figure("sweep.png", "delay (s)", "capture time (s)", {"improved": (xs, ys)})
+
+No figure is drawn by hand: every element is a matplotlib artist.
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import sqlite3
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
+
+KINDS = ("trajectories", "xy", "controls", "stages", "distances")
+STAGES = ("search", "approach", "hunt")
+STAGE_COLOURS = {"search": "#9e9e9e", "approach": "#ff9800", "hunt": "#2e7d32"}
+DPI = 110
+
+
+class RunError(Exception):
+    """A RUN that cannot be read (exit status 2)."""
+
+
+class Run:
+    """One run: the resolved scenario (run.json's form), the ground truth per vehicle,
+    the decision's strengths when known, and result.json."""
+
+    def __init__(self, name, scenario, truth, decision, result, source):
+        self.name = name
+        self.scenario = scenario  # dict
+        self.truth = truth  # vid -> dict of lists: tick, t, x, y, theta, v_r, v_l, u_x, u_y, stage
+        self.decision = decision  # dict of lists: tick, t, stage, search, approach, hunt (may be empty)
+        self.result = result  # dict
+        self.source = source
+
+    @property
+    def hunter_ids(self):
+        return sorted(v for v in self.truth if v != 0)
+
+    @property
+    def dt(self):
+        return float(self.scenario.get("dt", 0.05))
+
+
+def _num(v):
+    if v is None or v == "":
+        return math.nan
+    return float(v)
+
+
+def _new_track():
+    return {k: [] for k in ("tick", "t", "x", "y", "theta", "v_r", "v_l", "u_x", "u_y", "stage")}
+
+
+def _add_row(truth, tick, t, vid, x, y, theta, v_r, v_l, u_x, u_y, stage):
+    tr = truth.setdefault(vid, _new_track())
+    tr["tick"].append(tick)
+    tr["t"].append(t)
+    tr["x"].append(x)
+    tr["y"].append(y)
+    tr["theta"].append(theta)
+    tr["v_r"].append(v_r)
+    tr["v_l"].append(v_l)
+    tr["u_x"].append(u_x)
+    tr["u_y"].append(u_y)
+    tr["stage"].append(stage or "")
+
+
+def _load_db(path):
+    try:
+        con = sqlite3.connect("file:%s?mode=ro" % path, uri=True)
+        con.execute("SELECT count(*) FROM sqlite_master").fetchone()
+    except sqlite3.Error as e:
+        raise RunError("%s: not a corral recording (%s)" % (path, e))
+    try:
+        row = con.execute("SELECT json, name FROM scenario LIMIT 1").fetchone()
+        if row is None:
+            raise RunError("%s: no scenario recorded" % path)
+        scenario = json.loads(row[0])
+        truth = {}
+        for r in con.execute(
+            "SELECT tick, t, vid, x, y, theta, v_r, v_l, u_x, u_y, stage FROM truth ORDER BY tick, rowid"
+        ):
+            _add_row(truth, r[0], r[1], r[2], r[3], r[4], r[5], _num(r[6]), _num(r[7]), _num(r[8]), _num(r[9]), r[10])
+        decision = {k: [] for k in ("tick", "t", "stage", "search", "approach", "hunt")}
+        for r in con.execute(
+            "SELECT tick, t, stage, strength_search, strength_approach, strength_hunt FROM decision ORDER BY tick"
+        ):
+            for k, v in zip(("tick", "t", "stage", "search", "approach", "hunt"), r):
+                decision[k].append(v)
+        rr = con.execute("SELECT json FROM result LIMIT 1").fetchone()
+        result = json.loads(rr[0]) if rr else {}
+    except sqlite3.Error as e:
+        raise RunError("%s: %s" % (path, e))
+    finally:
+        con.close()
+    if not truth:
+        raise RunError("%s: the truth table is empty" % path)
+    return Run(row[1], scenario, truth, decision, result, path)
+
+
+def _load_folder(path):
+    files = {f: os.path.join(path, f) for f in ("trajectory.csv", "run.json", "result.json")}
+    db = os.path.join(path, "run.db")
+    if not os.path.exists(files["trajectory.csv"]) and os.path.exists(db):
+        return _load_db(db)
+    for f, p in files.items():
+        if not os.path.exists(p):
+            raise RunError("%s: no %s (not a corral sim or launch output folder)" % (path, f))
+    try:
+        with open(files["run.json"]) as f:
+            run = json.load(f)
+        with open(files["result.json"]) as f:
+            result = json.load(f)
+    except (OSError, ValueError) as e:
+        raise RunError("%s: %s" % (path, e))
+    scenario = run.get("scenario")
+    if not isinstance(scenario, dict):
+        raise RunError("%s: no scenario object" % files["run.json"])
+    truth = {}
+    with open(files["trajectory.csv"], newline="") as f:
+        rd = csv.reader(f)
+        header = next(rd, None)
+        if header != ["tick", "t", "id", "x", "y", "theta", "v_r", "v_l", "u_x", "u_y", "stage"]:
+            raise RunError("%s:1: unexpected header" % files["trajectory.csv"])
+        for n, r in enumerate(rd, start=2):
+            if not r:
+                continue
+            try:
+                _add_row(truth, int(r[0]), float(r[1]), int(r[2]), float(r[3]), float(r[4]), float(r[5]),
+                         _num(r[6]), _num(r[7]), _num(r[8]), _num(r[9]), r[10])
+            except (ValueError, IndexError):
+                raise RunError("%s:%d: bad row" % (files["trajectory.csv"], n))
+    decision = {k: [] for k in ("tick", "t", "stage", "search", "approach", "hunt")}
+    dpath = os.path.join(path, "decision.csv")
+    if os.path.exists(dpath):
+        with open(dpath, newline="") as f:
+            for r in csv.DictReader(f):
+                decision["tick"].append(int(r["tick"]))
+                decision["t"].append(float(r["t"]))
+                decision["stage"].append(r["stage"])
+                decision["search"].append(float(r["strength_search"]))
+                decision["approach"].append(float(r["strength_approach"]))
+                decision["hunt"].append(float(r["strength_hunt"]))
+    if not truth:
+        raise RunError("%s: trajectory.csv has no rows" % path)
+    return Run(scenario.get("name", os.path.basename(path)), scenario, truth, decision, result, path)
+
+
+def load_run(path):
+    """A Run from a recording (.db) or an output folder. Raises RunError."""
+    if os.path.isdir(path):
+        return _load_folder(path)
+    if os.path.isfile(path):
+        return _load_db(path)
+    raise RunError("%s: no such file or folder" % path)
+
+
+# ---------------------------------------------------------------------------------------
+def _colours(ids):
+    cmap = plt.get_cmap("tab10" if len(ids) <= 10 else "tab20")
+    return {vid: cmap(i % cmap.N) for i, vid in enumerate(ids)}
+
+
+def _style():
+    plt.rcParams.update({
+        "font.size": 10, "axes.titlesize": 11, "axes.labelsize": 10, "legend.fontsize": 9,
+        "axes.grid": True, "grid.alpha": 0.3,
+    })
+
+
+def _title(run, what):
+    res = run.result or {}
+    cap = res.get("captured")
+    tail = ""
+    if cap is True:
+        tail = " - captured at %.2f s" % res.get("capture_time", float("nan"))
+    elif cap is False:
+        tail = " - not captured"
+    return "%s: %s%s" % (run.name, what, tail)
+
+
+def plot_trajectories(run, path):
+    """Fig 6 / 11: paths, obstacles (body and detection radius), start markers, the
+    target's path and the final capture circle."""
+    _style()
+    fig, ax = plt.subplots(figsize=(7.5, 7.0))
+    col = _colours(run.hunter_ids)
+    rv = float(run.scenario.get("vehicle", {}).get("radius", 0.18))
+    for i, ob in enumerate(run.scenario.get("obstacles", [])):
+        cx, cy = ob["center"]
+        vx, vy = ob.get("velocity", [0.0, 0.0])
+        t_end = run.truth[0]["t"][-1] if 0 in run.truth else 0.0
+        ex, ey = cx + vx * t_end, cy + vy * t_end
+        ax.add_patch(Circle((ex, ey), ob["detection_radius"], fill=False, ls="--", ec="#e53935", lw=1.0,
+                            label="obstacle detection radius" if i == 0 else None))
+        ax.add_patch(Circle((ex, ey), ob["radius"], fc="#424242", ec="black",
+                            label="obstacle body" if i == 0 else None))
+        if vx or vy:
+            ax.plot([cx, ex], [cy, ey], ":", color="#424242", lw=1)
+    for vid in run.hunter_ids:
+        tr = run.truth[vid]
+        ax.plot(tr["x"], tr["y"], "-", color=col[vid], lw=1.5, label="hunter %d" % vid)
+        ax.plot(tr["x"][0], tr["y"][0], "o", color=col[vid], ms=8, mec="black")
+        ax.add_patch(Circle((tr["x"][-1], tr["y"][-1]), rv, fc=col[vid], ec="black", alpha=0.8))
+    if 0 in run.truth:
+        tr = run.truth[0]
+        ax.plot(tr["x"], tr["y"], "-", color="black", lw=2.0, label="target path")
+        ax.plot(tr["x"][0], tr["y"][0], "s", color="black", ms=8, label="start (square: target)")
+        ax.plot(tr["x"][-1], tr["y"][-1], "*", color="gold", ms=14, mec="black", label="target at the end")
+        rc = float(run.scenario.get("capture", {}).get("radius", 0.8))
+        ax.add_patch(Circle((tr["x"][-1], tr["y"][-1]), rc, fill=False, ec="#1565c0", lw=2.0,
+                            label="capture circle R_c = %.2f m" % rc))
+    ax.plot([], [], "o", color="white", mec="black", ms=8, label="hunter start")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(_title(run, "trajectories"))
+    ax.legend(loc="best", framealpha=0.9)
+    ax.autoscale_view()
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def _per_hunter(run, path, keys, labels, what):
+    _style()
+    fig, axes = plt.subplots(len(keys), 1, figsize=(8.5, 3.0 * len(keys)), sharex=True)
+    col = _colours(run.hunter_ids)
+    for ax, key, label in zip(axes, keys, labels):
+        for vid in run.hunter_ids:
+            tr = run.truth[vid]
+            ax.plot(tr["t"], tr[key], color=col[vid], lw=1.3, label="hunter %d" % vid)
+        ax.set_ylabel(label)
+        ax.legend(loc="best", ncol=min(4, len(run.hunter_ids)))
+    axes[-1].set_xlabel("t (s)")
+    axes[0].set_title(_title(run, what))
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def plot_xy(run, path):
+    """Fig 7-8 / 12-13: x(t) and y(t) per hunter."""
+    return _per_hunter(run, path, ("x", "y"), ("x (m)", "y (m)"), "positions")
+
+
+def plot_controls(run, path):
+    """Fig 9-10 / 14-15: the planar commands u_x(t), u_y(t) per hunter."""
+    return _per_hunter(run, path, ("u_x", "u_y"), ("u_x (m/s)", "u_y (m/s)"), "control inputs")
+
+
+def _stage_runs(ts, stages):
+    """[(t0, t1, stage)] for consecutive equal stages."""
+    out = []
+    for i, s in enumerate(stages):
+        t1 = ts[i + 1] if i + 1 < len(ts) else ts[i]
+        if out and out[-1][2] == s:
+            out[-1][1] = t1
+        else:
+            out.append([ts[i], t1, s])
+    return out
+
+
+def plot_stages(run, path):
+    """The stage that steered each tick (band) and the fuzzy strength of each output."""
+    _style()
+    fig, (ax0, ax1) = plt.subplots(2, 1, figsize=(8.5, 5.5), sharex=True, gridspec_kw={"height_ratios": [1, 3]})
+    hid = run.hunter_ids[0]
+    tr = run.truth[hid]
+    seen = set()
+    for t0, t1, s in _stage_runs(tr["t"], tr["stage"]):
+        if not s:
+            continue
+        ax0.axvspan(t0, t1, color=STAGE_COLOURS.get(s, "#000"), label=s if s not in seen else None)
+        seen.add(s)
+    ax0.set_yticks([])
+    ax0.set_ylabel("stage")
+    ax0.legend(loc="upper left", ncol=3)
+    ax0.set_title(_title(run, "stage timeline and fuzzy strengths"))
+    d = run.decision
+    if d and d["t"]:
+        # The decision of tick k steers tick k+1.
+        ts = [t + run.dt for t in d["t"]]
+        for s in STAGES:
+            ax1.plot(ts, d[s], color=STAGE_COLOURS[s], lw=1.5, label="strength of %s" % s)
+        ax1.axhline(float(run.scenario.get("decision", {}).get("hunt_hold", 0.2)), color="#2e7d32", ls=":",
+                    lw=1, label="hunt hysteresis")
+        ax1.legend(loc="center right")
+    else:
+        ax1.text(0.5, 0.5, "no fuzzy strengths in this run's files\n(record it, or run corral sim, which writes decision.csv)",
+                 ha="center", va="center", transform=ax1.transAxes)
+    ax1.set_ylim(-0.05, 1.05)
+    ax1.set_ylabel("strength (0-1)")
+    ax1.set_xlabel("t (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def plot_distances(run, path):
+    """Each hunter's distance to the target against time, with R_c and its tolerance."""
+    _style()
+    fig, ax = plt.subplots(figsize=(8.5, 4.5))
+    col = _colours(run.hunter_ids)
+    tgt = run.truth.get(0)
+    for vid in run.hunter_ids:
+        tr = run.truth[vid]
+        dist = [math.hypot(x - tx, y - ty) for x, y, tx, ty in zip(tr["x"], tr["y"], tgt["x"], tgt["y"])]
+        ax.plot(tr["t"], dist, color=col[vid], lw=1.3, label="hunter %d" % vid)
+    cap = run.scenario.get("capture", {})
+    rc, tol = float(cap.get("radius", 0.8)), float(cap.get("tolerance", 0.15))
+    ax.axhspan(rc - tol, rc + tol, color="#1565c0", alpha=0.15, label="R_c +- tolerance")
+    ax.axhline(rc, color="#1565c0", lw=1)
+    if run.result.get("captured"):
+        ax.axvline(run.result["capture_time"], color="black", ls="--", lw=1, label="capture (hold starts)")
+    ax.set_yscale("log")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("distance to the target (m, log scale)")
+    ax.set_title(_title(run, "distances to the target"))
+    ax.legend(loc="best", ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+PLOTS = {
+    "trajectories": plot_trajectories,
+    "xy": plot_xy,
+    "controls": plot_controls,
+    "stages": plot_stages,
+    "distances": plot_distances,
+}
+
+
+def plot_all(run, out_dir, kinds=None):
+    """Every figure (or those in `kinds`) of `run` into out_dir/KIND.png; the paths."""
+    os.makedirs(out_dir, exist_ok=True)
+    out = []
+    for k in kinds or KINDS:
+        out.append(PLOTS[k](run, os.path.join(out_dir, k + ".png")))
+    return out
+
+
+def line_figure(path, xlabel, ylabel, series, title=None, logy=False):
+    """A labelled line figure for batch and sweep results: series = {label: (xs, ys)}."""
+    _style()
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for label, (xs, ys) in series.items():
+        ax.plot(xs, ys, "o-", lw=1.5, label=label)
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    ax.legend(loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(prog="corral_plot.py", description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    p = sub.add_parser("run", help="the figures of one run")
+    p.add_argument("RUN")
+    p.add_argument("--out", default=None, help="folder for the PNG files (default: RUN's folder/plots)")
+    p.add_argument("--kind", action="append", choices=KINDS, help="only these figures (repeatable)")
+    a = ap.parse_args(argv)
+    try:
+        run = load_run(a.RUN)
+    except RunError as e:
+        print("corral plot: %s" % e, file=sys.stderr)
+        return 2
+    out = a.out or os.path.join(a.RUN if os.path.isdir(a.RUN) else os.path.dirname(a.RUN) or ".", "plots")
+    for f in plot_all(run, out, a.kind):
+        print(f)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
