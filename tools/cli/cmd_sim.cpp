@@ -105,6 +105,15 @@ int run_single(const SimArgs& a) {
     if (!csv) throw std::runtime_error("cannot write " + csv_tmp.string());
     opt.csv = &csv;
   }
+  // The decision's stage and fuzzy strengths per tick, for `corral plot` / `corral export`.
+  const fs::path dec_path = fs::path(dir) / "decision.csv";
+  const fs::path dec_tmp = fs::path(dir) / "decision.csv.tmp";
+  std::ofstream dec_csv;
+  if (!a.no_csv) {
+    dec_csv.open(dec_tmp, std::ios::binary | std::ios::trunc);
+    if (!dec_csv) throw std::runtime_error("cannot write " + dec_tmp.string());
+    opt.decision_csv = &dec_csv;
+  }
   if (a.trace_hash)
     opt.on_tick_hash = [](std::int64_t k, std::uint64_t h) {
       std::printf("trace %lld %016llx\n", static_cast<long long>(k), static_cast<unsigned long long>(h));
@@ -113,6 +122,10 @@ int run_single(const SimArgs& a) {
   if (csv.is_open()) {
     csv.close();
     fs::rename(csv_tmp, csv_path);
+  }
+  if (dec_csv.is_open()) {
+    dec_csv.close();
+    fs::rename(dec_tmp, dec_path);
   }
   json res = sim::outcome_json(s, r.outcome);
   res["run"] = {{"mode", "oracle"},

@@ -49,6 +49,8 @@ void TickHasher::add(std::int64_t v) {
   }
 }
 
+const char* decision_csv_header() { return "tick,t,stage,strength_search,strength_approach,strength_hunt"; }
+
 SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   world::World w(s);
@@ -60,6 +62,7 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
   const std::vector<const EventSpec*> kNoEvents;  // most scenarios: no lookup per tick
   std::optional<world::TrajectoryWriter> csv;
   if (opt.csv) csv.emplace(*opt.csv);
+  if (opt.decision_csv) *opt.decision_csv << decision_csv_header() << '\n';
 
   // Per hunter, by vehicle index (index 0 is the target).
   const auto& vs = w.vehicles();
@@ -174,6 +177,19 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
     // Step 3: the decision's output of tick k steers tick k+1 (from here on `steering`
     // is output k).
     (void)dec.step(k, topo.live_ids());
+    if (opt.decision_csv) {
+      const decision::DecisionOutput& o = dec.last();
+      std::string row = std::to_string(k) + ",";
+      world::append_number(row, static_cast<double>(k) * s.dt_s);
+      row += ',';
+      row += decision::to_string(o.stage);
+      for (double v : o.strength) {
+        row += ',';
+        world::append_number(row, v);
+      }
+      row += '\n';
+      *opt.decision_csv << row;
+    }
     if (opt.on_tick_hash) {
       opt.on_tick_hash(k, TickHasher::of_tick(k, vs, cmd_ptr));
     }

@@ -19,6 +19,9 @@ namespace corral::sim {
 
 struct SimOptions {
   std::ostream* csv = nullptr;                 ///< trajectory CSV, when wanted
+  /// decision.csv, when wanted: a row per decision output, header decision_csv_header()
+  /// (the decision's stage and fuzzy strengths, as a recording's decision table has them).
+  std::ostream* decision_csv = nullptr;
   std::function<void(std::int64_t, std::uint64_t)> on_tick_hash;  ///< --trace-hash
   const std::atomic<bool>* stop = nullptr;     ///< set by a signal: stop, interrupted
 };
@@ -32,6 +35,9 @@ struct SimResult {
   world::Outcome outcome;
   SimStats stats;
 };
+
+/// "tick,t,stage,strength_search,strength_approach,strength_hunt".
+const char* decision_csv_header();
 
 SimResult run_oracle(const Scenario& s, const SimOptions& opt = {});
 
