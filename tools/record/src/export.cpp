@@ -203,6 +203,9 @@ int export_csv(const std::string& run, const std::string& out_dir) {
   // A folder is imported into a temporary database in the output folder, removed after.
   fs::path tmp_db;
   if (fs::is_directory(run)) {
+    for (const char* f : {"trajectory.csv", "result.json", "run.json"})
+      if (!fs::exists(fs::path(run) / f))
+        throw std::runtime_error(run + ": no " + f + " (not a corral sim or launch output folder)");
     fs::create_directories(out_dir);
     tmp_db = fs::path(out_dir) / ".corral-import.db";
     fs::remove(tmp_db);

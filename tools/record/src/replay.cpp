@@ -91,17 +91,17 @@ int run_replay(const ReplayArgs& a) {
   bo.name = "corral replay";
   bus::Participant p(bo);
   auto scen_w = p.writer<ScenarioMsg, ScenarioMsgPubSubType>(bus::kScenarioTopic, {true, 1});
-  auto truth_w = p.writer<TruthMsg, TruthMsgPubSubType>(bus::kTruthTopic, {true, 256});
-  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(bus::kDecisionTopic, {true, 256});
+  auto truth_w = p.writer<TruthMsg, TruthMsgPubSubType>(bus::kTruthTopic, {true, bus::kTickTopicDepth});
+  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(bus::kDecisionTopic, {true, bus::kTickTopicDepth});
   auto ctl_w = p.writer<ControlMsg, ControlMsgPubSubType>(bus::kControlTopic, {true, 1});
   auto rep_w = p.writer<ReportMsg, ReportMsgPubSubType>(bus::kReportTopic, {true, 256});
   std::map<int, std::unique_ptr<bus::Writer<ObservationMsg>>> obs_w;
   std::map<int, std::unique_ptr<bus::Writer<WheelCommandMsg>>> cmd_w;
   std::map<int, std::unique_ptr<bus::Writer<SharedStateMsg>>> st_w;
   for (int id : ids) {
-    obs_w[id] = p.writer<ObservationMsg, ObservationMsgPubSubType>(bus::obs_topic(id), {true, 64});
-    cmd_w[id] = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(bus::cmd_topic(id), {true, 64});
-    if (id) st_w[id] = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(bus::state_topic(id), {true, 64});
+    obs_w[id] = p.writer<ObservationMsg, ObservationMsgPubSubType>(bus::obs_topic(id), {true, bus::kTickTopicDepth});
+    cmd_w[id] = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(bus::cmd_topic(id), {true, bus::kTickTopicDepth});
+    if (id) st_w[id] = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(bus::state_topic(id), {true, bus::kTickTopicDepth});
   }
   bus::CloseGuard guard{p};
   scen_w->write(sm);
