@@ -9,7 +9,11 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev fastddsgen fastdds-tools
+  libsqlite3-dev sqlite3 libboost-dev python3-matplotlib chromium
 )
+# node and npm for the browser test of `corral view` (tests/browser), unless a node is
+# already installed some other way (e.g. nodesource, whose nodejs conflicts with Debian's npm).
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

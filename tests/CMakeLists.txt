@@ -43,7 +43,7 @@ corral_it(sim_bad_input_exit_2 bad_input ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/b
 foreach(f paper-5.1 paper-5.2 evasive directed-lossy cluttered-six target-by-obstacle events)
   corral_it(lockstep_equals_oracle.${f} equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/${f}.yaml)
 endforeach()
-foreach(f full chain delay-change)
+foreach(f full chain delay-change sixteen)
   corral_it(lockstep_equals_oracle.tests-${f} equal ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/${f}.yaml)
 endforeach()
 corral_it(topology_chain_no_foreign_samples chain ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/chain.yaml)
@@ -65,3 +65,25 @@ corral_record_it(record_sigkill_keeps_committed record_sigkill)
 set_tests_properties(record_sigkill_keeps_committed PROPERTIES RESOURCE_LOCK realtime)
 corral_record_it(record_replay_roundtrip replay)
 corral_record_it(record_bad_input_exit_2 bad_input)
+
+# The live viewer in headless Chromium (Debian's chromium + playwright-core from npm, from
+# the committed package-lock.json into the build tree). Screenshots land in
+# build/tests/browser-artifacts/.
+find_program(CORRAL_NPM npm)
+find_program(CORRAL_NODE node)
+find_program(CORRAL_CHROMIUM chromium)
+if(CORRAL_NPM AND CORRAL_NODE AND CORRAL_CHROMIUM)
+  set(CORRAL_BROWSER_DIR ${CMAKE_CURRENT_BINARY_DIR}/browser)
+  add_test(NAME browser_npm_ci COMMAND ${CMAKE_COMMAND}
+    -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/browser -DDST=${CORRAL_BROWSER_DIR} -DNPM=${CORRAL_NPM}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/browser/npm_ci.cmake)
+  set_tests_properties(browser_npm_ci PROPERTIES FIXTURES_SETUP browser TIMEOUT 300)
+  math(EXPR CORRAL_IT_DOMAIN "${CORRAL_IT_DOMAIN} + 1")
+  add_test(NAME view_browser_end_to_end
+    COMMAND ${CORRAL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_test.js $<TARGET_FILE:corral> ${CORRAL_IT_DOMAIN}
+            ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/sixteen.yaml ${CMAKE_CURRENT_BINARY_DIR}/browser-artifacts)
+  set_tests_properties(view_browser_end_to_end PROPERTIES FIXTURES_REQUIRED browser TIMEOUT 600
+    ENVIRONMENT "NODE_PATH=${CORRAL_BROWSER_DIR}/node_modules" RESOURCE_LOCK realtime LABELS integration)
+else()
+  message(STATUS "npm, node or chromium not found: the browser test of corral view is not registered")
+endif()

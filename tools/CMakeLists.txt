@@ -40,3 +40,4 @@ target_link_libraries(corral PRIVATE corral_processes)
 
 # corral record / replay / export / plot (SQLite) and corral view (Boost.Beast).
 add_subdirectory(record)
+add_subdirectory(view)

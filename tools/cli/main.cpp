@@ -69,6 +69,7 @@ void add_roles(CLI::App& app);
 void add_launch(CLI::App& app);
 void add_bench_lockstep(CLI::App& app);
 void add_record(CLI::App& app);
+void add_view(CLI::App& app);
 
 }  // namespace corral::cli
 
@@ -89,6 +90,7 @@ int main(int argc, char** argv) {
   add_launch(app);
   add_bench_lockstep(app);
   add_record(app);
+  add_view(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: Apache-2.0
+// corral view: the arena live in a browser (tools/view/).
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "common.h"
+#include "corral/view/view.h"
+
+namespace corral::cli {
+
+void add_view(CLI::App& app) {
+  struct A {
+    view::ViewArgs v;
+    int domain = 0;
+    std::string profile;
+  };
+  auto a = std::make_shared<A>();
+  auto* cmd = app.add_subcommand(
+      "view",
+      "Serve a live view of the run on a DDS domain at http://127.0.0.1:PORT/ (HTTP and\n"
+      "WebSocket; the page is compiled in, works offline): vehicles with heading and trails,\n"
+      "the target, obstacles with their current safety distance, the slots and the capture\n"
+      "circle, the links coloured by their current delay, the stage and fuzzy strengths, sim\n"
+      "time and capture status; drag to pan, wheel to zoom. Follows a live run or a\n"
+      "`corral replay`, and the next run on the domain. Runs until Ctrl-C (exit 130).");
+  cmd->add_option("--domain", a->domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
+  cmd->add_option("--port", a->v.port, "TCP port (default 8765; 0: any free port, printed)")->check(CLI::Range(0, 65535));
+  cmd->add_option("--bind", a->v.bind, "listen address (default 127.0.0.1: this host only)");
+  cmd->add_option("--frame-ms", a->v.frame_ms, "milliseconds between frames sent (default 33)")->check(CLI::Range(5, 10000));
+  cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file")->check(CLI::ExistingFile);
+  cmd->callback([a] {
+    install_signal_handlers();
+    a->v.bus.domain = a->domain;
+    a->v.bus.profile = a->profile;
+    a->v.stop = &g_stop;
+    try {
+      g_exit = view::run_view(a->v);
+    } catch (const bus::BusError& e) {
+      std::cerr << "corral: " << e.what() << "\n";
+      g_exit = e.bad_input ? kBadInput : kFault;
+    }
+  });
+}
+
+}  // namespace corral::cli

@@ -1,0 +1,9 @@
+# corral view: HTTP + WebSocket with Boost.Beast (header-only, Boost licence, libboost-dev).
+find_package(Boost 1.74 REQUIRED)
+add_library(corral_view view.cpp)
+target_include_directories(corral_view PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(corral_view PUBLIC corral_bus corral_agents_core corral_world_core Boost::boost Threads::Threads)
+corral_embed(corral_view ${CMAKE_CURRENT_SOURCE_DIR}/page/index.html page_html corral::view)
+
+target_sources(corral PRIVATE ${PROJECT_SOURCE_DIR}/tools/cli/cmd_view.cpp)
+target_link_libraries(corral PRIVATE corral_view)
