@@ -70,6 +70,8 @@ void add_launch(CLI::App& app);
 void add_bench_lockstep(CLI::App& app);
 void add_record(CLI::App& app);
 void add_view(CLI::App& app);
+void add_inject(CLI::App& app);
+void add_sweep(CLI::App& app);
 
 }  // namespace corral::cli
 
@@ -91,6 +93,8 @@ int main(int argc, char** argv) {
   add_bench_lockstep(app);
   add_record(app);
   add_view(app);
+  add_inject(app);
+  add_sweep(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
