@@ -40,10 +40,13 @@ def main():
     print("  without: %s" % " ".join("%.0f" % x for x in plain))
     print("  with:    %s" % " ".join("%.0f" % x for x in rec))
     if "--realtime" in sys.argv:
-        a = launch(corral, False, "realtime", domain)["loop_latency_ms"]
-        b = launch(corral, True, "realtime", domain)["loop_latency_ms"]
+        ra = launch(corral, False, "realtime", domain)
+        rb = launch(corral, True, "realtime", domain)
+        a, b = ra["loop_latency_ms"], rb["loop_latency_ms"]
         print("realtime loop latency ms (p50 / p99 / max): without %.2f / %.2f / %.2f, with %.2f / %.2f / %.2f" %
               (a["p50"], a["p99"], a["max"], b["p50"], b["p99"], b["max"]))
+        print("realtime missing / late commands: without %d / %d, with %d / %d" %
+              (ra["missing_commands"], ra["late_commands"], rb["missing_commands"], rb["late_commands"]))
 
 
 if __name__ == "__main__":

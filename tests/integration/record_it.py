@@ -116,11 +116,16 @@ def test_record_query(corral, domain):
         # the last tick, whose output steers nothing).
         k_end = o["ticks"] - 1
         n_veh = len(json.load(open(os.path.join(out, "run.json")))["scenario"]["hunters"]) + 1
-        for table, want_n in (("observation", k_end * n_veh), ("command", k_end * n_veh), ("decision", k_end + 1),
+        for table, want_n in (("observation", k_end * n_veh), ("command", k_end * n_veh),
                               ("truth", (k_end + 1) * n_veh)):
             n = table_rows(db, "SELECT count(*) FROM %s" % table)[0][0]
             if n != want_n:
                 fail("%s: %d rows, expected %d" % (table, n, want_n))
+        # The decision of tick k_end (it steers nothing) races with the decision process's
+        # exit on `finish`: ticks 0 .. k_end - 1 must all be there, k_end may be.
+        dticks = [r[0] for r in table_rows(db, "SELECT tick FROM decision ORDER BY tick")]
+        if dticks[:k_end] != list(range(k_end)) or len(dticks) not in (k_end, k_end + 1):
+            fail("decision ticks: %d rows, %s .. %s; expected 0 .. %d" % (len(dticks), dticks[:1], dticks[-1:], k_end - 1))
         complete = table_rows(db, "SELECT value FROM meta WHERE key='complete'")[0][0]
         if complete != "1":
             fail("meta.complete = %s" % complete)
@@ -139,7 +144,7 @@ def test_record_query(corral, domain):
             fail("export of a sim folder does not reproduce its trajectory.csv")
         cols = lambda p: [r[:6] for r in csv.reader(open(p, newline=""))]  # noqa: E731
         oracle_dec = cols(os.path.join(exp_sim, "decision.csv"))
-        if len(oracle_dec) != k_end + 1 or oracle_dec != cols(os.path.join(exp, "decision.csv"))[:k_end + 1]:
+        if len(oracle_dec) != k_end + 1 or oracle_dec != cols(os.path.join(exp, "decision.csv"))[:k_end + 1]:  # header + 0..k_end-1
             fail("the oracle's decision.csv differs from the recorded decision table")
     if leftovers(domain):
         fail("processes left: %s" % leftovers(domain))

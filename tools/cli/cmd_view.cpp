@@ -13,6 +13,7 @@ void add_view(CLI::App& app) {
     view::ViewArgs v;
     int domain = 0;
     std::string profile;
+    std::string discovery_server;
   };
   auto a = std::make_shared<A>();
   auto* cmd = app.add_subcommand(
@@ -28,10 +29,12 @@ void add_view(CLI::App& app) {
   cmd->add_option("--bind", a->v.bind, "listen address (default 127.0.0.1: this host only)");
   cmd->add_option("--frame-ms", a->v.frame_ms, "milliseconds between frames sent (default 33)")->check(CLI::Range(5, 10000));
   cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file")->check(CLI::ExistingFile);
+  cmd->add_option("--discovery-server", a->discovery_server, "HOST:PORT of a Fast DDS discovery server");
   cmd->callback([a] {
     install_signal_handlers();
     a->v.bus.domain = a->domain;
     a->v.bus.profile = a->profile;
+    a->v.bus.discovery_server = a->discovery_server;
     a->v.stop = &g_stop;
     try {
       g_exit = view::run_view(a->v);
