@@ -188,7 +188,20 @@ def test_record_sigkill(corral, domain):
                                   text=True)
         try:
             # Some 60 ticks (3 s of a realtime run) committed, then the kill.
-            seen = wait_for(lambda: (lambda n: n if n >= 60 * 5 else 0)(count_truth(db)), 120, "60 recorded ticks")
+            def enough():
+                if launch.poll() is not None or rec.poll() is not None:
+                    fail("a process ended before 60 ticks were recorded: launch %s, recorder %s\n%s\n%s" %
+                         (launch.poll(), rec.poll(), launch.communicate()[0][-1500:] if launch.poll() is not None else "",
+                          rec.communicate()[0][-1500:] if rec.poll() is not None else ""))
+                n = count_truth(db)
+                return n if n >= 60 * 5 else 0
+            try:
+                seen = wait_for(enough, 120, "60 recorded ticks")
+            except SystemExit:
+                rec.kill()
+                launch.send_signal(signal.SIGINT)
+                print("recorder output:\n%s" % rec.communicate()[0][-1500:])
+                raise
             rec.send_signal(signal.SIGKILL)
             rec.wait(10)
             after = count_truth(db)

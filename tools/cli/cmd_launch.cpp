@@ -182,7 +182,7 @@ int launch(LaunchArgs& a) {
   if (a.record) {
     // The recorder first; the world waits for it before tick 0 (docs/RECORDING.md).
     world.push_back("--wait-recorder");
-    add("recorder", {"record", "--out", (fs::path(dir) / "run.db").string()});
+    add("recorder", {"record", "--nice", "10", "--out", (fs::path(dir) / "run.db").string()});
   }
   add("world", world);
   add("decision", {"decision"});

@@ -111,6 +111,7 @@ void add_record(CLI::App& app) {
       std::string out;
       int startup_s = 60;
       int commit_ms = 100;
+      int nice = 0;
     };
     auto a = std::make_shared<A>();
     auto* cmd = app.add_subcommand(
@@ -127,9 +128,13 @@ void add_record(CLI::App& app) {
         ->check(CLI::Range(1, 86400));
     cmd->add_option("--commit-ms", a->commit_ms, "milliseconds between commits (default 100)")
         ->check(CLI::Range(1, 60000));
+    cmd->add_option("--nice", a->nice, "raise the recorder's nice value by N, so that it yields the CPU to the run\n"
+                                       "(corral launch --record passes 10)")
+        ->check(CLI::Range(0, 19));
     cmd->callback([a] {
       install_signal_handlers();
       record::RecordArgs r;
+      r.nice = a->nice;
       r.bus = to_bus(a->b, "corral recorder");
       r.out = a->out;
       if (r.out.empty()) {

@@ -8,6 +8,8 @@
 // never stalls the control loop: the world's writers are reliable KEEP_LAST (a write
 // never blocks on a slow reader), and no process of the run waits for the recorder
 // after tick 0 (docs/BENCHMARKS.md measures it).
+#include <sys/resource.h>
+
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -90,6 +92,9 @@ int run_record(const RecordArgs& a) {
     if (!parent.empty() && !fs::is_directory(parent))
       throw bus::BusError(a.out + ": folder " + parent.string() + " does not exist", true);
   }
+  // An observer yields the CPU to the control loop: it only buffers more when it lags
+  // (the writers keep kTickTopicDepth samples).
+  if (a.nice > 0) ::setpriority(PRIO_PROCESS, 0, std::min(19, ::getpriority(PRIO_PROCESS, 0) + a.nice));
   bus::Session ses(a.bus, "recorder", -1);
   bus::Participant& p = ses.participant();
   Readers r;

@@ -18,6 +18,7 @@ struct RecordArgs {
   std::chrono::seconds startup_timeout{60};     ///< for the world's scenario
   std::chrono::milliseconds commit_period{100}; ///< one transaction per period
   bool progress = false;                        ///< a status line on stderr (a terminal)
+  int nice = 0;                                 ///< raise the recorder's nice value by this
   const std::atomic<bool>* stop = nullptr;
 };
 
