@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev fastddsgen fastdds-tools
   libsqlite3-dev sqlite3 libboost-dev python3-matplotlib chromium iproute2
+  clang libclang-rt-14-dev
 )
 # node and npm for the browser test of `corral view` (tests/browser), unless a node is
 # already installed some other way (e.g. nodesource, whose nodejs conflicts with Debian's npm).

@@ -72,6 +72,8 @@ void add_record(CLI::App& app);
 void add_view(CLI::App& app);
 void add_inject(CLI::App& app);
 void add_sweep(CLI::App& app);
+void add_bench(CLI::App& app);
+void add_scenario(CLI::App& app);
 
 }  // namespace corral::cli
 
@@ -95,6 +97,8 @@ int main(int argc, char** argv) {
   add_view(app);
   add_inject(app);
   add_sweep(app);
+  add_bench(app);
+  add_scenario(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
