@@ -293,7 +293,17 @@ int run_replay(const ReplayArgs& a) {
       rep_w->write(r);
     }
   }
-  std::this_thread::sleep_for(milliseconds(500));  // reliable delivery of the last samples
+  // Reliable delivery of everything written (a late-matching reader is still being sent the
+  // history): wait, bounded, until every reader has acknowledged every writer's samples.
+  {
+    const eprosima::fastrtps::Duration_t limit(5, 0);
+    std::vector<bus::dds::DataWriter*> ws = {truth_w->raw(), dec_w->raw(), ctl_w->raw(), rep_w->raw()};
+    for (auto& [id, w] : obs_w) ws.push_back(w->raw());
+    for (auto& [id, w] : cmd_w) ws.push_back(w->raw());
+    for (auto& [id, w] : st_w) ws.push_back(w->raw());
+    for (auto* w : ws) w->wait_for_acknowledgments(limit);
+  }
+  std::this_thread::sleep_for(milliseconds(200));
   bus::log_line(who, stopped ? "interrupted at tick " + std::to_string(k) : "done");
   return stopped ? bus::kExitSignal : bus::kExitOk;
 }
