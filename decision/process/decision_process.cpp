@@ -42,7 +42,7 @@ int run_decision(const ProcessArgs& a) {
   const double deadline_s = topic_deadline_s(rs);  // the same on both sides (fleet.h)
   for (int id : s.hunter_ids())
     in.push_back({id, p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(id), {true, 64, deadline_s})});
-  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256, deadline_s});
+  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, kTickTopicDepth, deadline_s});
   auto clock_r = p.reader<ClockMsg, ClockMsgPubSubType>(kClockTopic, {false, 8});
   auto fleet_r = p.reader<FleetMsg, FleetMsgPubSubType>(kFleetTopic, {true, 64});
   const int consumers = static_cast<int>(s.hunters.size()) + 1;  // every hunter and the world

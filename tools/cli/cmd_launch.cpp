@@ -45,6 +45,7 @@ struct LaunchArgs {
   std::string profile;
   int startup_s = 60;
   bool quiet = false;
+  bool record = false;
   int nice = 0;
   std::string on_failure = "stop";    // stop | continue | restart (docs/FAULTS.md)
   int max_missed = -1;                // the world's --max-missed (-1: its default)
@@ -226,6 +227,11 @@ int launch(LaunchArgs& a) {
   if (!a.clock.empty()) world.insert(world.end(), {"--clock", a.clock});
   world.insert(world.end(), {"--rate", std::to_string(a.rate)});
   for (const auto& x : a.sets) world.insert(world.end(), {"--set", x});
+  if (a.record) {
+    // The recorder first; the world waits for it before tick 0 (docs/RECORDING.md).
+    world.push_back("--wait-recorder");
+    add("recorder", {"record", "--nice", "10", "--out", (fs::path(dir) / "run.db").string()});
+  }
   if (a.max_missed >= 0) world.insert(world.end(), {"--max-missed", std::to_string(a.max_missed)});
   for (const auto& x : a.cut_obs) world.insert(world.end(), {"--cut-obs", x});
   // The world asks for kills and starts at scenario events on this pipe (fleet.h).
@@ -352,7 +358,9 @@ int launch(LaunchArgs& a) {
   int rc = kOk;
   std::string failure;
   bool stopping = false;
-  Child* world_c = kids[0].get();
+  Child* world_c = nullptr;
+  for (auto& c : kids)
+    if (c->name == "world") world_c = c.get();
   for (;;) {
     reap();
     serve_world();
@@ -478,6 +486,8 @@ void add_launch(CLI::App& app) {
   cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file for every process")->check(CLI::ExistingFile);
   cmd->add_option("--startup-timeout", a->startup_s, "seconds for every process to match (default 60)");
   cmd->add_flag("--json", a->json, "print result.json's object last");
+  cmd->add_flag("--record", a->record,
+                "record every topic into OUT/run.db (a `corral record` child; docs/RECORDING.md)");
   cmd->add_flag("-q,--quiet", a->quiet, "do not echo the processes' output (it is still in the logs)");
   cmd->add_option("--on-failure", a->on_failure,
                   "when a process other than the world dies before the end: stop (everything, exit 3;\n"

@@ -68,6 +68,8 @@ void add_bench_sim(CLI::App& app);
 void add_roles(CLI::App& app);
 void add_launch(CLI::App& app);
 void add_bench_lockstep(CLI::App& app);
+void add_record(CLI::App& app);
+void add_view(CLI::App& app);
 void add_inject(CLI::App& app);
 void add_sweep(CLI::App& app);
 void add_bench(CLI::App& app);
@@ -91,6 +93,8 @@ int main(int argc, char** argv) {
   add_roles(app);
   add_launch(app);
   add_bench_lockstep(app);
+  add_record(app);
+  add_view(app);
   add_inject(app);
   add_sweep(app);
   add_bench(app);
