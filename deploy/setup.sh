@@ -10,9 +10,12 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev fastddsgen fastdds-tools
   openssl libssl-dev
-  python3-matplotlib iproute2
+  libsqlite3-dev sqlite3 libboost-dev python3-matplotlib chromium iproute2
   clang libclang-rt-14-dev
 )
+# node and npm for the browser test of `corral view` (tests/browser), unless a node is
+# already installed some other way (e.g. nodesource, whose nodejs conflicts with Debian's npm).
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

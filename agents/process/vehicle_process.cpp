@@ -44,7 +44,13 @@ struct Common {
   Session ses;
   RunSettings rs;
   Common(const ProcessArgs& a, const std::string& role, int vid)
-      : ses(a.bus, role, vid), rs(ses.await_settings(a.scenario, a.startup_timeout, *a.stop)) {}
+      : ses(with_reserve(a.bus, 32), role, vid),
+        rs(ses.await_settings(a.scenario, a.startup_timeout, *a.stop)) {}
+  // A hunter's readers: one per in-neighbour beyond its own few (bus.h reserve_readers).
+  static BusOptions with_reserve(BusOptions o, int n) {
+    o.reserve_readers = std::max(o.reserve_readers, n);
+    return o;
+  }
 };
 
 /// Decision outputs by tick (the hunter uses the one of tick k-1).
@@ -93,8 +99,8 @@ int run_vehicle(const ProcessArgs& a) {
   const double deadline_s = topic_deadline_s(c.rs);  // the same on both sides (fleet.h)
   auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(a.id), {true, 64, deadline_s});
   auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256, deadline_s});
-  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(a.id), {true, 64, deadline_s});
-  auto state_w = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(a.id), {true, 64, deadline_s});
+  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(a.id), {true, kTickTopicDepth, deadline_s});
+  auto state_w = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(a.id), {true, kTickTopicDepth, deadline_s});
   auto fleet_r = p.reader<FleetMsg, FleetMsgPubSubType>(kFleetTopic, {true, 64});
   // The topology enforced with DDS means: readers only for in-neighbours, each filtered
   // to the ticks its edge exists (an edge added by an event is filtered until then).
@@ -605,7 +611,7 @@ int run_target(const ProcessArgs& a) {
   using namespace msg;
   const double deadline_s = topic_deadline_s(c.rs);
   auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(kTargetId), {true, 64, deadline_s});
-  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(kTargetId), {true, 64, deadline_s});
+  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(kTargetId), {true, kTickTopicDepth, deadline_s});
   CloseGuard guard{p};
   if (!c.ses.signal().wait_until(steady_clock::now() + a.startup_timeout, [&] {
         return (obs_r->matched() >= 1 && cmd_w->matched() >= 1) || a.stop->load();

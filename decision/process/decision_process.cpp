@@ -26,7 +26,9 @@ using namespace std::chrono;
 
 int run_decision(const ProcessArgs& a) {
   const std::string who = "decision";
-  Session ses(a.bus, "decision", -1);
+  BusOptions bus = a.bus;
+  bus.reserve_readers = std::max(bus.reserve_readers, 128);  // a state reader per hunter, known later
+  Session ses(bus, "decision", -1);
   const RunSettings rs = ses.await_settings(a.scenario, a.startup_timeout, *a.stop);
   const Scenario& s = rs.scenario;
   const bool lockstep = rs.clock == ClockMode::lockstep;
@@ -40,7 +42,7 @@ int run_decision(const ProcessArgs& a) {
   const double deadline_s = topic_deadline_s(rs);  // the same on both sides (fleet.h)
   for (int id : s.hunter_ids())
     in.push_back({id, p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(id), {true, 64, deadline_s})});
-  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256, deadline_s});
+  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, kTickTopicDepth, deadline_s});
   auto clock_r = p.reader<ClockMsg, ClockMsgPubSubType>(kClockTopic, {false, 8});
   auto fleet_r = p.reader<FleetMsg, FleetMsgPubSubType>(kFleetTopic, {true, 64});
   const int consumers = static_cast<int>(s.hunters.size()) + 1;  // every hunter and the world

@@ -92,6 +92,8 @@ void add_roles(CLI::App& app) {
     cmd->add_option("--out", r->p.out, "output folder (default: runs/NAME-PID)");
     cmd->add_flag("--json", r->p.json, "print result.json's object last");
     cmd->add_flag("--trace-hash", r->p.trace_hash, "print a hash of the state per tick ('trace TICK HASH')");
+    cmd->add_flag("--wait-recorder", r->p.wait_recorder,
+                  "tick 0 also waits for a `corral record` on the domain (so it records from tick 0)");
     // Hidden: set by `corral launch` (the pipe for kill / start requests) and by tests.
     cmd->add_option("--supervisor-fd", r->p.supervisor_fd, "pipe to corral launch")->group("");
     cmd->add_option("--cut-obs", r->cut_obs, "test hook: stop sending vehicle ID its observations from TICK")

@@ -45,7 +45,8 @@ std::vector<Identity> identities(const Scenario& s) {
   std::vector<Identity> v;
   // Only the world writes observations, the settings, the clock and the outcome (finish).
   v.push_back({"world",
-               {"corral/obs/*", "corral/scenario", "corral/control", "corral/clock", "corral/fleet", "corral/status"},
+               {"corral/obs/*", "corral/scenario", "corral/control", "corral/clock", "corral/fleet", "corral/truth",
+                "corral/status"},
                {"corral/cmd/*", "corral/decision", "corral/status", "corral/report", "corral/inject"}});
   // Only the decision writes stages and slots.
   v.push_back({"decision",

@@ -51,11 +51,20 @@ struct BusOptions {
   std::string name;              ///< participant name, e.g. "corral vehicle 3"
   std::string security;          ///< --security DIR: a key store of `corral security init` ("" : off)
   std::string security_identity; ///< the identity in it: world, decision, target, vehicle-N
+  /// Readers this participant may have at most (Participant::reserve_liveliness_readers).
+  int reserve_readers = 32;
   /// The participant's own lease (s) and announcement period (s): the lease that tells
   /// the others this process died is the dying participant's own (docs/FAULTS.md).
   double lease_s = 0.6;
   double announce_s = 0.15;
 };
+
+/// Writer history of the per-tick topics (observations, commands, states, decisions,
+/// truth). The processes of a run never need more than a few samples (each waits for
+/// its counterparts every tick), but a recorder or viewer that nobody waits for may miss
+/// a UDP packet; the writer repairs it on the next heartbeat (100 ms), which at lockstep
+/// rates (~1000 ticks/s) is hundreds of samples later: a deep history keeps it there.
+constexpr int kTickTopicDepth = 2048;
 
 /// Liveliness lease of every corral writer and reader (AUTOMATIC, both sides, s).
 inline constexpr double kLivelinessLease_s = 0.7;
@@ -257,6 +266,7 @@ class Reader : public dds::DataReaderListener {
       if (monitor_) monitor_->count_sample(info.publication_handle);
       std::lock_guard<std::mutex> l(mu_);
       q_.push_back(sample);
+      if (stamped_) rx_.push_back(rx_wall_ns());
       ++received_;
       any = true;
     }
@@ -310,11 +320,29 @@ class Reader : public dds::DataReaderListener {
     const std::size_t n = q_.size();
     for (auto& s : q_) out.push_back(std::move(s));
     q_.clear();
+    rx_.clear();
     return n;
   }
   bool empty() const {
     std::lock_guard<std::mutex> l(mu_);
     return q_.empty();
+  }
+  /// Stamps every sample with the wall clock (ns) when the listener took it (recorders).
+  void set_stamped(bool on) {
+    std::lock_guard<std::mutex> l(mu_);
+    stamped_ = on;
+  }
+  /// drain(), with each sample's reception stamp in `rx` (0 before set_stamped).
+  std::size_t drain(std::vector<T>& out, std::vector<std::int64_t>& rx) {
+    std::lock_guard<std::mutex> l(mu_);
+    const std::size_t n = q_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      out.push_back(std::move(q_[i]));
+      rx.push_back(i < rx_.size() ? rx_[i] : 0);
+    }
+    q_.clear();
+    rx_.clear();
+    return n;
   }
   int matched() const { return matched_.load(); }
   /// Samples taken from DDS so far (a DDS-level counter).
@@ -322,8 +350,14 @@ class Reader : public dds::DataReaderListener {
 
  private:
   friend class Participant;
+  static std::int64_t rx_wall_ns() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::system_clock::now().time_since_epoch()).count();
+  }
   mutable std::mutex mu_;
   std::deque<T> q_;
+  std::deque<std::int64_t> rx_;
+  bool stamped_ = false;
   Signal* signal_ = nullptr;
   sec::Monitor* monitor_ = nullptr;
   std::uint64_t bit_ = Signal::kAll;
@@ -406,7 +440,7 @@ class Participant {
   void close();
 
  private:
-  void reserve_liveliness_readers();
+  void reserve_liveliness_readers(int reserve);
   template <class P>
   dds::Topic* get_topic(const std::string& name) {
     auto it = topics_.find(name);
@@ -452,6 +486,7 @@ inline const char* kControlTopic = "corral/control";
 inline const char* kClockTopic = "corral/clock";
 inline const char* kStatusTopic = "corral/status";
 inline const char* kReportTopic = "corral/report";
+inline const char* kTruthTopic = "corral/truth";
 inline const char* kFleetTopic = "corral/fleet";
 
 /// Wall clock in ns (system clock: comparable across synchronised hosts).
