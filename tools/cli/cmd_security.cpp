@@ -46,7 +46,7 @@ std::vector<Identity> identities(const Scenario& s) {
   // Only the world writes observations, the settings, the clock and the outcome (finish).
   v.push_back({"world",
                {"corral/obs/*", "corral/scenario", "corral/control", "corral/clock", "corral/fleet", "corral/truth",
-                "corral/status"},
+                "corral/status", "corral/report"},
                {"corral/cmd/*", "corral/decision", "corral/status", "corral/report", "corral/inject"}});
   // Only the decision writes stages and slots.
   v.push_back({"decision",
