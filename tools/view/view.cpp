@@ -210,7 +210,6 @@ void accept_loop(tcp::acceptor& acc, Hub& hub) {
   });
 }
 
-json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 /// What the page draws, from the samples of the run.
 class Model {
