@@ -19,6 +19,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const SharedState st = bus::from_msg(m);
   if (rules.state(st, st.id) != bus::Drop::ok) return 0;
   decision::Decision dec(s);
+  // The decision steps at most at the run's last tick + 1 (the validation's bound): a
+  // state accepted near the end is stepped there, not past it.
+  if (st.tick + dec.delay_ticks() > ticks(s.duration_s, s.dt_s) + 1) return 0;
   dec.receive(st);
   const decision::DecisionOutput& out = dec.step(st.tick + dec.delay_ticks(), s.hunter_ids());
   fuzz::check(rules.decision(out, static_cast<int>(out.stage)) == bus::Drop::ok);

@@ -145,6 +145,8 @@ if(CORRAL_CLANGXX AND CORRAL_FUZZ_SECONDS GREATER 0)
     else()
       set(seeds ${fuzz_dir}/seeds/${t})
     endif()
+    # Inputs that once found a defect (run_fuzz.py skips a folder that does not exist).
+    list(APPEND seeds ${PROJECT_SOURCE_DIR}/fuzz/regressions/${t})
     add_test(NAME fuzz.${t} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fault/run_fuzz.py
              ${fuzz_dir}/fuzz_${t} ${CORRAL_FUZZ_SECONDS} ${fuzz_dir}/corpus/${t} ${seeds})
     set_tests_properties(fuzz.${t} PROPERTIES FIXTURES_REQUIRED fuzz TIMEOUT 600 LABELS fuzz)
