@@ -44,7 +44,7 @@ struct Common {
   Session ses;
   RunSettings rs;
   Common(const ProcessArgs& a, const std::string& role, int vid)
-      : ses(with_reserve(a.bus, 32), role, vid),
+      : ses(with_reserve(a.bus, 16), role, vid),
         rs(ses.await_settings(a.scenario, a.startup_timeout, *a.stop)) {}
   // A hunter's readers: one per in-neighbour beyond its own few (bus.h reserve_readers).
   static BusOptions with_reserve(BusOptions o, int n) {

@@ -260,6 +260,10 @@ Participant::~Participant() { close(); }
 void Participant::close() {
   if (closed_ || !participant_) return;
   closed_ = true;
+  // Samples not yet acknowledged by a matched reader (a recorder running behind) go with
+  // their writer: give the readers a moment first (bounded: a dead reader stays matched
+  // until its lease ends).
+  if (publisher_) (void)publisher_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 500000000));
   participant_->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   participant_ = nullptr;

@@ -27,7 +27,7 @@ using namespace std::chrono;
 int run_decision(const ProcessArgs& a) {
   const std::string who = "decision";
   BusOptions bus = a.bus;
-  bus.reserve_readers = std::max(bus.reserve_readers, 128);  // a state reader per hunter, known later
+  bus.reserve_readers = std::max(bus.reserve_readers, 80);  // a state reader per hunter, known later
   Session ses(bus, "decision", -1);
   const RunSettings rs = ses.await_settings(a.scenario, a.startup_timeout, *a.stop);
   const Scenario& s = rs.scenario;

@@ -42,6 +42,7 @@ struct LaunchArgs {
   std::vector<std::string> sets;
   std::string strategy;  // --strategy X: --set strategy=X
   std::string discovery_server;  // HOST:PORT for every child, or "auto": start one
+  double lease_s = 0;            // the children's --lease (0: 3 s in lockstep, their default else)
   std::string profile;
   std::string security;
   int startup_s = 60;
@@ -198,6 +199,15 @@ int launch(LaunchArgs& a) {
   const auto shm_before = shm_entries();
 
   std::vector<std::string> common = {"--domain", std::to_string(domain), "--startup-timeout", std::to_string(a.startup_s)};
+  // The participants' lease. Fast DDS 2.9.1 asserts now and then in its remote-lease
+  // timer (PDP.cpp:1140, `GUID_t::unknown() != remote_participant->m_guid`) when a
+  // participant goes away, and a short lease runs that timer five times as often. In
+  // lockstep nothing waits on the lease (a vehicle killed by an event is the world's to
+  // declare; a silent one stalls the run), so lockstep runs take 3 s unless --lease says
+  // otherwise; realtime keeps the short default (a dead hunter noticed within 1 s).
+  const bool lockstep_run = (a.clock.empty() ? s.clock : *clock_from_string(a.clock)) == ClockMode::lockstep;
+  const double lease = a.lease_s > 0 ? a.lease_s : lockstep_run ? 3.0 : 0.0;
+  if (lease > 0) common.insert(common.end(), {"--lease", std::to_string(lease)});
   if (!a.profile.empty()) common.insert(common.end(), {"--profile", a.profile});
   if (!a.security.empty()) common.insert(common.end(), {"--security", a.security});
   // A discovery server: with many processes simple discovery floods every participant
@@ -476,6 +486,10 @@ void add_launch(CLI::App& app) {
       "without collision, 1 not), 2 bad input, 3 a process died, 130 interrupted.");
   cmd->add_option("SCENARIO", a->scenario, "scenario YAML file")->check(CLI::ExistingFile);
   cmd->add_option("--clock", a->clock, "lockstep | realtime (default: the scenario's clock:)");
+  cmd->add_option("--lease", a->lease_s,
+                  "every process's DDS lease (s; default: 3 in lockstep, 0.6 in realtime, where a\n"
+                  "dead hunter must be noticed within 1 s)")
+      ->check(CLI::Range(0.2, 600.0));
   cmd->add_option("--rate", a->rate, "realtime: times real time (default 1)")->check(CLI::Range(0.01, 1000.0));
   cmd->add_option("--domain", a->domain, "DDS domain id (default: a free one)")->check(CLI::Range(0, 232));
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");

@@ -30,6 +30,7 @@ struct BusArgs {
   int domain = 0;
   std::string profile;
   std::string discovery_server;
+  double lease_s = 0;  // 0: the participant's default
 };
 
 void bus_options(CLI::App* cmd, BusArgs& b) {
@@ -37,6 +38,7 @@ void bus_options(CLI::App* cmd, BusArgs& b) {
   cmd->add_option("--profile", b.profile, "Fast DDS XML profiles file (default: UDP on the loopback only)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--discovery-server", b.discovery_server, "HOST:PORT of a Fast DDS discovery server");
+  cmd->add_option("--lease", b.lease_s, "this participant's DDS lease (s; default 0.6)")->check(CLI::Range(0.2, 600.0));
 }
 
 bus::BusOptions to_bus(const BusArgs& b, const std::string& name) {
@@ -44,6 +46,7 @@ bus::BusOptions to_bus(const BusArgs& b, const std::string& name) {
   o.domain = b.domain;
   o.profile = b.profile;
   o.discovery_server = b.discovery_server;
+  if (b.lease_s > 0) o.lease_s = b.lease_s;
   o.name = name;
   return o;
 }

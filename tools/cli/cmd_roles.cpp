@@ -34,6 +34,10 @@ void common_options(CLI::App* cmd, RoleArgs& r, bool world) {
                   "DDS Security key store made by `corral security init DIR`: turns on the builtin\n"
                   "PKI-DH, Access-Permissions and AES-GCM-GMAC plugins with this process's identity\n"
                   "(docs/SECURITY.md); security asked for and not active is an error (exit 2)");
+  cmd->add_option("--lease", r.p.bus.lease_s,
+                  "this participant's DDS lease (s): how soon the others notice it died (default 0.6;\n"
+                  "`corral launch` passes 3 in lockstep, where the world's own bookkeeping decides)")
+      ->check(CLI::Range(0.2, 600.0));
   cmd->add_option("--startup-timeout", r.startup_s, "seconds to wait for the other processes (default 60)")
       ->check(CLI::Range(1, 3600));
   cmd->add_option("--stall-timeout", r.stall_s, "lockstep: seconds without progress before a fault (default 30)")

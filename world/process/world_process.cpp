@@ -76,7 +76,7 @@ int run_world(const ProcessArgs& a) {
 
   const std::string dir = a.out.empty() ? std::string("runs/") + s.name + "-" + std::to_string(::getpid()) : a.out;
   BusOptions bus = a.bus;
-  bus.reserve_readers = std::max(bus.reserve_readers, static_cast<int>(s.hunters.size()) + 32);  // a command reader each
+  bus.reserve_readers = std::max(bus.reserve_readers, static_cast<int>(s.hunters.size()) + 16);  // a command reader each
   Session ses(bus, "world", -1);  // a bad --profile is found here, before any output
   fs::create_directories(dir);
   Participant& p = ses.participant();
@@ -756,6 +756,12 @@ int run_world(const ProcessArgs& a) {
   if (!a.trace_hash) sim::print_summary(stdout, s, o, dir);
   if (a.json) std::printf("%s\n", res.dump().c_str());
   std::fflush(stdout);
+  // A recorder may lag behind (it runs at a lower priority): the run's samples stay with
+  // their writers until it has acknowledged them, or 5 s. A writer deleted earlier takes
+  // its unacknowledged samples with it.
+  if (truth_w->matched() > 0) truth_w->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+  for (auto& w : obs_w)
+    if (w && w->matched() > 0) w->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
   std::this_thread::sleep_for(milliseconds(200));  // the finish reaches everyone
   if (fault) return kExitFault;
   if (interrupted) return kExitSignal;

@@ -187,7 +187,7 @@ int run_record(const RecordArgs& a) {
   std::vector<std::int64_t> rx_truth, rx_obs, rx_cmd, rx_st, rx_dec, rx_clk, rx_ctl, rx_sts, rx_rep;
   long long rows = 0, commits = 0;
   std::int64_t last_tick = -1;
-  bool finished = false, have_result = false;
+  bool finished = false, have_result = false, have_last_truth = false;
   steady_clock::time_point finish_at{};
 
   auto flush = [&] {
@@ -237,7 +237,10 @@ int run_record(const RecordArgs& a) {
         ++rows;
       }
       last_tick = std::max<std::int64_t>(last_tick, m.tick_k());
-      if (m.last()) ins.run_end.i(m.tick_k()).i(m.captured() ? 1 : 0).i(m.interrupted() ? 1 : 0).i(rx).exec();
+      if (m.last()) {
+        ins.run_end.i(m.tick_k()).i(m.captured() ? 1 : 0).i(m.interrupted() ? 1 : 0).i(rx).exec();
+        have_last_truth = true;
+      }
     }
     for (std::size_t n = 0; n < obs.size(); ++n) {
       const auto& m = obs[n];
@@ -343,6 +346,8 @@ int run_record(const RecordArgs& a) {
 
   const bool tty = a.progress;
   int rc = bus::kExitOk;
+  long long rows_seen = -1;
+  auto last_new = steady_clock::now();
   for (;;) {
     const auto next = steady_clock::now() + a.commit_period;
     ses.signal().wait_until(next, [&] { return a.stop->load(); });
@@ -358,7 +363,17 @@ int run_record(const RecordArgs& a) {
     }
     // The world writes its result a few seconds at most after `finish` (it first waits up to
     // 3 s for the counters).
-    if (finished && (have_result || steady_clock::now() - finish_at > seconds(8))) break;
+    // The world's last truth sample too: samples of other topics (the finish, the result)
+    // can overtake the tail of the truth topic, which would then be lost.
+    // Then until nothing has come for half a second (other writers' tails, repairs of lost
+    // samples after a heartbeat), at most 8 s after the finish.
+    if (rows != rows_seen) {
+      rows_seen = rows;
+      last_new = steady_clock::now();
+    }
+    if (finished && ((have_result && have_last_truth && steady_clock::now() - last_new > milliseconds(500)) ||
+                     steady_clock::now() - finish_at > seconds(8)))
+      break;
   }
   flush();
   if (tty) std::fprintf(stderr, "\n");

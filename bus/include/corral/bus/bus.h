@@ -52,7 +52,7 @@ struct BusOptions {
   std::string security;          ///< --security DIR: a key store of `corral security init` ("" : off)
   std::string security_identity; ///< the identity in it: world, decision, target, vehicle-N
   /// Readers this participant may have at most (Participant::reserve_liveliness_readers).
-  int reserve_readers = 32;
+  int reserve_readers = 16;
   /// The participant's own lease (s) and announcement period (s): the lease that tells
   /// the others this process died is the dying participant's own (docs/FAULTS.md).
   double lease_s = 0.6;
