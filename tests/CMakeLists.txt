@@ -59,7 +59,9 @@ endforeach()
 corral_it(scenario_generate_captures generate 3 5 8 16)
 # Scale: 64 hunter processes (67 in all) at 10 Hz in realtime, through a discovery server.
 corral_it(realtime_64_hunters_capture scale 64)
-set_tests_properties(realtime_64_hunters_capture PROPERTIES RESOURCE_LOCK realtime TIMEOUT 600)
+# 66 realtime processes on 2 cores: alone, so that no other test (a fuzzer, a lockstep run)
+# takes the cores it is measured on.
+set_tests_properties(realtime_64_hunters_capture PROPERTIES RESOURCE_LOCK realtime RUN_SERIAL TRUE TIMEOUT 600)
 corral_it(topology_chain_no_foreign_samples chain ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/chain.yaml)
 corral_it(topology_sample_age_follows_edge_event age ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/delay-change.yaml)
 corral_it(realtime_default_captures realtime)
