@@ -197,9 +197,9 @@ int run_vehicle(const ProcessArgs& a) {
     fleet_in.clear();
     fleet_r->drain(fleet_in);
     for (const auto& m : fleet_in) {
-      if (!rules.is_hunter(m.vid()) || (m.kind() != kFleetLost && m.kind() != kFleetRejoined) || m.tick_k() < 0 ||
-          m.tick_k() > rules.max_tick()) {
-        drops.add(kFleetTopic, rules.is_hunter(m.vid()) ? Drop::malformed : Drop::unknown_id);
+      if (const Drop why = rules.fleet(m.vid(), m.kind() == kFleetLost || m.kind() == kFleetRejoined, m.tick_k());
+          why != Drop::ok) {
+        drops.add(kFleetTopic, why);
         continue;
       }
       const EventSpec e = fleet_event(m);
