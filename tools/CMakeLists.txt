@@ -32,7 +32,8 @@ add_executable(corral
   cli/batch.cpp
   cli/cmd_bench.cpp
   cli/cmd_scenario.cpp
-  cli/cmd_security.cpp)
+  cli/cmd_security.cpp
+  cli/dds_options.cpp)
 target_link_libraries(corral PRIVATE corral_sim corral_scenario)
 target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}"
   CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

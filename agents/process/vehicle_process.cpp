@@ -97,10 +97,12 @@ int run_vehicle(const ProcessArgs& a) {
   Participant& p = c.ses.participant();
   using namespace msg;
   const double deadline_s = topic_deadline_s(c.rs);  // the same on both sides (fleet.h)
-  auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(a.id), {true, 64, deadline_s});
-  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256, deadline_s});
-  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(a.id), {true, kTickTopicDepth, deadline_s});
-  auto state_w = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(a.id), {true, kTickTopicDepth, deadline_s});
+  TopicQos contract_qos = tick_topic_qos(c.rs, 64);
+  contract_qos.deadline_s = 0;  // contract_net only: a packet when there is news, not every tick
+  auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(a.id), tick_topic_qos(c.rs, 64));
+  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, tick_topic_qos(c.rs, 256));
+  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(a.id), tick_topic_qos(c.rs, kTickTopicDepth));
+  auto state_w = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(a.id), tick_topic_qos(c.rs, kTickTopicDepth));
   auto fleet_r = p.reader<FleetMsg, FleetMsgPubSubType>(kFleetTopic, {true, 64});
   // The topology enforced with DDS means: readers only for in-neighbours, each filtered
   // to the ticks its edge exists (an edge added by an event is filtered until then).
@@ -114,16 +116,16 @@ int run_vehicle(const ProcessArgs& a) {
   std::vector<InEdge> in;
   for (const auto& [j, since] : potential_in_edges(s, a.id))
     in.push_back({j, since,
-                  p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), {true, 64, deadline_s}, kTickFilterExpression,
+                  p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), tick_topic_qos(c.rs, 64), kTickFilterExpression,
                                                                      {std::to_string(since)}),
                   0, nullptr});
   // contract_net: its packets travel beside the shared state, over the same edges.
   const bool contract = s.strategy == StrategyKind::contract_net;
   std::unique_ptr<Writer<ContractMsg>> contract_w;
   if (contract) {
-    contract_w = p.writer<ContractMsg, ContractMsgPubSubType>(contract_topic(a.id), {true, 64});
+    contract_w = p.writer<ContractMsg, ContractMsgPubSubType>(contract_topic(a.id), contract_qos);
     for (auto& e : in)
-      e.contract = p.reader<ContractMsg, ContractMsgPubSubType>(contract_topic(e.from), {true, 64}, kTickFilterExpression,
+      e.contract = p.reader<ContractMsg, ContractMsgPubSubType>(contract_topic(e.from), contract_qos, kTickFilterExpression,
                                                                 {std::to_string(e.since)});
   }
   const int out_readers = static_cast<int>(potential_out_edges(s, a.id).size()) + 1;  // + the decision
@@ -215,15 +217,12 @@ int run_vehicle(const ProcessArgs& a) {
       else fleet_events[m.tick_k()].push_back(e);
     }
   };
-  std::vector<long> lost_seen(in.size(), 0);
+  SilenceLog silent;  // neighbours (and the decision, id 0) that went silent
   auto watch_neighbours = [&] {
-    lost_seen.resize(in.size(), 0);  // an injected edge adds a reader (inject.h)
-    for (std::size_t x = 0; x < in.size(); ++x) {
-      const long n = in[x].reader->gone();
-      if (n == lost_seen[x]) continue;
-      lost_seen[x] = n;
-      const double ms = static_cast<double>(steady_ns() - in[x].reader->gone_at_ns()) * 1e-6;
-      log_line(who, "neighbour hunter " + std::to_string(in[x].from) + " went silent (liveliness lost or lease expired, noticed " +
+    for (const auto& e : in) {  // an injected edge adds a reader (inject.h)
+      double ms = 0;
+      if (!silent.update(e.from, e.reader->gone(), e.reader->gone_at_ns(), &ms)) continue;
+      log_line(who, "neighbour hunter " + std::to_string(e.from) + " went silent (liveliness lost or lease expired, noticed " +
                         std::to_string(static_cast<int>(ms)) + " ms ago)");
     }
   };
@@ -347,12 +346,12 @@ int run_vehicle(const ProcessArgs& a) {
         if (e.kind == EventKind::edge && e.edge.to == a.id &&
             std::none_of(in.begin(), in.end(), [&](const InEdge& x) { return x.from == e.edge.from; })) {
           in.push_back({e.edge.from, t,
-                        p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(e.edge.from), {true, 64, deadline_s},
+                        p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(e.edge.from), tick_topic_qos(c.rs, 64),
                                                                            kTickFilterExpression, {std::to_string(t)}),
                         0, nullptr});
           if (contract)  // its contract packets travel the new edge too
             in.back().contract = p.reader<ContractMsg, ContractMsgPubSubType>(
-                contract_topic(e.edge.from), {true, 64}, kTickFilterExpression, {std::to_string(t)});
+                contract_topic(e.edge.from), contract_qos, kTickFilterExpression, {std::to_string(t)});
         }
       }
       if (!topo.live(a.id)) continue;
@@ -395,10 +394,8 @@ int run_vehicle(const ProcessArgs& a) {
                         std::to_string(stop.tick));
     }
   };
-  long decision_lost_seen = 0;
   auto watch_decision = [&] {
-    if (dec_r->gone() == decision_lost_seen) return;
-    decision_lost_seen = dec_r->gone();
+    if (!silent.update(0, dec_r->gone(), dec_r->gone_at_ns())) return;
     log_line(who, "the decision went silent (liveliness lost); keeping its last stage and slot");
   };
 
@@ -590,6 +587,7 @@ int run_vehicle(const ProcessArgs& a) {
   for (const auto& e : in) neighbours.push_back(e.from);
   r["readers"] = neighbours;
   r["bad_samples"] = json::parse(drops.json());
+  r["went_silent"] = json::parse(silent.json());  // sender id (0: the decision) -> wall ms of each loss
   r["stale_observations"] = stale_obs;
   if (a.rejoin_tick >= 0) r["rejoin_tick"] = a.rejoin_tick, r["ignored_before_rejoin"] = ignored_before_rejoin;
   if (stop_commands)
@@ -609,9 +607,8 @@ int run_target(const ProcessArgs& a) {
   const Scenario& s = c.rs.scenario;
   Participant& p = c.ses.participant();
   using namespace msg;
-  const double deadline_s = topic_deadline_s(c.rs);
-  auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(kTargetId), {true, 64, deadline_s});
-  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(kTargetId), {true, kTickTopicDepth, deadline_s});
+  auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(kTargetId), tick_topic_qos(c.rs, 64));
+  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(kTargetId), tick_topic_qos(c.rs, kTickTopicDepth));
   CloseGuard guard{p};
   if (!c.ses.signal().wait_until(steady_clock::now() + a.startup_timeout, [&] {
         return (obs_r->matched() >= 1 && cmd_w->matched() >= 1) || a.stop->load();

@@ -59,13 +59,22 @@ dds::DomainParticipantQos loopback_qos() {
 }
 
 /// Liveliness and deadline, the same on the writer and on the reader of a topic (Fast
-/// DDS matches only when offered <= requested; equal values always match).
+/// DDS matches only when offered <= requested; equal values always match). Without
+/// liveliness the lease stays infinite, which a reader that asks for none matches with
+/// any writer (the observers' readers, bus.h TopicQos).
 void set_fault_qos(dds::LivelinessQosPolicy& l, dds::DeadlineQosPolicy& d, const TopicQos& t) {
+  if (t.deadline_s > 0) d.period = eprosima::fastrtps::Duration_t(t.deadline_s);
+  if (!t.liveliness) return;
   l.kind = dds::AUTOMATIC_LIVELINESS_QOS;
   l.lease_duration = eprosima::fastrtps::Duration_t(kLivelinessLease_s);
   l.announcement_period = eprosima::fastrtps::Duration_t(kLivelinessAnnounce_s);
-  if (t.deadline_s > 0) d.period = eprosima::fastrtps::Duration_t(t.deadline_s);
 }
+
+/// Payloads sized to each sample and reused (not the default: preallocated at the type's
+/// bound, which for an unbounded sequence fastddsgen puts at 100 elements, about 9 KB per
+/// observation): a kTickTopicDepth-deep history filled that way page-faulted in tens of
+/// megabytes per writer during a run, a quarter of a lockstep tick's CPU (docs/BENCHMARKS.md).
+constexpr auto kPayloadMemory = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
 
 /// The participant profile of an XML profiles file that corral uses: the one marked
 /// is_default_profile="true", else the only one ("" when there is none or several).
@@ -281,6 +290,7 @@ dds::DataWriterQos Participant::writer_qos(const TopicQos& t) const {
   // Data-sharing uses /dev/shm and would cross network namespaces: off (the default
   // participant is UDP only).
   q.data_sharing().off();
+  q.endpoint().history_memory_policy = kPayloadMemory;
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
   // One heartbeat per sample would make every reader answer with an ACKNACK each tick:
   // on a lockstep tick that doubles the packets (and the wake-ups) for nothing, since a
@@ -300,6 +310,7 @@ dds::DataReaderQos Participant::reader_qos(const TopicQos& t) const {
   q.resource_limits().max_instances = 1;
   q.resource_limits().max_samples_per_instance = t.depth;
   q.data_sharing().off();
+  q.endpoint().history_memory_policy = kPayloadMemory;
   set_fault_qos(q.liveliness(), q.deadline(), t);
   return q;
 }

@@ -9,6 +9,10 @@
 #include <cstring>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
+#include "corral/bus/bus.h"
+
 namespace corral::bus {
 
 EventSpec fleet_event(const msg::FleetMsg& m) {
@@ -22,6 +26,10 @@ double topic_deadline_s(const RunSettings& rs) {
   if (rs.clock == ClockMode::lockstep) return 0.0;
   const double period = rs.scenario.dt_s / (rs.rate > 0 ? rs.rate : 1.0);
   return std::max(0.25, 5.0 * period);
+}
+
+TopicQos tick_topic_qos(const RunSettings& rs, int depth) {
+  return {true, depth, topic_deadline_s(rs), rs.clock != ClockMode::lockstep};
 }
 
 bool process_gone(int pid, const std::string& host) {
@@ -49,6 +57,22 @@ bool SupervisorLink::kill_vehicle(int id) { return send("kill vehicle " + std::t
 
 bool SupervisorLink::start_vehicle(int id, std::int64_t rejoin_tick) {
   return send("start vehicle " + std::to_string(id) + " " + std::to_string(rejoin_tick));
+}
+
+bool SilenceLog::update(int sender, long gone, std::int64_t gone_at_steady_ns, double* noticed_ms) {
+  long& seen = seen_[sender];
+  if (gone == seen) return false;
+  seen = gone;
+  const std::int64_t ago_ns = std::max<std::int64_t>(0, steady_ns() - gone_at_steady_ns);
+  at_wall_ms_[sender].push_back(static_cast<double>(wall_ns() - ago_ns) * 1e-6);
+  if (noticed_ms) *noticed_ms = static_cast<double>(ago_ns) * 1e-6;
+  return true;
+}
+
+std::string SilenceLog::json() const {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [id, v] : at_wall_ms_) j[std::to_string(id)] = v;
+  return j.dump();
 }
 
 }  // namespace corral::bus

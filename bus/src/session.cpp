@@ -45,7 +45,9 @@ Session::Session(const BusOptions& opt, const std::string& role, int vid)
   } else {
     scenario_r_ = p_->reader<ScenarioMsg, ScenarioMsgPubSubType>(kScenarioTopic, durable);
     control_r_ = p_->reader<ControlMsg, ControlMsgPubSubType>(kControlTopic, many);
-    report_w_ = p_->writer<ReportMsg, ReportMsgPubSubType>(kReportTopic, many);
+    // An observer (the recorder) reports nothing: its identity may write only its status
+    // (docs/SECURITY.md), so that a recorder's key cannot fake a process's counters.
+    if (role != "recorder") report_w_ = p_->writer<ReportMsg, ReportMsgPubSubType>(kReportTopic, many);
   }
   status_w_ = p_->writer<StatusMsg, StatusMsgPubSubType>(kStatusTopic, many);
 }

@@ -39,10 +39,10 @@ int run_decision(const ProcessArgs& a) {
     std::unique_ptr<Reader<SharedStateMsg>> reader;
   };
   std::vector<In> in;
-  const double deadline_s = topic_deadline_s(rs);  // the same on both sides (fleet.h)
+  // Per-tick topics: the same QoS on both sides (fleet.h tick_topic_qos).
   for (int id : s.hunter_ids())
-    in.push_back({id, p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(id), {true, 64, deadline_s})});
-  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, kTickTopicDepth, deadline_s});
+    in.push_back({id, p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(id), tick_topic_qos(rs, 64))});
+  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, tick_topic_qos(rs, kTickTopicDepth));
   auto clock_r = p.reader<ClockMsg, ClockMsgPubSubType>(kClockTopic, {false, 8});
   auto fleet_r = p.reader<FleetMsg, FleetMsgPubSubType>(kFleetTopic, {true, 64});
   const int consumers = static_cast<int>(s.hunters.size()) + 1;  // every hunter and the world
@@ -93,14 +93,12 @@ int run_decision(const ProcessArgs& a) {
         it = (it->first.first == e.hunter && it->first.second < t) ? expected.erase(it) : std::next(it);
     }
   };
-  std::vector<long> lost_seen(in.size(), 0);
+  SilenceLog silent;
   auto drain_fleet = [&] {
-    for (std::size_t x = 0; x < in.size(); ++x) {
-      const long n = in[x].reader->gone();
-      if (n == lost_seen[x]) continue;
-      lost_seen[x] = n;
-      const double ms = static_cast<double>(steady_ns() - in[x].reader->gone_at_ns()) * 1e-6;
-      log_line(who, "hunter " + std::to_string(in[x].id) + " went silent (liveliness lost or lease expired, noticed " +
+    for (const auto& e : in) {
+      double ms = 0;
+      if (!silent.update(e.id, e.reader->gone(), e.reader->gone_at_ns(), &ms)) continue;
+      log_line(who, "hunter " + std::to_string(e.id) + " went silent (liveliness lost or lease expired, noticed " +
                         std::to_string(static_cast<int>(ms)) + " ms ago)");
     }
     fleet_in.clear();
@@ -212,7 +210,8 @@ int run_decision(const ProcessArgs& a) {
   }
   ses.report(nlohmann::json{{"ticks", k},
                             {"bad_sender_dropped", bad_sender},
-                            {"bad_samples", nlohmann::json::parse(drops.json())}}
+                            {"bad_samples", nlohmann::json::parse(drops.json())},
+                            {"went_silent", nlohmann::json::parse(silent.json())}}
                  .dump());
   ses.status(kFinished);
   std::this_thread::sleep_for(milliseconds(100));

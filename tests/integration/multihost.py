@@ -315,11 +315,25 @@ def main():
             # Its ring neighbours (2 and 4) went without its samples while it was cut.
             if not all(n > 0 for n in late.values()):
                 fail("neighbours of hunter 3 saw no late samples while it was cut: %s" % late)
+            # Its neighbours and the decision noticed through DDS liveliness (the cut
+            # writer stops asserting it; its lease is 0.7 s): each reports, under
+            # went_silent, the wall time its reader lost hunter 3 (the namespaces share
+            # this host's clock, so it compares with the time of the cut).
+            noticed = {}
+            for role in ("vehicle-2", "vehicle-4", "decision"):
+                times = [t for t in procs_rep.get(role, {}).get("went_silent", {}).get("3", [])
+                         if t >= cut_at * 1e3 - 50]
+                if not times:
+                    fail("%s did not notice through DDS liveliness that hunter 3 went silent: %s\n%s" %
+                         (role, json.dumps(procs_rep.get(role, {}).get("went_silent")),
+                          procs.log("decision" if role == "decision" else "hunter" + role[-1])[-1500:]))
+                noticed[role] = round(times[0] - cut_at * 1e3)
+                if noticed[role] > 2000:
+                    fail("%s noticed hunter 3's cut link only after %d ms" % (role, noticed[role]))
             print("ok: realtime, hunter 3's link cut for 6 s: world saw %s; commands missing ticks %d-%d, then back; "
-                  "neighbours' late samples %s; the run went on: captured=%s, lost=%s, exit %d" %
-                  (events, gaps[0]["tick"], gaps[0]["until_tick"], late, o["captured"], o["lost"], rc))
-            print("note: neighbours' and the decision's DDS liveliness reaction (lease/liveliness QoS, graceful "
-                  "degradation) is branch `faults`' work; checked here: the world's view and the rejoin")
+                  "neighbours' late samples %s; liveliness loss noticed after %s ms; the run went on: captured=%s, "
+                  "lost=%s, exit %d" % (events, gaps[0]["tick"], gaps[0]["until_tick"], late, noticed, o["captured"],
+                                        o["lost"], rc))
         if new_shm:
             print("note: /dev/shm gained %s during the test (not mapped by this test's processes: another test's)" %
                   sorted(new_shm))

@@ -52,7 +52,7 @@ def test_init(corral, domain):
         out = init_store(corral, ks)
         for f in ["identity_ca.pem", "permissions_ca.pem", "governance.p7s", "ca/identity_ca.key",
                   "ca/permissions_ca.key"] + ["%s/%s" % (n, f) for n in
-                                              ["world", "decision", "target", "inject", "vehicle-1", "vehicle-2", "vehicle-3",
+                                              ["world", "decision", "target", "inject", "observer", "vehicle-1", "vehicle-2", "vehicle-3",
                                                "vehicle-4"] for f in ["cert.pem", "key.pem", "permissions.p7s"]]:
             if not os.path.isfile(os.path.join(ks, f)):
                 fail("security init made no %s:\n%s" % (f, out))
@@ -72,6 +72,9 @@ def test_init(corral, domain):
         wpub = open(os.path.join(ks, "world", "permissions.xml")).read().split("<publish>")[1].split("</publish>")[0]
         if "corral/obs/*" not in wpub or "corral/cmd" in wpub or "corral/decision" in wpub:
             fail("the world publishes the wrong topics: %s" % wpub)
+        opub = open(os.path.join(ks, "observer", "permissions.xml")).read().split("<publish>")[1].split("</publish>")[0]
+        if "corral/status" not in opub or "corral/obs" in opub or "corral/cmd" in opub or "corral/report" in opub:
+            fail("the observer (record, view) publishes the wrong topics: %s" % opub)
         # The certificate subject and the permissions' subject name agree (checked by corral too).
         rc, out = run([corral, "security", "check", ks], 60)
         if rc != 0:
@@ -109,7 +112,7 @@ def test_init(corral, domain):
         rc, out = run([corral, "security", "check", ks], 60)
         if rc != 2 or "does not belong" not in out:
             fail("a key of another identity passed: exit %d: %s" % (rc, out))
-    print("ok: key store made (2 CAs, 8 identities, governance), refuses overwrite, --force, bad args exit 2, "
+    print("ok: key store made (2 CAs, 9 identities, governance), refuses overwrite, --force, bad args exit 2, "
           "tampering caught")
 
 
@@ -164,6 +167,42 @@ class Intruder:
         return json.loads(lines[-1])
 
 
+class Viewer:
+    """`corral view --port 0` on the domain (its URL is its first stdout line)."""
+
+    def __init__(self, corral, domain, label, args):
+        self.label = label
+        self.p = subprocess.Popen([corral, "view", "--domain", str(domain), "--port", "0"] + args,
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.url = None
+
+    def wait_started(self, timeout=60):
+        deadline = time.time() + timeout
+        while time.time() < deadline and self.url is None:
+            line = self.p.stdout.readline()
+            if not line:
+                break
+            if line.startswith("corral view: http://"):
+                self.url = line.split(": ", 1)[1].strip()
+        if self.url is None:
+            self.p.kill()
+            fail("viewer %s did not start:\n%s" % (self.label, self.p.communicate(timeout=20)[1][-2000:]))
+
+    def state(self):
+        import urllib.request
+        with urllib.request.urlopen(self.url + "state", timeout=10) as r:
+            return json.loads(r.read().decode())
+
+    def finish(self):
+        """Its /state, then Ctrl-C: exit 130 expected."""
+        st = self.state()
+        self.p.send_signal(signal.SIGINT)
+        _, err = self.p.communicate(timeout=60)
+        if self.p.returncode != 130:
+            fail("viewer %s exited %d:\n%s" % (self.label, self.p.returncode, err[-2000:]))
+        return st, err
+
+
 def accepted_from(result, prefix):
     """Samples taken from DDS from `prefix`, per process (the world's own and every report)."""
     run_ = result["run"]
@@ -206,10 +245,16 @@ def test_lockstep(corral, domain):
                                                                                "vehicle-1", "--target", "2"], 300)]
         for i in intr:
             i.wait_started()
+        # Observers: a viewer with the key store's `observer` identity follows the run; one
+        # without a certificate sees nothing. The launch records (its recorder: observer).
+        views = [Viewer(corral, domain, "secured", ["--security", ks]), Viewer(corral, domain, "plain", [])]
+        for v in views:
+            v.wait_started()
         sec_dir = os.path.join(d, "secure")
         rc, out = run([corral, "launch", scen, "--clock", "lockstep", "--domain", str(domain), "--security", ks,
-                       "--out", sec_dir, "-q"], 600)
+                       "--record", "--out", sec_dir, "-q"], 600)
         reports = [i.finish() for i in intr]
+        (vs, vs_err), (vp, _) = [v.finish() for v in views]
         if not reports[1]["writers"].get("corral/cmd/2", {}).get("created"):
             fail("the other-CA intruder could not even create its writer: %s" % reports[1])
         if rc != rc_sim:
@@ -243,6 +288,24 @@ def test_lockstep(corral, domain):
             print("ok: intruder %-36s participant %s; writers %s; matched %s; 0 samples accepted by any of %d "
                   "processes" % (i.label, i.prefix, {t: w["created"] for t, w in rep.get("writers", {}).items()},
                                  matched, len(seen)))
+        # The secured observers: the recorder kept the whole run, the viewer followed it.
+        import sqlite3
+        db = sqlite3.connect(os.path.join(sec_dir, "run.db"))
+        truth_ticks = db.execute("SELECT COUNT(DISTINCT tick) FROM truth").fetchone()[0]
+        results = db.execute("SELECT COUNT(*) FROM result").fetchone()[0]
+        db.close()
+        with open(os.path.join(sec_dir, "trajectory.csv")) as f:
+            csv_ticks = len({line.split(",")[0] for line in f.read().splitlines()[1:] if line})
+        if truth_ticks != csv_ticks or results != 1:
+            fail("the secured recorder kept %d ticks of truth (trajectory.csv: %d) and %d results" %
+                 (truth_ticks, csv_ticks, results))
+        if not vs.get("scenario") or not vs.get("frame"):
+            fail("the secured viewer did not follow the run: %s\n%s" % (json.dumps(vs)[:500], vs_err[-1500:]))
+        if vp.get("scenario") or vp.get("frame"):
+            fail("a viewer without a certificate saw the secured run: %s" % json.dumps(vp)[:500])
+        print("ok: secured observers (identity `observer`): the recorder kept %d ticks of truth and the result; the "
+              "secured viewer followed the run (frame at tick %s); a viewer without a certificate saw nothing" %
+              (truth_ticks, vs["frame"].get("tick")))
         hunter = reports[2]
         if hunter["writers"].get("corral/cmd/2", {}).get("created", True):
             fail("hunter 1 was allowed to create a writer on corral/cmd/2: %s" % hunter)

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "common.h"
+#include "dds_options.h"
 #include "corral.h"
 #include "corralPubSubTypes.h"
 #include "corral/bus/inject.h"
@@ -122,11 +123,7 @@ void add_inject(CLI::App& app) {
       "of result.json. Prints the tick it took effect. Exit: 0 applied, 2 bad input or\n"
       "rejected (e.g. tick T already started), 3 no world answered.\n"
       "Example: corral inject --domain 7 --edge 1:2 --delay 0.5 --at 200");
-  cmd->add_option("--domain", a->bus.domain, "DDS domain id of the run (default 0)")->check(CLI::Range(0, 232));
-  cmd->add_option("--profile", a->bus.profile, "Fast DDS XML profiles file (as the run's processes)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--discovery-server", a->bus.discovery_server, "HOST:PORT of a Fast DDS discovery server");
-  cmd->add_option("--security", a->bus.security, "DDS Security key store of the run (identity `inject`; docs/SECURITY.md)");
+  add_dds_options(cmd, a->bus, {"inject", false, true});
   cmd->add_option("--edge", a->edge, "the directed edge FROM:TO");
   cmd->add_flag("--all", a->all, "every edge");
   cmd->add_option("--cut", a->cut, "cut hunter ID off")->check(CLI::Range(1, 1000000));

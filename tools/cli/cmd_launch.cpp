@@ -186,7 +186,8 @@ int launch(LaunchArgs& a) {
   // Bad input is found here, before any process starts or anything is written.
   const Scenario s = load_scenario(a.scenario, a.sets);
   if (!a.clock.empty() && !clock_from_string(a.clock)) throw BadInput("--clock " + a.clock + ": expected realtime or lockstep");
-  if (!a.security.empty()) check_key_store(a.security, s);  // before anything starts
+  if (!a.security.empty())  // before anything starts
+    check_key_store(a.security, s, a.record ? std::vector<std::string>{"observer"} : std::vector<std::string>{});
   if (a.discovery_server == "auto" && !fs::exists("/usr/bin/fast-discovery-server"))
     throw BadInput("--discovery-server auto: /usr/bin/fast-discovery-server is missing (Debian package fastdds-tools)");
   if (a.on_failure != "stop" && a.on_failure != "continue" && a.on_failure != "restart")

@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "common.h"
+#include "dds_options.h"
 #include "corral/bus/bus.h"
 #include "corral/record/db.h"
 #include "corral/record/record.h"
@@ -25,31 +26,6 @@ namespace corral::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-struct BusArgs {
-  int domain = 0;
-  std::string profile;
-  std::string discovery_server;
-  double lease_s = 0;  // 0: the participant's default
-};
-
-void bus_options(CLI::App* cmd, BusArgs& b) {
-  cmd->add_option("--domain", b.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
-  cmd->add_option("--profile", b.profile, "Fast DDS XML profiles file (default: UDP on the loopback only)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--discovery-server", b.discovery_server, "HOST:PORT of a Fast DDS discovery server");
-  cmd->add_option("--lease", b.lease_s, "this participant's DDS lease (s; default 0.6)")->check(CLI::Range(0.2, 600.0));
-}
-
-bus::BusOptions to_bus(const BusArgs& b, const std::string& name) {
-  bus::BusOptions o;
-  o.domain = b.domain;
-  o.profile = b.profile;
-  o.discovery_server = b.discovery_server;
-  if (b.lease_s > 0) o.lease_s = b.lease_s;
-  o.name = name;
-  return o;
-}
 
 template <class F>
 int guarded(F f) {
@@ -110,7 +86,7 @@ int run_plot_script(const std::vector<std::string>& args) {
 void add_record(CLI::App& app) {
   {
     struct A {
-      BusArgs b;
+      bus::BusOptions b;
       std::string out;
       int startup_s = 60;
       int commit_ms = 100;
@@ -125,7 +101,7 @@ void add_record(CLI::App& app) {
         "arrived every 100 ms, and ends once the world's result is in (or on Ctrl-C, keeping\n"
         "everything received). Query it with sqlite3 or pandas; schema: docs/RECORDING.md.\n"
         "`corral launch --record` runs this for you. Exit: 0, 2 bad input, 3 fault, 130 signal.");
-    bus_options(cmd, a->b);
+    add_dds_options(cmd, a->b, {"observer", false, true});
     cmd->add_option("--out", a->out, "database file to create (default: runs/record-<time>.db)");
     cmd->add_option("--startup-timeout", a->startup_s, "seconds to wait for a world (default 60)")
         ->check(CLI::Range(1, 86400));
@@ -138,7 +114,8 @@ void add_record(CLI::App& app) {
       install_signal_handlers();
       record::RecordArgs r;
       r.nice = a->nice;
-      r.bus = to_bus(a->b, "corral recorder");
+      r.bus = a->b;
+      r.bus.name = "corral recorder";
       r.out = a->out;
       if (r.out.empty()) {
         char stamp[32];
@@ -156,7 +133,7 @@ void add_record(CLI::App& app) {
   }
   {
     struct A {
-      BusArgs b;
+      bus::BusOptions b;
       std::string db;
       double rate = 1.0;
     };
@@ -169,11 +146,12 @@ void add_record(CLI::App& app) {
     cmd->add_option("RUN.db", a->db, "a recording (corral record, corral launch --record)")->required();
     cmd->add_option("--rate", a->rate, "times the recorded sim time (default 1; 0: as fast as possible)")
         ->check(CLI::Range(0.0, 10000.0));
-    bus_options(cmd, a->b);
+    add_dds_options(cmd, a->b, {"", false, true});  // no --security: a replay is a plain domain (docs/SECURITY.md)
     cmd->callback([a] {
       install_signal_handlers();
       record::ReplayArgs r;
-      r.bus = to_bus(a->b, "corral replay");
+      r.bus = a->b;
+      r.bus.name = "corral replay";
       r.db = a->db;
       r.rate = a->rate;
       r.progress = stderr_is_tty();

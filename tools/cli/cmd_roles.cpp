@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "common.h"
+#include "dds_options.h"
 #include "corral/bus/process.h"
 
 namespace corral::cli {
@@ -23,21 +24,7 @@ void common_options(CLI::App* cmd, RoleArgs& r, bool world) {
   cmd->add_option("--scenario", r.p.scenario,
                   world ? "scenario YAML file (default: the compiled-in paper-5.2)"
                         : "scenario YAML file; must be the one the world loaded (default: take the world's)");
-  cmd->add_option("--domain", r.p.bus.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
-  cmd->add_option("--profile", r.p.bus.profile,
-                  "Fast DDS XML profiles file whose default participant profile is used\n"
-                  "(shipped ones: deploy/dds/; default: UDP on the loopback only)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--discovery-server", r.p.bus.discovery_server,
-                  "HOST:PORT of a Fast DDS discovery server (`fastdds discovery -i 0 -l HOST -p PORT`)");
-  cmd->add_option("--security", r.p.bus.security,
-                  "DDS Security key store made by `corral security init DIR`: turns on the builtin\n"
-                  "PKI-DH, Access-Permissions and AES-GCM-GMAC plugins with this process's identity\n"
-                  "(docs/SECURITY.md); security asked for and not active is an error (exit 2)");
-  cmd->add_option("--lease", r.p.bus.lease_s,
-                  "this participant's DDS lease (s): how soon the others notice it died (default 0.6;\n"
-                  "`corral launch` passes 3 in lockstep, where the world's own bookkeeping decides)")
-      ->check(CLI::Range(0.2, 600.0));
+  add_dds_options(cmd, r.p.bus, {"", true, true});
   cmd->add_option("--startup-timeout", r.startup_s, "seconds to wait for the other processes (default 60)")
       ->check(CLI::Range(1, 3600));
   cmd->add_option("--stall-timeout", r.stall_s, "lockstep: seconds without progress before a fault (default 30)")

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -21,6 +22,7 @@
 #include "corral.h"
 #include "corralPubSubTypes.h"
 #include "corral/bus/bus.h"
+#include "corral/bus/fleet.h"
 #include "corral/bus/security.h"
 
 namespace corral::cli {
@@ -59,6 +61,13 @@ std::vector<Identity> identities(const Scenario& s) {
   v.push_back({"inject",
                {"corral/inject", "corral/status", "corral/report"},
                {"corral/scenario", "corral/control"}});
+  // `corral record` and `corral view` (and `launch --record`'s recorder): they read every
+  // topic of a run and write only their status (the world waits for a recorder's ready).
+  v.push_back({"observer",
+               {"corral/status"},
+               {"corral/scenario", "corral/control", "corral/status", "corral/report", "corral/truth",
+                "corral/decision", "corral/clock", "corral/fleet", "corral/obs/*", "corral/cmd/*", "corral/state/*",
+                "corral/contract/*"}});
   // Hunter k writes only its own command and state.
   for (int id : s.hunter_ids()) {
     const std::string k = std::to_string(id);
@@ -70,6 +79,9 @@ std::vector<Identity> identities(const Scenario& s) {
   }
   return v;
 }
+
+/// The identities of tools rather than of the run's processes (checked when used).
+bool is_tool_identity(const std::string& name) { return name == "inject" || name == "observer"; }
 
 std::string xml_escape(const std::string& s) {
   std::string o;
@@ -366,7 +378,7 @@ int intrude(const IntrudeArgs& a) {
   auto obs_w = try_writer([&](const std::string& t) { return p->writer<ObservationMsg, ObservationMsgPubSubType>(t); }, obs_t);
   std::unique_ptr<bus::Reader<ObservationMsg>> obs_r;
   try {
-    obs_r = p->reader<ObservationMsg, ObservationMsgPubSubType>(obs_read_t);
+    obs_r = p->reader<ObservationMsg, ObservationMsgPubSubType>(obs_read_t, bus::observer_qos(64));
   } catch (const bus::BusError&) {
     out["readers"][obs_read_t] = {{"created", false}};
   }
@@ -414,13 +426,14 @@ int intrude(const IntrudeArgs& a) {
 
 }  // namespace
 
-void check_key_store(const std::string& dir, const Scenario& s, bool with_inject) {
+void check_key_store(const std::string& dir, const Scenario& s, const std::vector<std::string>& tools) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     throw BadInput("--security " + dir + ": no such key store (make one with `corral security init " + dir + "`)");
   try {
     for (const auto& id : identities(s))
-      if (with_inject || id.name != "inject") sec::precheck(sec::files_for(dir, id.name));
+      if (!is_tool_identity(id.name) || std::find(tools.begin(), tools.end(), id.name) != tools.end())
+        sec::precheck(sec::files_for(dir, id.name));
   } catch (const bus::BusError& e) {
     throw BadInput(std::string("--security ") + dir + ": " + e.what());
   }
@@ -475,7 +488,7 @@ void add_security(CLI::App& app) {
     cmd->add_option("--scenario", *scen, "scenario (default: the compiled-in paper-5.2)")->check(CLI::ExistingFile);
     cmd->callback([=] {
       const Scenario s = load_scenario(*scen, {});
-      check_key_store(*dir, s, true);
+      check_key_store(*dir, s, {"inject", "observer"});
       std::printf("corral security check: %s: %zu identities verified\n", dir->c_str(), identities(s).size());
       g_exit = kOk;
     });

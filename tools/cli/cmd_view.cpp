@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "common.h"
+#include "dds_options.h"
 #include "corral/view/view.h"
 
 namespace corral::cli {
@@ -11,9 +12,6 @@ namespace corral::cli {
 void add_view(CLI::App& app) {
   struct A {
     view::ViewArgs v;
-    int domain = 0;
-    std::string profile;
-    std::string discovery_server;
   };
   auto a = std::make_shared<A>();
   auto* cmd = app.add_subcommand(
@@ -24,17 +22,12 @@ void add_view(CLI::App& app) {
       "circle, the links coloured by their current delay, the stage and fuzzy strengths, sim\n"
       "time and capture status; drag to pan, wheel to zoom. Follows a live run or a\n"
       "`corral replay`, and the next run on the domain. Runs until Ctrl-C (exit 130).");
-  cmd->add_option("--domain", a->domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
+  add_dds_options(cmd, a->v.bus, {"observer", false, true});
   cmd->add_option("--port", a->v.port, "TCP port (default 8765; 0: any free port, printed)")->check(CLI::Range(0, 65535));
   cmd->add_option("--bind", a->v.bind, "listen address (default 127.0.0.1: this host only)");
   cmd->add_option("--frame-ms", a->v.frame_ms, "milliseconds between frames sent (default 33)")->check(CLI::Range(5, 10000));
-  cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file")->check(CLI::ExistingFile);
-  cmd->add_option("--discovery-server", a->discovery_server, "HOST:PORT of a Fast DDS discovery server");
   cmd->callback([a] {
     install_signal_handlers();
-    a->v.bus.domain = a->domain;
-    a->v.bus.profile = a->profile;
-    a->v.bus.discovery_server = a->discovery_server;
     a->v.stop = &g_stop;
     try {
       g_exit = view::run_view(a->v);

@@ -41,10 +41,11 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 /// A fresh output folder: `out` when given (created), else runs/NAME-YYYYmmdd-HHMMSS.
 std::string make_out_dir(const std::string& out, const std::string& name);
 
-/// Every identity a launch of `s` starts (and `inject`, the operator's, when asked),
-/// checked in the key store DIR (cmd_security.cpp).
+/// Every identity a launch of `s` starts, and the tools' identities named in `tools`
+/// (`inject`, the operator's; `observer`, of record and view), checked in the key store
+/// DIR (cmd_security.cpp).
 /// @throws BadInput naming the file and what is wrong.
-void check_key_store(const std::string& dir, const Scenario& s, bool with_inject = false);
+void check_key_store(const std::string& dir, const Scenario& s, const std::vector<std::string>& tools = {});
 
 /// True when standard error is a terminal (progress bars).
 bool stderr_is_tty();

@@ -23,6 +23,7 @@
 #include "corral.h"
 #include "corralPubSubTypes.h"
 #include "corral/agents/apf.h"
+#include "corral/bus/fleet.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
 #include "corral/common/topology.h"
@@ -378,8 +379,8 @@ int run_view(const ViewArgs& a) {
   bus::Participant p(bo);
   using namespace msg;
   auto scen_r = p.reader<ScenarioMsg, ScenarioMsgPubSubType>(bus::kScenarioTopic, {true, 1});
-  auto truth_r = p.reader<TruthMsg, TruthMsgPubSubType>(bus::kTruthTopic, {true, 64});
-  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(bus::kDecisionTopic, {true, 64});
+  auto truth_r = p.reader<TruthMsg, TruthMsgPubSubType>(bus::kTruthTopic, bus::observer_qos(64));
+  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(bus::kDecisionTopic, bus::observer_qos(64));
   auto ctl_r = p.reader<ControlMsg, ControlMsgPubSubType>(bus::kControlTopic, {true, 1});
   auto rep_r = p.reader<ReportMsg, ReportMsgPubSubType>(bus::kReportTopic, {true, 256});
   bus::CloseGuard guard{p};
@@ -401,6 +402,9 @@ int run_view(const ViewArgs& a) {
     p.signal().wait_until(steady_clock::now() + milliseconds(10), [&] { return a.stop->load(); });
     sc.clear();
     scen_r->drain(sc);
+    // A secured view that hears a world must have authenticated it (a misspelled plugin
+    // would have matched it in the clear): a start-up error, exit 2 (docs/SECURITY.md).
+    if (!sc.empty()) p.verify_authenticated();
     for (const auto& m : sc) {
       if (model.ready() && m.run_id() == model.run_id()) continue;
       try {

@@ -86,17 +86,17 @@ int run_world(const ProcessArgs& a) {
   const std::size_t nv = vs.size();
   std::vector<std::unique_ptr<Writer<ObservationMsg>>> obs_w(nv);
   std::vector<std::unique_ptr<Reader<WheelCommandMsg>>> cmd_r(nv);
-  const double deadline_s = topic_deadline_s(rs);  // the same on both sides (fleet.h)
+  // Per-tick topics: the same QoS on both sides (fleet.h tick_topic_qos).
   for (std::size_t i = 0; i < nv; ++i) {
-    obs_w[i] = p.writer<ObservationMsg, ObservationMsgPubSubType>(obs_topic(vs[i].id), {true, kTickTopicDepth, deadline_s});
-    cmd_r[i] = p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(vs[i].id), {true, 64, deadline_s});
+    obs_w[i] = p.writer<ObservationMsg, ObservationMsgPubSubType>(obs_topic(vs[i].id), tick_topic_qos(rs, kTickTopicDepth));
+    cmd_r[i] = p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(vs[i].id), tick_topic_qos(rs, 64));
   }
-  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256, deadline_s});
+  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, tick_topic_qos(rs, 256));
   auto fleet_w = p.writer<FleetMsg, FleetMsgPubSubType>(kFleetTopic, {true, 64});
   auto clock_w = p.writer<ClockMsg, ClockMsgPubSubType>(kClockTopic, {false, 8});
   // Ground truth and the result, for recorders and viewers (docs/RECORDING.md); no
   // process of the run reads them, and a writer without readers costs next to nothing.
-  auto truth_w = p.writer<TruthMsg, TruthMsgPubSubType>(kTruthTopic, {true, kTickTopicDepth});
+  auto truth_w = p.writer<TruthMsg, TruthMsgPubSubType>(kTruthTopic, tick_topic_qos(rs, kTickTopicDepth));
   auto result_w = p.writer<ReportMsg, ReportMsgPubSubType>(kReportTopic, {true, 256});
   CloseGuard guard{p};
   ses.publish_settings(rs, a.scenario.empty() ? "(compiled-in default)" : a.scenario, source_text);
@@ -345,6 +345,8 @@ int run_world(const ProcessArgs& a) {
     }
   };
   std::vector<WheelCommand> last_cmd_zero(nv);
+  std::int64_t tick_started_ns = 0;  // steady clock, when tick k's observations went out
+  constexpr std::int64_t kOverdueBeforePidCheck_ns = 100'000'000;
   // Declares lost / rejoined hunters at tick k; returns true when one changed.
   auto check_fleet = [&](std::int64_t k, bool mid_tick) {
     drain_status();
@@ -370,15 +372,23 @@ int run_world(const ProcessArgs& a) {
       }
       if (!topo.live(id) || !seen[i]) continue;
       const bool unmatched = cmd_r[i]->matched() < 1;
-      const bool dead = unmatched || cmd_r[i]->alive() < 1;
+      // Liveliness only in realtime (tick_topic_qos). In lockstep: the lease, or a command
+      // overdue by 100 ms (wait_all looks again at least that often) from a process
+      // that is gone (this host only: a remote one is the lease's to tell).
+      const bool overdue = lockstep && mid_tick && !pending[i].count(k) &&
+                           steady_ns() - tick_started_ns > kOverdueBeforePidCheck_ns;
+      const bool dead = unmatched || overdue || (!lockstep && cmd_r[i]->alive() < 1);
       if (!dead) continue;
       if (lockstep) {
         const StatusMsg* st = vehicle_status(id);
         if (!st || !process_gone(st->pid(), st->host())) continue;
       }
-      const std::int64_t since = std::max(cmd_r[i]->lost_at_ns(), cmd_r[i]->unmatched_at_ns());
+      std::int64_t since = std::max(cmd_r[i]->lost_at_ns(), cmd_r[i]->unmatched_at_ns());
+      if (overdue && !unmatched) since = tick_started_ns;
       const double detect_ms = since > 0 ? static_cast<double>(steady_ns() - since) * 1e-6 : 0.0;
-      const std::string why = unmatched ? "participant lease expired" : "liveliness lost";
+      const std::string why = unmatched ? "participant lease expired"
+                              : overdue ? "its process is gone (command overdue)"
+                                        : "liveliness lost";
       EventSpec e;
       e.kind = EventKind::kill;
       e.hunter = id;
@@ -480,6 +490,7 @@ int run_world(const ProcessArgs& a) {
     }
     // Each live vehicle gets its observation.
     const std::int64_t sent = wall_ns();
+    tick_started_ns = steady_ns();
     for (std::size_t i = 0; i < nv; ++i) {
       have[i] = 0;
       cmd_ptr[i] = nullptr;

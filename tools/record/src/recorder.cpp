@@ -18,6 +18,7 @@
 
 #include "corral.h"
 #include "corralPubSubTypes.h"
+#include "corral/bus/fleet.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
 #include "corral/record/db.h"
@@ -103,9 +104,9 @@ int run_record(const RecordArgs& a) {
   r.control = p.reader<ControlMsg, ControlMsgPubSubType>(bus::kControlTopic, {true, 1});
   r.status = p.reader<StatusMsg, StatusMsgPubSubType>(bus::kStatusTopic, {true, 256});
   r.report = p.reader<ReportMsg, ReportMsgPubSubType>(bus::kReportTopic, {true, 256});
-  r.truth = p.reader<TruthMsg, TruthMsgPubSubType>(bus::kTruthTopic, {true, bus::kTickTopicDepth});
-  r.decision = p.reader<DecisionMsg, DecisionMsgPubSubType>(bus::kDecisionTopic, {true, bus::kTickTopicDepth});
-  r.clock = p.reader<ClockMsg, ClockMsgPubSubType>(bus::kClockTopic, {false, 64});
+  r.truth = p.reader<TruthMsg, TruthMsgPubSubType>(bus::kTruthTopic, bus::observer_qos(bus::kTickTopicDepth));
+  r.decision = p.reader<DecisionMsg, DecisionMsgPubSubType>(bus::kDecisionTopic, bus::observer_qos(bus::kTickTopicDepth));
+  r.clock = p.reader<ClockMsg, ClockMsgPubSubType>(bus::kClockTopic, {false, 64, 0.0, false});
   bus::CloseGuard guard{p};
   r.control->set_stamped(true);
   r.status->set_stamped(true);
@@ -132,9 +133,9 @@ int run_record(const RecordArgs& a) {
   std::vector<int> ids{0};
   for (int id : s.hunter_ids()) ids.push_back(id);
   for (int id : ids) {
-    r.obs.push_back(p.reader<ObservationMsg, ObservationMsgPubSubType>(bus::obs_topic(id), {true, bus::kTickTopicDepth}));
-    r.cmd.push_back(p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(bus::cmd_topic(id), {true, bus::kTickTopicDepth}));
-    if (id != 0) r.state.push_back(p.reader<SharedStateMsg, SharedStateMsgPubSubType>(bus::state_topic(id), {true, bus::kTickTopicDepth}));
+    r.obs.push_back(p.reader<ObservationMsg, ObservationMsgPubSubType>(bus::obs_topic(id), bus::observer_qos(bus::kTickTopicDepth)));
+    r.cmd.push_back(p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(bus::cmd_topic(id), bus::observer_qos(bus::kTickTopicDepth)));
+    if (id != 0) r.state.push_back(p.reader<SharedStateMsg, SharedStateMsgPubSubType>(bus::state_topic(id), bus::observer_qos(bus::kTickTopicDepth)));
   }
   for (auto& x : r.obs) x->set_stamped(true);
   for (auto& x : r.cmd) x->set_stamped(true);

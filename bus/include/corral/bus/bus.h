@@ -77,6 +77,10 @@ struct TopicQos {
   /// Deadline period (s) set on the writer and on the reader alike (a deadline on the
   /// reader only breaks matching); 0: none (topics written once, not periodically).
   double deadline_s = 0.0;
+  /// AUTOMATIC liveliness with lease kLivelinessLease_s on both sides. Off: an infinite
+  /// lease, which the per-tick topics of a lockstep run take (fleet.h tick_topic_qos)
+  /// and the observers' readers ask for (it matches writers with or without).
+  bool liveliness = true;
 };
 
 /// Steady clock in ns (for detection times within one process).

@@ -7,7 +7,9 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "corral.h"
 #include "corral/bus/session.h"
@@ -26,6 +28,18 @@ EventSpec fleet_event(const msg::FleetMsg& m);
 /// lockstep, where no tick has a wall-clock length.
 double topic_deadline_s(const RunSettings& rs);
 
+/// The QoS of a per-tick topic (observations, commands, states, decisions, contract
+/// packets, truth) in a run: durable, `depth` deep, with the deadline above and, in
+/// realtime only, liveliness. In lockstep a sample is waited for anyway and a dead
+/// process is the world's to declare (its pid gone, or its participant's lease): the
+/// liveliness bookkeeping of every sample (a timer restarted on both sides) would only
+/// cost (docs/FAULTS.md).
+TopicQos tick_topic_qos(const RunSettings& rs, int depth);
+
+/// The QoS of an observer's reader (recorder, viewer) of a per-tick topic: no deadline,
+/// no liveliness asked for, so that it matches the writers of either clock mode.
+inline TopicQos observer_qos(int depth) { return {true, depth, 0.0, false}; }
+
 /// True when process `pid` no longer runs (gone or a zombie). On another host than this
 /// one it cannot be told: false.
 bool process_gone(int pid, const std::string& host);
@@ -43,6 +57,27 @@ class SupervisorLink {
  private:
   bool send(const std::string& line);
   int fd_;
+};
+
+/// The writers of a process's inputs that went silent (DDS liveliness lost, or their
+/// participant's lease ended), as its main loop noticed them: per sender, the wall-clock
+/// time (ms since the epoch) of each loss as the reader's listener saw it. Reported under
+/// `run.processes.ROLE.went_silent`, so that a run across hosts says when each neighbour
+/// noticed a cut link (the hosts' clocks are compared under `run.clock_offset_ms`).
+class SilenceLog {
+ public:
+  /// `gone` is the reader's count of losses (Reader::gone()), `gone_at_steady_ns` the
+  /// steady-clock time of the last one (Reader::gone_at_ns()). True, and recorded, when
+  /// the count rose since the last call for `sender`; `noticed_ms` is then how long ago
+  /// the listener saw it.
+  bool update(int sender, long gone, std::int64_t gone_at_steady_ns, double* noticed_ms = nullptr);
+  bool empty() const { return at_wall_ms_.empty(); }
+  /// {"ID": [wall ms, ...], ...} as JSON text.
+  std::string json() const;
+
+ private:
+  std::map<int, long> seen_;
+  std::map<int, std::vector<double>> at_wall_ms_;
 };
 
 }  // namespace corral::bus
