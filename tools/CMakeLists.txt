@@ -20,6 +20,12 @@ target_include_directories(corral_sim PUBLIC
 target_link_libraries(corral_sim PUBLIC corral_world_core corral_agents_core
   corral_decision_core corral_scenario nlohmann_json::nlohmann_json Threads::Threads)
 
+# gettid and SO_SNDTIMEO answered without the kernel (cli/syscall_shim.cpp): an object
+# library, so that its symbols are in every executable that links it (a static library's
+# object would be left out, since nothing references it by name).
+add_library(corral_syscall_shim OBJECT cli/syscall_shim.cpp)
+target_link_libraries(corral_syscall_shim PUBLIC ${CMAKE_DL_LIBS} Threads::Threads)
+
 add_executable(corral
   cli/main.cpp
   cli/cmd_sim.cpp
@@ -34,7 +40,7 @@ add_executable(corral
   cli/cmd_scenario.cpp
   cli/cmd_security.cpp
   cli/dds_options.cpp)
-target_link_libraries(corral PRIVATE corral_sim corral_scenario)
+target_link_libraries(corral PRIVATE corral_sim corral_scenario corral_syscall_shim)
 target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}"
   CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS corral RUNTIME DESTINATION bin)

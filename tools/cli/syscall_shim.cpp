@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file syscall_shim.cpp
+/// Two system calls that Debian's Fast DDS 2.9.1 makes per sample and whose answer corral
+/// knows without entering the kernel (docs/BENCHMARKS.md, "What a tick costs"):
+///
+/// - `syscall(SYS_gettid)`: the library is built with assertions on (its PDP.cpp:1140
+///   assertion is what aborts processes, docs/FAULTS.md), and the assertions of its
+///   WriterProxy ask for the calling thread's id, about 230 times per lockstep tick of the
+///   default scenario; each call costs about 1 us in this machine's virtualised kernel.
+///   A thread's id never changes: it is asked once per thread and kept (reset in a forked
+///   child, whose only thread is new).
+/// - `setsockopt(SO_SNDTIMEO)` with a timeval whose microseconds are out of range: the
+///   library sets a send timeout before every datagram, mostly with such a value, which
+///   the kernel refuses with EDOM; the same answer is given here without the call.
+///
+/// Both are defined in the corral executable, which comes first in symbol lookup, so the
+/// shared libraries' calls land here; every other call goes on to the C library unchanged.
+#include <dlfcn.h>
+#include <errno.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <sys/socket.h>
+#include <sys/syscall.h>
+#include <sys/time.h>
+#include <unistd.h>
+
+namespace {
+
+using SyscallFn = long (*)(long, ...);
+using SetsockoptFn = int (*)(int, int, int, const void*, socklen_t);
+
+SyscallFn next_syscall() {
+  static const auto f = reinterpret_cast<SyscallFn>(dlsym(RTLD_NEXT, "syscall"));
+  return f;
+}
+
+SetsockoptFn next_setsockopt() {
+  static const auto f = reinterpret_cast<SetsockoptFn>(dlsym(RTLD_NEXT, "setsockopt"));
+  return f;
+}
+
+thread_local long t_tid = 0;
+
+struct ForgetTidInChild {
+  ForgetTidInChild() { pthread_atfork(nullptr, nullptr, [] { t_tid = 0; }); }
+} forget_tid_in_child;
+
+}  // namespace
+
+extern "C" long syscall(long number, ...) {
+  if (number == SYS_gettid) {
+    if (t_tid == 0) t_tid = next_syscall()(SYS_gettid);
+    return t_tid;
+  }
+  // Every system call takes at most six register-sized arguments (x86-64 and AArch64
+  // Linux ABIs): pass six on, whatever this one uses.
+  va_list ap;
+  va_start(ap, number);
+  long a[6];
+  for (long& x : a) x = va_arg(ap, long);
+  va_end(ap);
+  return next_syscall()(number, a[0], a[1], a[2], a[3], a[4], a[5]);
+}
+
+extern "C" int setsockopt(int fd, int level, int name, const void* value, socklen_t len) {
+  if (level == SOL_SOCKET && name == SO_SNDTIMEO && value && len >= sizeof(timeval)) {
+    const auto* tv = static_cast<const timeval*>(value);
+    if (tv->tv_usec < 0 || tv->tv_usec >= 1000000) {  // the kernel's sock_set_timeout check
+      errno = EDOM;
+      return -1;
+    }
+  }
+  return next_setsockopt()(fd, level, name, value, len);
+}
