@@ -139,6 +139,8 @@ def main():
     dom += 1
     m = re.search(r"round trip ([0-9.]+) us .*lockstep ([0-9.]+) ticks/s .*period ([0-9.]+) round trips", out)
     rtt, tps, ratio = (float(m.group(1)), float(m.group(2)), float(m.group(3))) if m else (float("nan"),) * 3
+    mb = re.search(r"bare ([0-9]+)-responder loop ([0-9.]+) us = ([0-9.]+) round trips", out)
+    bare_n, bare_us, bare_ratio = (int(mb.group(1)), float(mb.group(2)), float(mb.group(3))) if mb else (0, float("nan"), float("nan"))
 
     sizes = [4, 16] if a.quick else [4, 16, 64]
     realtime = []
@@ -187,6 +189,7 @@ def main():
     L.append("| oracle (`corral bench-sim`, paper-5.2, one core) | %.2f M hunter-steps/s |" % (oracle / 1e6))
     L.append("| lockstep (`corral bench-lockstep`, paper-5.2, 7 processes) | %.0f ticks/s |" % tps)
     L.append("| raw Fast DDS ping-pong round trip, same run | %.1f us (a lockstep tick = %.2f round trips) |" % (rtt, ratio))
+    L.append("| bare %d-responder lockstep loop, same run | %.1f us = %.2f round trips |" % (bare_n, bare_us, bare_ratio))
     L.append("")
     L.append("Realtime control loop (generated scenarios, dt 0.1 s = 10 Hz, `corral launch --clock realtime "
              "--discovery-server auto --nice -20`); latency = the world writes an observation until that tick's "
