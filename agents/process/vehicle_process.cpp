@@ -396,7 +396,7 @@ int run_vehicle(const ProcessArgs& a) {
   };
   auto watch_decision = [&] {
     if (!silent.update(0, dec_r->gone(), dec_r->gone_at_ns())) return;
-    log_line(who, "the decision went silent (liveliness lost); keeping its last stage and slot");
+    log_line(who, "the decision went silent (liveliness lost or lease expired); keeping its last stage and slot");
   };
 
   auto deadline = [&] { return steady_clock::now() + a.stall_timeout; };

@@ -73,7 +73,7 @@ void set_fault_qos(dds::LivelinessQosPolicy& l, dds::DeadlineQosPolicy& d, const
 /// Payloads sized to each sample and reused (not the default: preallocated at the type's
 /// bound, which for an unbounded sequence fastddsgen puts at 100 elements, about 9 KB per
 /// observation): a kTickTopicDepth-deep history filled that way page-faulted in tens of
-/// megabytes per writer during a run, a quarter of a lockstep tick's CPU (docs/BENCHMARKS.md).
+/// megabytes per writer during a run, a fifth of a lockstep run's CPU (docs/BENCHMARKS.md).
 constexpr auto kPayloadMemory = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
 
 /// The participant profile of an XML profiles file that corral uses: the one marked

@@ -17,6 +17,7 @@ Usage: security_it.py CORRAL_BIN TEST DOMAIN [ARGS...]
              also a test: both capture
 Every child is reaped; waits are on events (a line, an exit) with bounded timeouts.
 """
+import atexit
 import json
 import os
 import shutil
@@ -172,9 +173,18 @@ class Viewer:
 
     def __init__(self, corral, domain, label, args):
         self.label = label
+        # stderr to a file: nobody reads it while the run goes on, and a full pipe would
+        # block the viewer.
+        self.err = tempfile.TemporaryFile(mode="w+")
         self.p = subprocess.Popen([corral, "view", "--domain", str(domain), "--port", "0"] + args,
-                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                                  stdout=subprocess.PIPE, stderr=self.err, text=True)
         self.url = None
+        atexit.register(self.kill)  # a failed check elsewhere must not leave it running
+
+    def kill(self):
+        if self.p.poll() is None:
+            self.p.kill()
+            self.p.wait(timeout=20)
 
     def wait_started(self, timeout=60):
         deadline = time.time() + timeout
@@ -186,7 +196,12 @@ class Viewer:
                 self.url = line.split(": ", 1)[1].strip()
         if self.url is None:
             self.p.kill()
-            fail("viewer %s did not start:\n%s" % (self.label, self.p.communicate(timeout=20)[1][-2000:]))
+            self.p.wait(timeout=20)
+            fail("viewer %s did not start:\n%s" % (self.label, self.stderr()[-2000:]))
+
+    def stderr(self):
+        self.err.seek(0)
+        return self.err.read()
 
     def state(self):
         import urllib.request
@@ -197,7 +212,8 @@ class Viewer:
         """Its /state, then Ctrl-C: exit 130 expected."""
         st = self.state()
         self.p.send_signal(signal.SIGINT)
-        _, err = self.p.communicate(timeout=60)
+        self.p.communicate(timeout=60)
+        err = self.stderr()
         if self.p.returncode != 130:
             fail("viewer %s exited %d:\n%s" % (self.label, self.p.returncode, err[-2000:]))
         return st, err

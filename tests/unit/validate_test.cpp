@@ -2,9 +2,11 @@
 // The sample validation every handler applies (bus/validate.h): what passes, what is
 // dropped and why.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <limits>
 
+#include "corral/bus/fleet.h"
 #include "corral/bus/validate.h"
 #include "corral/scenario/loader.h"
 
@@ -133,3 +135,26 @@ TEST_F(ValidateTest, CountsBySourceAndReason) {
 
 }  // namespace
 }  // namespace corral::bus
+
+// SilenceLog (fleet.h): one entry per rise of a reader's loss count, at the listener's time.
+TEST(SilenceLog, RecordsEachLossOnceWithItsWallTime) {
+  using corral::bus::SilenceLog;
+  SilenceLog log;
+  EXPECT_TRUE(log.empty());
+  const std::int64_t now = corral::bus::steady_ns();
+  EXPECT_FALSE(log.update(3, 0, 0));  // nothing lost yet
+  double ms = -1;
+  EXPECT_TRUE(log.update(3, 1, now - 250'000'000, &ms));
+  EXPECT_GE(ms, 250.0);
+  EXPECT_LT(ms, 5000.0);
+  EXPECT_FALSE(log.update(3, 1, now));  // the same loss, seen again
+  EXPECT_TRUE(log.update(0, 1, now));   // another sender (the decision)
+  EXPECT_TRUE(log.update(3, 2, now));   // a second loss of 3
+  const auto j = nlohmann::json::parse(log.json());
+  ASSERT_EQ(j.size(), 2u);
+  ASSERT_EQ(j["3"].size(), 2u);
+  ASSERT_EQ(j["0"].size(), 1u);
+  const double wall_now = static_cast<double>(corral::bus::wall_ns()) * 1e-6;
+  EXPECT_NEAR(j["3"][0].get<double>(), wall_now - 250.0, 2000.0);
+  EXPECT_LT(j["3"][0].get<double>(), j["3"][1].get<double>());
+}
