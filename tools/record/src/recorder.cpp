@@ -9,6 +9,7 @@
 // never blocks on a slow reader), and no process of the run waits for the recorder
 // after tick 0 (docs/BENCHMARKS.md measures it).
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <cinttypes>
 #include <cmath>
@@ -93,11 +94,18 @@ int run_record(const RecordArgs& a) {
     if (!parent.empty() && !fs::is_directory(parent))
       throw bus::BusError(a.out + ": folder " + parent.string() + " does not exist", true);
   }
-  // An observer yields the CPU to the control loop: it only buffers more when it lags
-  // (the writers keep kTickTopicDepth samples).
-  if (a.nice > 0) ::setpriority(PRIO_PROCESS, 0, std::min(19, ::getpriority(PRIO_PROCESS, 0) + a.nice));
   bus::Session ses(a.bus, "recorder", -1);
   bus::Participant& p = ses.participant();
+  // An observer yields the CPU to the control loop: it only buffers more when it lags
+  // (the writers keep kTickTopicDepth samples). Only this thread (the database work):
+  // Fast DDS's threads, made above, keep their priority, because Fast DDS 2.9.1 races
+  // when a participant leaves while its lease timer fires (PDP.cpp:1140, docs/FAULTS.md),
+  // and a starved receive thread holding the discovery lock for a whole time slice when
+  // the run's processes leave together made that race likely (seen in CI).
+  if (a.nice > 0) {
+    const auto self = static_cast<id_t>(::gettid());
+    ::setpriority(PRIO_PROCESS, self, std::min(19, ::getpriority(PRIO_PROCESS, self) + a.nice));
+  }
   Readers r;
   // Our own scenario reader, for the fields RunSettings leaves out.
   auto scen_r = p.reader<ScenarioMsg, ScenarioMsgPubSubType>(bus::kScenarioTopic, {true, 1});
