@@ -7,8 +7,11 @@
 #include <fastrtps/utils/IPLocator.h>
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <netdb.h>
 #include <netinet/in.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -99,7 +102,21 @@ std::string default_participant_profile(const std::string& path) {
 
 }  // namespace
 
-Participant::Participant(const BusOptions& opt) {
+std::string domain_lock_path(int domain) { return "/tmp/corral-domain-" + std::to_string(domain) + ".lock"; }
+
+DomainClaim::DomainClaim(int domain) {
+  fd_ = ::open(domain_lock_path(domain).c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+  if (fd_ >= 0 && ::flock(fd_, LOCK_SH | LOCK_NB) != 0) {  // a launcher holds it for its run
+    ::close(fd_);
+    fd_ = -1;
+  }
+}
+
+DomainClaim::~DomainClaim() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+Participant::Participant(const BusOptions& opt) : claim_(opt.domain) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos q;
   if (!opt.profile.empty()) {

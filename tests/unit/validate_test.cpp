@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // The sample validation every handler applies (bus/validate.h): what passes, what is
 // dropped and why.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include <limits>
@@ -157,4 +160,25 @@ TEST(SilenceLog, RecordsEachLossOnceWithItsWallTime) {
   const double wall_now = static_cast<double>(corral::bus::wall_ns()) * 1e-6;
   EXPECT_NEAR(j["3"][0].get<double>(), wall_now - 250.0, 2000.0);
   EXPECT_LT(j["3"][0].get<double>(), j["3"][1].get<double>());
+}
+
+// DomainClaim (bus.h): while a participant's claim lives, a launcher cannot take the domain.
+TEST(DomainClaim, KeepsALauncherOffTheDomain) {
+  const int domain = 232;
+  const std::string path = corral::bus::domain_lock_path(domain);
+  auto launcher_can_take = [&] {
+    const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+    if (fd < 0) return false;
+    const bool ok = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+    ::close(fd);
+    return ok;
+  };
+  ASSERT_TRUE(launcher_can_take()) << path << " is held by another process";
+  {
+    corral::bus::DomainClaim claim(domain);
+    EXPECT_FALSE(launcher_can_take());
+    corral::bus::DomainClaim second(domain);  // shared: a second participant on the domain
+    EXPECT_FALSE(launcher_can_take());
+  }
+  EXPECT_TRUE(launcher_can_take());
 }

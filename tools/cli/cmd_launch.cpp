@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "common.h"
+#include "corral/bus/bus.h"
 
 namespace corral::cli {
 
@@ -94,7 +95,7 @@ int pick_domain(int& lock_fd) {
   const int start = 1 + static_cast<int>(::getpid() % 200);
   for (int n = 0; n < 232; ++n) {
     const int d = 1 + (start - 1 + n) % 232;
-    const std::string path = "/tmp/corral-domain-" + std::to_string(d) + ".lock";
+    const std::string path = bus::domain_lock_path(d);  // held shared by every participant on d
     int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
     if (fd < 0) continue;
     if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {

@@ -373,6 +373,26 @@ class Reader : public dds::DataReaderListener {
 };
 
 /// One DomainParticipant with a publisher and a subscriber, its topics and entities.
+/// The lock file that marks DDS domain `domain` as in use on this host
+/// (/tmp/corral-domain-D.lock). `corral launch` without --domain takes the first one it can
+/// lock exclusively; every corral participant holds a shared lock on its domain's file,
+/// so that a launcher never picks a domain that a process started with an explicit
+/// --domain (a test, another host's launch, a hand-started world) already uses.
+std::string domain_lock_path(int domain);
+
+/// A shared lock on domain_lock_path(domain) for as long as it lives (best effort: none
+/// when the file cannot be made, or a launcher holds it exclusively for this run).
+class DomainClaim {
+ public:
+  explicit DomainClaim(int domain);
+  ~DomainClaim();
+  DomainClaim(const DomainClaim&) = delete;
+  DomainClaim& operator=(const DomainClaim&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 class Participant {
  public:
   explicit Participant(const BusOptions& opt);
@@ -460,6 +480,7 @@ class Participant {
 
   void check_access_control();
 
+  DomainClaim claim_;  // first member: held before the participant exists, released after
   Signal signal_;
   std::unique_ptr<sec::Monitor> monitor_;  // the participant listener; outlives the participant
   bool secure_ = false;
