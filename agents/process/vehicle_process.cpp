@@ -196,14 +196,8 @@ int run_vehicle(const ProcessArgs& a) {
   std::vector<FleetMsg> fleet_in;
   std::function<void(const EventSpec&, std::int64_t)> apply_one;
   auto drain_fleet = [&] {
-    fleet_in.clear();
-    fleet_r->drain(fleet_in);
+    take_fleet(*fleet_r, rules, drops, fleet_in);
     for (const auto& m : fleet_in) {
-      if (const Drop why = rules.fleet(m.vid(), m.kind() == kFleetLost || m.kind() == kFleetRejoined, m.tick_k());
-          why != Drop::ok) {
-        drops.add(kFleetTopic, why);
-        continue;
-      }
       const EventSpec e = fleet_event(m);
       if (m.vid() == a.id && m.kind() == kFleetLost && announced) {
         // Declared lost while running: announce again, to rejoin with empty memory.
@@ -219,12 +213,8 @@ int run_vehicle(const ProcessArgs& a) {
   };
   SilenceLog silent;  // neighbours (and the decision, id 0) that went silent
   auto watch_neighbours = [&] {
-    for (const auto& e : in) {  // an injected edge adds a reader (inject.h)
-      double ms = 0;
-      if (!silent.update(e.from, e.reader->gone(), e.reader->gone_at_ns(), &ms)) continue;
-      log_line(who, "neighbour hunter " + std::to_string(e.from) + " went silent (liveliness lost or lease expired, noticed " +
-                        std::to_string(static_cast<int>(ms)) + " ms ago)");
-    }
+    for (const auto& e : in)  // an injected edge adds a reader (inject.h)
+      silent.watch(e.from, *e.reader, who, "neighbour hunter " + std::to_string(e.from));
   };
 
   auto drain = [&] {

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "corral/bus/bus.h"
+#include "corral/bus/process.h"
 
 namespace corral::bus {
 
@@ -67,6 +68,24 @@ bool SilenceLog::update(int sender, long gone, std::int64_t gone_at_steady_ns, d
   at_wall_ms_[sender].push_back(static_cast<double>(wall_ns() - ago_ns) * 1e-6);
   if (noticed_ms) *noticed_ms = static_cast<double>(ago_ns) * 1e-6;
   return true;
+}
+
+void SilenceLog::log_silent(const std::string& who, const std::string& name, double noticed_ms) {
+  log_line(who, name + " went silent (liveliness lost or lease expired, noticed " +
+                    std::to_string(static_cast<int>(noticed_ms)) + " ms ago)");
+}
+
+void take_fleet(Reader<msg::FleetMsg>& r, const SampleRules& rules, DropCounts& drops, std::vector<msg::FleetMsg>& out) {
+  out.clear();
+  r.drain(out);
+  out.erase(std::remove_if(out.begin(), out.end(),
+                           [&](const msg::FleetMsg& m) {
+                             const Drop why = rules.fleet(
+                                 m.vid(), m.kind() == kFleetLost || m.kind() == kFleetRejoined, m.tick_k());
+                             if (why != Drop::ok) drops.add(kFleetTopic, why);
+                             return why != Drop::ok;
+                           }),
+            out.end());
 }
 
 std::string SilenceLog::json() const {

@@ -95,20 +95,9 @@ int run_decision(const ProcessArgs& a) {
   };
   SilenceLog silent;
   auto drain_fleet = [&] {
-    for (const auto& e : in) {
-      double ms = 0;
-      if (!silent.update(e.id, e.reader->gone(), e.reader->gone_at_ns(), &ms)) continue;
-      log_line(who, "hunter " + std::to_string(e.id) + " went silent (liveliness lost or lease expired, noticed " +
-                        std::to_string(static_cast<int>(ms)) + " ms ago)");
-    }
-    fleet_in.clear();
-    fleet_r->drain(fleet_in);
+    for (const auto& e : in) silent.watch(e.id, *e.reader, who, "hunter " + std::to_string(e.id));
+    take_fleet(*fleet_r, rules, drops, fleet_in);
     for (const auto& m : fleet_in) {
-      if (const Drop why = rules.fleet(m.vid(), m.kind() == kFleetLost || m.kind() == kFleetRejoined, m.tick_k());
-          why != Drop::ok) {
-        drops.add(kFleetTopic, why);
-        continue;
-      }
       log_line(who, std::string("hunter ") + std::to_string(m.vid()) +
                         (m.kind() == kFleetLost ? " lost" : " rejoined") + " at tick " + std::to_string(m.tick_k()) +
                         ": slots re-assigned over the live hunters");

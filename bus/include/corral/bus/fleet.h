@@ -13,6 +13,7 @@
 
 #include "corral.h"
 #include "corral/bus/session.h"
+#include "corral/bus/validate.h"
 #include "corral/common/scenario.h"
 
 namespace corral::bus {
@@ -22,6 +23,11 @@ enum FleetKind : int { kFleetLost = 1, kFleetRejoined = 2 };
 /// A FleetMsg as the event every process applies at its tick: lost -> kill, rejoined ->
 /// revive (hunting-model.md section 2: a revived hunter starts with empty memory).
 EventSpec fleet_event(const msg::FleetMsg& m);
+
+/// Moves the FleetMsgs that `r` has received into `out` (cleared first), dropping and
+/// counting in `drops` those SampleRules::fleet refuses (unknown hunter, unknown kind, a
+/// tick that goes back).
+void take_fleet(Reader<msg::FleetMsg>& r, const SampleRules& rules, DropCounts& drops, std::vector<msg::FleetMsg>& out);
 
 /// The deadline (s) of the periodic topics (observations, commands, states, decisions),
 /// the same on every writer and reader: 5 wall-clock ticks, at least 0.25 s; 0 (none) in
@@ -71,11 +77,19 @@ class SilenceLog {
   /// the count rose since the last call for `sender`; `noticed_ms` is then how long ago
   /// the listener saw it.
   bool update(int sender, long gone, std::int64_t gone_at_steady_ns, double* noticed_ms = nullptr);
+  /// update() from `reader`'s counters; on a new loss logs "WHO: NAME went silent (...)".
+  template <class R>
+  void watch(int sender, const R& reader, const std::string& who, const std::string& name) {
+    double ms = 0;
+    if (update(sender, reader.gone(), reader.gone_at_ns(), &ms))
+      log_silent(who, name, ms);
+  }
   bool empty() const { return at_wall_ms_.empty(); }
   /// {"ID": [wall ms, ...], ...} as JSON text.
   std::string json() const;
 
  private:
+  static void log_silent(const std::string& who, const std::string& name, double noticed_ms);
   std::map<int, long> seen_;
   std::map<int, std::vector<double>> at_wall_ms_;
 };
