@@ -45,6 +45,20 @@ add_subdirectory(bus)
 add_subdirectory(tools)
 add_subdirectory(bench)
 
+# The model's cores are small and called across library boundaries every tick (World,
+# Hunter, Decision from run_oracle and from the processes alike): link-time optimisation
+# of those libraries only. It changes no floating-point result (no contraction, no fast
+# math: each operation is the same IEEE operation wherever it is inlined).
+include(CheckIPOSupported)
+check_ipo_supported(RESULT corral_ipo_ok OUTPUT corral_ipo_why LANGUAGES CXX)
+option(CORRAL_LTO "Link-time optimisation of the model's core libraries" ON)
+if(CORRAL_LTO AND corral_ipo_ok)
+  set_property(TARGET corral_common_core corral_world_core corral_agents_core corral_decision_core corral_sim
+               PROPERTY INTERPROCEDURAL_OPTIMIZATION ON)
+elseif(CORRAL_LTO)
+  message(STATUS "corral: no link-time optimisation (${corral_ipo_why})")
+endif()
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

@@ -131,8 +131,8 @@ def main():
 
     progress("oracle step rate (bench-sim)")
     rc, out = sh([corral, "bench-sim", "--seconds", "1" if a.quick else "3"])
-    m = re.search(r"([0-9.e+]+) hunter-steps/s", out)
-    oracle = float(m.group(1)) if m else float("nan")
+    m = re.search(r"CPU time: +[0-9.]+ s +([0-9.]+) M hunter-steps/s", out)
+    oracle = float(m.group(1)) * 1e6 if m else float("nan")
 
     progress("lockstep ticks/s and ping-pong (bench-lockstep)")
     rc, out = sh([corral, "bench-lockstep", "--repeats", "1" if a.quick else "3", "--domain", str(dom)])

@@ -51,14 +51,14 @@ Decision::Decision(const Scenario& s)
     if (ids_[k] >= 0) index_of_[static_cast<std::size_t>(ids_[k])] = static_cast<int>(k);
 }
 
-void Decision::Pending::push(const SharedState& st) {
+void Decision::Pending::push(const Reported& r) {
   if (size_ == buf_.size()) {
-    std::vector<SharedState> grown(std::max<std::size_t>(4, 2 * buf_.size()));
+    std::vector<Reported> grown(std::max<std::size_t>(4, 2 * buf_.size()));
     for (std::size_t i = 0; i < size_; ++i) grown[i] = buf_[(head_ + i) & (buf_.size() - 1)];
     buf_.swap(grown);
     head_ = 0;
   }
-  buf_[(head_ + size_) & (buf_.size() - 1)] = st;
+  buf_[(head_ + size_) & (buf_.size() - 1)] = r;
   ++size_;
 }
 
@@ -70,14 +70,20 @@ int Decision::slot_index(int id) const {
 void Decision::receive(const SharedState& st) {
   const int k = slot_index(st.id);
   if (k < 0) return;
-  pending_[k].push(st);
+  Reported r;
+  r.tick = st.tick;
+  r.position = st.pose.position();
+  r.valid = true;
+  r.has_estimate = st.estimate.has_value();
+  if (r.has_estimate) r.estimate = *st.estimate;
+  pending_[k].push(r);
 }
 
 void Decision::forget(int id) {
   const int k = slot_index(id);
   if (k < 0) return;
   pending_[k].clear();
-  current_[k].reset();
+  current_[k] = Reported{};
 }
 
 const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& live_ids) {
@@ -85,7 +91,7 @@ const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& liv
   for (std::size_t h = 0; h < ids_.size(); ++h) {
     Pending& q = pending_[h];
     while (!q.empty() && q.front().tick <= usable) {
-      if (!current_[h] || q.front().tick > current_[h]->tick) current_[h] = q.front();
+      if (!current_[h].valid || q.front().tick > current_[h].tick) current_[h] = q.front();
       q.pop();
     }
   }
@@ -97,11 +103,11 @@ const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& liv
   out_.mu.clear();
   const TargetEstimate* team = nullptr;  // the newest estimate, copied once below
   for (int id : live_ids) {
-    const auto& cur = current_[slot_index(id)];
+    const Reported& cur = current_[slot_index(id)];
     double d = kInf;  // no state or no estimate: "far" (section 3)
-    if (cur && cur->estimate) {
-      d = (cur->pose.position() - cur->estimate->position).norm();
-      if (!team || newer(*cur->estimate, *team)) team = &*cur->estimate;
+    if (cur.valid && cur.has_estimate) {
+      d = (cur.position - cur.estimate.position).norm();
+      if (!team || newer(cur.estimate, *team)) team = &cur.estimate;
     }
     out_.distance_m.push_back(d);
   }
@@ -129,8 +135,8 @@ const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& liv
       std::vector<SlotHunter>& hunters = hunters_scratch_;
       hunters.clear();
       for (int id : live_ids) {
-        const auto& cur = current_[slot_index(id)];
-        hunters.push_back({id, cur.has_value(), cur ? cur->pose.position() : Vec2(0, 0)});
+        const Reported& cur = current_[slot_index(id)];
+        hunters.push_back({id, cur.valid, cur.valid ? cur.position : Vec2(0, 0)});
       }
       planner_.assign(target, hunters, k);
     } else {

@@ -242,11 +242,11 @@ void add_bench_sim(CLI::App& app) {
     }
     const double cpu = thread_cpu_s() - cpu0;
     std::printf("bench-sim %s: %lld runs, %lld hunter-steps (%zu hunters, %zu obstacles)\n"
-                "  one core, CPU time:  %.3f s  %.3g hunter-steps/s\n"
-                "  wall time:          %.3f s  %.3g hunter-steps/s (%.0f %% of the core was ours)\n",
+                "  one core, CPU time:  %.3f s  %.2f M hunter-steps/s\n"
+                "  wall time:          %.3f s  %.2f M hunter-steps/s (%.0f %% of the core was ours)\n",
                 s.name.c_str(), static_cast<long long>(runs), static_cast<long long>(steps),
-                s.hunters.size(), s.obstacles.size(), cpu, static_cast<double>(steps) / cpu, wall,
-                static_cast<double>(steps) / wall, 100.0 * cpu / wall);
+                s.hunters.size(), s.obstacles.size(), cpu, 1e-6 * static_cast<double>(steps) / cpu, wall,
+                1e-6 * static_cast<double>(steps) / wall, 100.0 * cpu / wall);
     g_exit = kOk;
   });
 }

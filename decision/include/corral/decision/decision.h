@@ -67,25 +67,35 @@ class Decision {
   std::int64_t d_dec_;
   std::vector<int> ids_;                             // all hunter ids, id order
   std::vector<int> index_of_;                        // id -> slot in ids_, -1 when none
+  /// What the decision reads of a shared state (section 3: the reported position and
+  /// target estimate), held without std::optional so that queueing and taking it are
+  /// plain copies (they run for every hunter and tick).
+  struct Reported {
+    std::int64_t tick = 0;
+    Vec2 position{0, 0};
+    bool valid = false;         // false: no state of this hunter yet
+    bool has_estimate = false;  // false: `estimate` is unset
+    TargetEstimate estimate;
+  };
   /// States in flight on one hunter's link, oldest first: a ring that doubles when full,
   /// so a steady run neither allocates nor shifts states (it holds one or two).
   class Pending {
    public:
     bool empty() const { return size_ == 0; }
-    const SharedState& front() const { return buf_[head_]; }
+    const Reported& front() const { return buf_[head_]; }
     void pop() {
       head_ = (head_ + 1) & (buf_.size() - 1);
       --size_;
     }
-    void push(const SharedState& st);
+    void push(const Reported& r);
     void clear() { head_ = size_ = 0; }
 
    private:
-    std::vector<SharedState> buf_;  // size 0 or a power of two
+    std::vector<Reported> buf_;  // size 0 or a power of two
     std::size_t head_ = 0, size_ = 0;
   };
   std::vector<Pending> pending_;                     // by hunter slot
-  std::vector<std::optional<SharedState>> current_;  // newest usable
+  std::vector<Reported> current_;                    // newest usable (valid: one is)
   SlotPlanner planner_;
   DecisionOutput out_;
   std::vector<SlotHunter> hunters_scratch_;
