@@ -131,8 +131,9 @@ def main():
 
     progress("oracle step rate (bench-sim)")
     rc, out = sh([corral, "bench-sim", "--seconds", "1" if a.quick else "3"])
-    m = re.search(r"CPU time: +[0-9.]+ s +([0-9.]+) M hunter-steps/s", out)
-    oracle = float(m.group(1)) * 1e6 if m else float("nan")
+    # Two measurements: the scenario as given, then its randomized trials.
+    rates = [float(x) * 1e6 for x in re.findall(r"CPU time: +[0-9.]+ s +([0-9.]+) M hunter-steps/s", out)]
+    oracle_given, oracle = (rates + [float("nan")] * 2)[:2]
 
     progress("lockstep ticks/s and ping-pong (bench-lockstep)")
     rc, out = sh([corral, "bench-lockstep", "--repeats", "1" if a.quick else "3", "--domain", str(dom)])
@@ -186,7 +187,8 @@ def main():
     L.append("")
     L.append("| benchmark | figure |")
     L.append("|---|---|")
-    L.append("| oracle (`corral bench-sim`, paper-5.2, one core) | %.2f M hunter-steps/s |" % (oracle / 1e6))
+    L.append("| oracle (`corral bench-sim`, paper-5.2 as given, one core) | %.2f M hunter-steps/s |" % (oracle_given / 1e6))
+    L.append("| oracle (`corral bench-sim`, paper-5.2's randomized trials, one core) | %.2f M hunter-steps/s |" % (oracle / 1e6))
     L.append("| lockstep (`corral bench-lockstep`, paper-5.2, 7 processes) | %.0f ticks/s |" % tps)
     L.append("| raw Fast DDS ping-pong round trip, same run | %.1f us (a lockstep tick = %.2f round trips) |" % (rtt, ratio))
     L.append("| bare %d-responder lockstep loop, same run | %.1f us = %.2f round trips |" % (bare_n, bare_us, bare_ratio))

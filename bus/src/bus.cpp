@@ -73,17 +73,18 @@ void set_fault_qos(dds::LivelinessQosPolicy& l, dds::DeadlineQosPolicy& d, const
   l.announcement_period = eprosima::fastrtps::Duration_t(kLivelinessAnnounce_s);
 }
 
+/// How long a reliable writer ignores a reader's NACK for a sample it has just sent. Fast
+/// DDS's default (0) fires the suppression timer of the reader proxy at once, for every
+/// sample and matched reader: one wake-up of the participant's event thread per delivery,
+/// over half of the futex calls and 30 % of the context switches of a lockstep tick
+/// (docs/BENCHMARKS.md). With 20 ms the timer is armed at most once per 20 ms per reader;
+/// a lost sample is repaired at the next periodic heartbeat (100 ms) either way.
+constexpr std::uint32_t kNackSuppression_ns = 20000000;
+
 /// Payloads sized to each sample and reused (not the default: preallocated at the type's
 /// bound, which for an unbounded sequence fastddsgen puts at 100 elements, about 9 KB per
 /// observation): a kTickTopicDepth-deep history filled that way page-faulted in tens of
 /// megabytes per writer during a run, a fifth of a lockstep run's CPU (docs/BENCHMARKS.md).
-/// How long a reliable writer ignores a reader's NACK for a sample it has just sent. Fast
-/// DDS's default (0) fires the suppression timer of the reader proxy at once, for every
-/// sample and matched reader: one wake-up of the participant's event thread per delivery,
-/// a third of the futex calls and a quarter of the context switches of a lockstep tick
-/// (docs/BENCHMARKS.md). With 20 ms the timer is armed at most once per 20 ms per reader;
-/// a lost sample is repaired at the next periodic heartbeat (100 ms) either way.
-constexpr std::uint32_t kNackSuppression_ns = 20000000;
 constexpr auto kPayloadMemory = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
 
 /// The participant profile of an XML profiles file that corral uses: the one marked

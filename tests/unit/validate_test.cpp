@@ -96,11 +96,11 @@ TEST_F(ValidateTest, DecisionDrops) {
   d.ids = {1, 2, 3, 4};
   d.distance_m = {1.0, 2.0, kInf, 3.0};  // infinity: no estimate, allowed
   d.mu.assign(4, decision::Memberships{1.0, 0.0, 0.0});
-  d.slots = {{1, 0.1, {}}, {2, 1.7, {}}};
+  d.slots = {{1, 0.1, decision::slot_direction(0.1)}, {2, 1.7, decision::slot_direction(1.7)}};
   EXPECT_EQ(rules.decision(d, 2), Drop::ok);
   EXPECT_EQ(rules.decision(d, 5), Drop::malformed);  // no such stage
   auto e = d;
-  e.slots.push_back({99, 0.0, {}});
+  e.slots.push_back({99, 0.0, decision::slot_direction(0.0)});
   EXPECT_EQ(rules.decision(e, 2), Drop::unknown_id);
   e = d;
   e.mu.pop_back();

@@ -211,16 +211,17 @@ void add_bench_sim(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "bench-sim",
       "Measure the oracle's simulation step without I/O: hunter-steps per second on one\n"
-      "core, running SCENARIO (default paper-5.2: 4 hunters, 2 obstacles) repeatedly.");
+      "core, running SCENARIO (default paper-5.2: 4 hunters, 2 obstacles) repeatedly as\n"
+      "given, then its first 64 randomized trials (those of `corral sim --trials`) in turn;\n"
+      "--seconds (or --runs) for each.");
   cmd->add_option("SCENARIO", *scenario, "scenario YAML file");
-  cmd->add_option("--seconds", *seconds, "how long to measure (s)")->check(CLI::Range(0.1, 600.0));
+  cmd->add_option("--seconds", *seconds, "how long to measure each of the two (s)")->check(CLI::Range(0.1, 600.0));
   cmd->add_option("--runs", *runs_fixed,
                   "measure exactly N runs instead of a time (a fixed workload, e.g. for\n"
                   "`valgrind --tool=callgrind`, whose instruction counts do not depend on load)")
       ->check(CLI::Range(1LL, 100000000LL));
   cmd->callback([=] {
     const Scenario s = load_scenario(*scenario, {});
-    std::int64_t steps = 0, runs = 0;
     // Two clocks: the wall time of the loop and the CPU time of this thread. On a shared
     // machine the wall time also counts the time other processes held the core; the
     // thread's CPU time is the one-core cost of the runs alone.
@@ -229,24 +230,37 @@ void add_bench_sim(CLI::App& app) {
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
       return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
     };
-    // Warm-up run, then whole randomized runs (set-up included) until the time is spent.
-    (void)sim::run_oracle(s);
-    const auto wall0 = std::chrono::steady_clock::now();
-    const double cpu0 = thread_cpu_s();
-    double wall = 0;
-    while (*runs_fixed > 0 ? runs < *runs_fixed : wall < *seconds) {
-      const auto r = sim::run_oracle(randomized_trial(s, static_cast<int>(runs)));
-      steps += r.stats.hunter_steps;
-      ++runs;
-      wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    }
-    const double cpu = thread_cpu_s() - cpu0;
-    std::printf("bench-sim %s: %lld runs, %lld hunter-steps (%zu hunters, %zu obstacles)\n"
-                "  one core, CPU time:  %.3f s  %.2f M hunter-steps/s\n"
-                "  wall time:          %.3f s  %.2f M hunter-steps/s (%.0f %% of the core was ours)\n",
-                s.name.c_str(), static_cast<long long>(runs), static_cast<long long>(steps),
-                s.hunters.size(), s.obstacles.size(), cpu, 1e-6 * static_cast<double>(steps) / cpu, wall,
-                1e-6 * static_cast<double>(steps) / wall, 100.0 * cpu / wall);
+    // Whole runs (each with its set-up) until the time is spent, cycling through `set`.
+    const auto measure = [&](const char* label, const std::vector<Scenario>& set) {
+      (void)sim::run_oracle(set.front());  // warm-up
+      std::int64_t steps = 0, runs = 0;
+      const auto wall0 = std::chrono::steady_clock::now();
+      const double cpu0 = thread_cpu_s();
+      double wall = 0;
+      while (*runs_fixed > 0 ? runs < *runs_fixed : wall < *seconds) {
+        steps += sim::run_oracle(set[static_cast<std::size_t>(runs) % set.size()]).stats.hunter_steps;
+        ++runs;
+        wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+      }
+      const double cpu = thread_cpu_s() - cpu0;
+      std::printf("  %-18s %lld runs, %lld hunter-steps\n"
+                  "    one core, CPU time:  %.3f s  %.2f M hunter-steps/s\n"
+                  "    wall time:          %.3f s  %.2f M hunter-steps/s (%.0f %% of the core was ours)\n",
+                  label, static_cast<long long>(runs), static_cast<long long>(steps), cpu,
+                  1e-6 * static_cast<double>(steps) / cpu, wall, 1e-6 * static_cast<double>(steps) / wall,
+                  100.0 * cpu / wall);
+      std::fflush(stdout);
+    };
+    // The randomized trials of a batch (`corral sim --trials`): the first 64, made before
+    // the clock starts, so that only the simulation is measured.
+    constexpr int kTrialSet = 64;
+    std::vector<Scenario> trials;
+    trials.reserve(kTrialSet);
+    for (int k = 0; k < kTrialSet; ++k) trials.push_back(randomized_trial(s, k));
+    std::printf("bench-sim %s (%zu hunters, %zu obstacles), whole runs without I/O, set-up included:\n",
+                s.name.c_str(), s.hunters.size(), s.obstacles.size());
+    measure("as given:", {s});
+    measure("randomized trials:", trials);
     g_exit = kOk;
   });
 }
