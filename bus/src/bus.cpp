@@ -303,8 +303,12 @@ void Participant::close() {
   participant_ = nullptr;
 }
 
-dds::DataWriterQos Participant::writer_qos(const TopicQos& t) const {
-  dds::DataWriterQos q = publisher_->get_default_datawriter_qos();
+namespace {
+
+/// What a writer and a reader of a topic share: reliable, the topic's durability and
+/// depth (one instance), no data-sharing, payloads sized to the sample, the fault QoS.
+template <class Q>
+void set_topic_qos(Q& q, const TopicQos& t) {
   q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
   q.durability().kind = t.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
@@ -316,28 +320,26 @@ dds::DataWriterQos Participant::writer_qos(const TopicQos& t) const {
   // participant is UDP only).
   q.data_sharing().off();
   q.endpoint().history_memory_policy = kPayloadMemory;
+  set_fault_qos(q.liveliness(), q.deadline(), t);
+}
+
+}  // namespace
+
+dds::DataWriterQos Participant::writer_qos(const TopicQos& t) const {
+  dds::DataWriterQos q = publisher_->get_default_datawriter_qos();
+  set_topic_qos(q, t);
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
   q.reliable_writer_qos().times.nackSupressionDuration = eprosima::fastrtps::Duration_t(0, kNackSuppression_ns);
   // One heartbeat per sample would make every reader answer with an ACKNACK each tick:
   // on a lockstep tick that doubles the packets (and the wake-ups) for nothing, since a
   // lost sample is still repaired by the periodic heartbeat.
   q.reliable_writer_qos().disable_heartbeat_piggyback = true;
-  set_fault_qos(q.liveliness(), q.deadline(), t);
   return q;
 }
 
 dds::DataReaderQos Participant::reader_qos(const TopicQos& t) const {
   dds::DataReaderQos q = subscriber_->get_default_datareader_qos();
-  q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = t.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
-  q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = t.depth;
-  q.resource_limits().max_samples = t.depth;
-  q.resource_limits().max_instances = 1;
-  q.resource_limits().max_samples_per_instance = t.depth;
-  q.data_sharing().off();
-  q.endpoint().history_memory_policy = kPayloadMemory;
-  set_fault_qos(q.liveliness(), q.deadline(), t);
+  set_topic_qos(q, t);
   return q;
 }
 

@@ -14,23 +14,8 @@ import sys
 import tempfile
 import time
 
-OUTCOME_SKIP = {"run"}
-
-
-def fail(msg):
-    print("FAIL: " + msg, flush=True)
-    sys.exit(1)
-
-
-def run(cmd, timeout):
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=timeout)
-    return p.returncode, p.stdout
-
-
-def outcome(path):
-    with open(os.path.join(path, "result.json")) as f:
-        r = json.load(f)
-    return {k: v for k, v in r.items() if k not in OUTCOME_SKIP}, r
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from corral_it import fail, outcome, run  # noqa: E402
 
 
 def effective_tick(text):

@@ -62,50 +62,40 @@ def main():
                 ax2.axhline(pr["tolerance_m"], color="tab:purple", alpha=0.3)
                 ax2.set_ylabel("neighbour: estimate lag v_T tau (m); line: capture tolerance", color="tab:purple")
 
-    fig, ax = plt.subplots(figsize=(8, 5))
-    for label, pts in series.items():
-        xs = [x for x, _ in pts]
+    def figure(name, ylabel, first, legend_loc, draw):
+        """One PNG: `draw(ax, label, points)` per series, then the common axes."""
+        fig, ax = plt.subplots(figsize=(8, 5))
+        for label, pts in series.items():
+            draw(ax, label, pts)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        predictions(ax, first)
+        ax.legend(loc=legend_loc, fontsize=8)
+        ax.set_title(title, fontsize=10)
+        fig.tight_layout()
+        fig.savefig(os.path.join(d, name), dpi=110)
+        plt.close(fig)
+
+    def success(ax, label, pts):
         ys = [p["success_rate"] for _, p in pts]
         lo = [p["success_rate"] - p["wilson95"][0] for _, p in pts]
         hi = [p["wilson95"][1] - p["success_rate"] for _, p in pts]
-        ax.errorbar(xs, ys, yerr=[lo, hi], marker="o", capsize=3, label=label)
-    ax.set_ylim(-0.02, 1.02)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("success rate (captured, no collision), 95 % Wilson")
-    predictions(ax, True)
-    ax.legend(loc="lower left", fontsize=8)
-    ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "success_rate.png"), dpi=110)
-    plt.close(fig)
+        ax.errorbar([x for x, _ in pts], ys, yerr=[lo, hi], marker="o", capsize=3, label=label)
+        ax.set_ylim(-0.02, 1.02)
 
-    fig, ax = plt.subplots(figsize=(8, 5))
-    for label, pts in series.items():
+    def capture_time(ax, label, pts):
         pts = [(x, p) for x, p in pts if p["mean_capture_time_s"] is not None]
         if pts:
             ax.errorbar([x for x, _ in pts], [p["mean_capture_time_s"] for _, p in pts],
                         yerr=[p["sd_capture_time_s"] for _, p in pts], marker="o", capsize=3, label=label)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("capture time of successful trials (s), mean +- sd")
-    predictions(ax, False)
-    ax.legend(loc="upper left", fontsize=8)
-    ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "capture_time.png"), dpi=110)
-    plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(8, 5))
-    for label, pts in series.items():
+    def collisions(ax, label, pts):
         ax.plot([x for x, _ in pts], [p["collisions"] / p["trials"] for _, p in pts], marker="o", label=label)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("collision events per trial")
-    predictions(ax, False)
-    ax.legend(loc="upper left", fontsize=8)
-    ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(os.path.join(d, "collisions.png"), dpi=110)
-    plt.close(fig)
 
+    figure("success_rate.png", "success rate (captured, no collision), 95 % Wilson", True, "lower left", success)
+    figure("capture_time.png", "capture time of successful trials (s), mean +- sd", False, "upper left",
+           capture_time)
+    figure("collisions.png", "collision events per trial", False, "upper left", collisions)
 
 if __name__ == "__main__":
     main()
