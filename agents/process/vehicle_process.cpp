@@ -171,6 +171,11 @@ int run_vehicle(const ProcessArgs& a) {
   std::map<int, long> received_from;    // DDS-level: samples taken per sender
   std::map<int, std::map<std::int64_t, long>> age_hist;  // sender -> age in ticks -> count
   long lost = 0, late = 0;
+  // Realtime: expected samples already counted late (each once, however long it stays
+  // missing), and per sender the newest send tick used (an older sample still expected is
+  // superseded: the hunter keeps the newest state and estimate of each neighbour).
+  Keyed<char> counted_late;
+  std::map<int, std::int64_t> newest_used;
   std::map<int, std::int64_t> forgotten_before;  // sender -> tick of its last kill
   DecisionInbox decisions;
   RuntimeEvents injected;              // corral inject (bus/inject.h)
@@ -486,9 +491,21 @@ int run_vehicle(const ProcessArgs& a) {
       }
       auto b = buffered.find(it->first);
       if (b == buffered.end() || !here(it->first)) {  // realtime: not here yet, counted late, used when it comes
-        ++late;
+        const auto used = newest_used.find(it->first.first);
+        if (used != newest_used.end() && used->second > it->first.second) {
+          // Superseded (it may never come: a tick its sender skipped): no longer expected.
+          counted_late.erase(it->first);
+          it = expected.erase(it);
+          continue;
+        }
+        if (counted_late.emplace(it->first, 1).second) ++late;
         ++it;
         continue;
+      }
+      counted_late.erase(it->first);
+      if (!lockstep) {
+        std::int64_t& n = newest_used.try_emplace(it->first.first, it->first.second).first->second;
+        n = std::max(n, it->first.second);
       }
       hunter->receive(b->second);
       if (contract) {
