@@ -28,7 +28,7 @@ std::vector<int> SlotPlanner::members() const { return members_; }
 
 std::vector<Slot> SlotPlanner::slots() const { return slots_; }
 
-void SlotPlanner::set_offset(double offset) {
+void SlotPlanner::set_offset(double offset, const Vec2* dirs) {
   // The search settles on the same offset tick after tick; the slots are a function of
   // (offset, order) only, so they are kept (the same bits, the sign of zero included).
   if (slots_valid_ && offset == offset_ && std::signbit(offset) == std::signbit(offset_)) return;
@@ -37,8 +37,11 @@ void SlotPlanner::set_offset(double offset) {
   slots_.clear();
   const std::size_t n = order_.size();
   for (std::size_t q = 0; q < n; ++q) {
-    const double phi = wrap_angle(offset_ + 2.0 * kPi * static_cast<double>(q) / static_cast<double>(n));
-    slots_.push_back({order_[q], phi, slot_direction(phi)});
+    const double raw = offset_ + 2.0 * kPi * static_cast<double>(q) / static_cast<double>(n);
+    const double phi = wrap_angle(raw);  // raw itself (the same bits) when within (-pi, pi]
+    // A candidate's direction is slot_direction(raw): the same value when phi is raw.
+    const bool same = dirs && phi == raw && std::signbit(phi) == std::signbit(raw);
+    slots_.push_back({order_[q], phi, same ? dirs[q] : slot_direction(phi)});
   }
   std::sort(slots_.begin(), slots_.end(), [](const Slot& a, const Slot& b) { return a.id < b.id; });
 }
@@ -130,11 +133,11 @@ void SlotPlanner::search_offset(const Vec2& target, std::int64_t k) {
       }
     }
     if (clear) {
-      set_offset(candidate_offset(c));
+      set_offset(candidate_offset(c), dirs);
       return;
     }
   }
-  set_offset(best_fit_);
+  set_offset(best_fit_, candidate_dirs(0));
 }
 
 void SlotPlanner::assign(const Vec2& target, const std::vector<SlotHunter>& hunters,

@@ -28,7 +28,11 @@ inline CosSin cos_sin(double a) {
     double s = 0.0;
     bool used = false;
   };
-  constexpr int kLog2Entries = 6;
+  // Direct-mapped: 256 entries (8 KB per thread), so that the few headings of a tick
+  // seldom share an entry. With 64, lookups of headings already computed that tick missed
+  // 0.7 times per tick of the default scenario's randomized trials (callgrind), each
+  // paying a sincos again; with 256, 0.17 times.
+  constexpr int kLog2Entries = 8;
   thread_local Entry memo[1 << kLog2Entries];
   std::uint64_t bits;
   std::memcpy(&bits, &a, sizeof bits);

@@ -65,7 +65,9 @@ class SlotPlanner {
 
  private:
   bool point_clear(const Vec2& p, std::int64_t k) const;
-  void set_offset(double offset);
+  // `dirs`: the directions of the candidate with this offset, by slot order (the same
+  // angle expression before wrapping), reused where wrapping leaves an angle unchanged.
+  void set_offset(double offset, const Vec2* dirs = nullptr);
   void search_offset(const Vec2& target, std::int64_t k);
   // The search's candidate c (0: the best fit, then +1, -1, +2, ... steps): its offset, and
   // the directions of its n slot points, computed on first use after an assignment.
