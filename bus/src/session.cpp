@@ -181,6 +181,12 @@ bool Session::finished() {
       finish_code_ = m.code();
     }
   }
+  // A vehicle, the target or the decision that hears the finish ends with status 0 (its
+  // role returns so; `corral inject` and the observers decide their own).
+  if (finished_ && !run_over_marked_ && (role_ == "vehicle" || role_ == "target" || role_ == "decision")) {
+    run_over_marked_ = true;
+    mark_run_over(role_ == "vehicle" ? "vehicle " + std::to_string(vid_) : role_, 0);
+  }
   return finished_;
 }
 

@@ -7,9 +7,12 @@
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
+#include <csignal>
+#include <cstdlib>
 #include <limits>
 
 #include "corral/bus/fleet.h"
+#include "corral/bus/process.h"
 #include "corral/bus/validate.h"
 #include "corral/scenario/loader.h"
 
@@ -181,4 +184,24 @@ TEST(DomainClaim, KeepsALauncherOffTheDomain) {
     EXPECT_FALSE(launcher_can_take());
   }
   EXPECT_TRUE(launcher_can_take());
+}
+
+// An abort once the run is over ends the process with the run's status and a line on
+// stderr (Fast DDS 2.9.1's lease-timer race at the end of a run, docs/FAULTS.md); before,
+// an abort stays an abort.
+TEST(RunOver, AnAbortAfterTheRunEndsWithItsStatus) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(std::abort(), ::testing::KilledBySignal(SIGABRT), "");
+  EXPECT_EXIT(
+      {
+        corral::bus::mark_run_over("vehicle 3", 1);
+        std::abort();
+      },
+      ::testing::ExitedWithCode(1), "corral vehicle 3: aborted after its run was over .*exit status 1");
+  EXPECT_EXIT(
+      {
+        corral::bus::mark_run_over("decision", 0);
+        std::abort();
+      },
+      ::testing::ExitedWithCode(0), "corral decision: aborted after its run was over");
 }

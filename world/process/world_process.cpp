@@ -624,6 +624,10 @@ int run_world(const ProcessArgs& a) {
   const double wall_s = duration<double>(steady_clock::now() - t_start).count();
   const int code = fault ? kExitFault : interrupted ? kExitSignal : 0;
   ses.send_finish(k, code, fault ? fault_reason : interrupted ? "interrupted" : "finished");
+  // The status this process returns below (the outcome is complete: finish() only adds
+  // the lost hunters and path lengths), for an abort in Fast DDS while the others leave.
+  mark_run_over(who, fault ? kExitFault : interrupted ? kExitSignal
+                                       : sim::succeeded(tracker.outcome()) ? kExitOk : kExitNotCaptured);
   if (fault) log_line(who, fault_reason);
 
   std::vector<int> lost;
