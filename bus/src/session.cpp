@@ -182,11 +182,10 @@ bool Session::finished() {
     }
   }
   // A vehicle, the target or the decision that hears the finish ends with status 0 (its
-  // role returns so; `corral inject` and the observers decide their own).
-  if (finished_ && !run_over_marked_ && (role_ == "vehicle" || role_ == "target" || role_ == "decision")) {
-    run_over_marked_ = true;
+  // role returns so; `corral inject` and the observers decide their own). Once: a later
+  // call returns at the top.
+  if (finished_ && (role_ == "vehicle" || role_ == "target" || role_ == "decision"))
     mark_run_over(role_ == "vehicle" ? "vehicle " + std::to_string(vid_) : role_, 0);
-  }
   return finished_;
 }
 

@@ -624,10 +624,13 @@ int run_world(const ProcessArgs& a) {
   const double wall_s = duration<double>(steady_clock::now() - t_start).count();
   const int code = fault ? kExitFault : interrupted ? kExitSignal : 0;
   ses.send_finish(k, code, fault ? fault_reason : interrupted ? "interrupted" : "finished");
-  // The status this process returns below (the outcome is complete: finish() only adds
-  // the lost hunters and path lengths), for an abort in Fast DDS while the others leave.
-  mark_run_over(who, fault ? kExitFault : interrupted ? kExitSignal
-                                       : sim::succeeded(tracker.outcome()) ? kExitOk : kExitNotCaptured);
+  // The status this process returns (the outcome is complete: finish() below only adds
+  // the lost hunters and path lengths), known from here on, for an abort in Fast DDS
+  // while the others leave.
+  const int exit_code = fault ? kExitFault
+                        : interrupted ? kExitSignal
+                        : sim::succeeded(tracker.outcome()) ? kExitOk : kExitNotCaptured;
+  mark_run_over(who, exit_code);
   if (fault) log_line(who, fault_reason);
 
   std::vector<int> lost;
@@ -778,9 +781,7 @@ int run_world(const ProcessArgs& a) {
   for (auto& w : obs_w)
     if (w && w->matched() > 0) w->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
   std::this_thread::sleep_for(milliseconds(200));  // the finish reaches everyone
-  if (fault) return kExitFault;
-  if (interrupted) return kExitSignal;
-  return sim::succeeded(o) ? kExitOk : kExitNotCaptured;
+  return exit_code;
 }
 
 }  // namespace corral::bus

@@ -372,7 +372,6 @@ class Reader : public dds::DataReaderListener {
   std::atomic<std::int64_t> lost_at_ns_{0}, unmatched_at_ns_{0}, deadline_at_ns_{0};
 };
 
-/// One DomainParticipant with a publisher and a subscriber, its topics and entities.
 /// The lock file that marks DDS domain `domain` as in use on this host
 /// (/tmp/corral-domain-D.lock). `corral launch` without --domain takes the first one it can
 /// lock exclusively; every corral participant holds a shared lock on its domain's file,
@@ -393,6 +392,7 @@ class DomainClaim {
   int fd_ = -1;
 };
 
+/// One DomainParticipant with a publisher and a subscriber, its topics and entities.
 class Participant {
  public:
   explicit Participant(const BusOptions& opt);

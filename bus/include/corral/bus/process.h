@@ -60,8 +60,9 @@ using Keyed = std::map<std::pair<int, std::int64_t>, T>;
 /// Prints one line to stderr prefixed by the role, e.g. "corral vehicle 3: ...".
 void log_line(const std::string& who, const std::string& text);
 
-/// From now on this process's run is over and its exit status is `code` (Session calls it
-/// when the world's finish arrives, and for the world when it sends it). A SIGABRT after
+/// From now on this process's run is over and its exit status is `code` (Session::finished
+/// calls it for a vehicle, the target and the decision when the world's finish arrives;
+/// the world, once it has sent the finish and knows its status). A SIGABRT after
 /// that ends the process with `code` and one line on stderr instead of a core dump: Fast
 /// DDS 2.9.1 asserts now and then in its remote-participant lease timer while the
 /// participants of a run leave together (PDP.cpp:1140, docs/FAULTS.md), after this

@@ -106,7 +106,6 @@ class Session {
   std::unique_ptr<Reader<msg::ControlMsg>> inject_r_;
   std::vector<msg::ControlMsg> events_;
   bool finished_ = false;
-  bool run_over_marked_ = false;  // mark_run_over() called (process.h)
   std::int64_t finish_tick_ = -1;
   int finish_code_ = 0;
 };
