@@ -125,7 +125,7 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
   const ControllerSpec& c = s_.controller;
   const double b = c.lookahead_m;
   const Vec2 p = obs.pose.position();
-  const CosSin heading = cos_sin(obs.pose.theta);
+  const CosSin& heading = obs.heading;  // the carried pair (MODEL-CHOICES.md, heading direction)
   const double cos_th = heading.c, sin_th = heading.s;
   const Vec2 xi = p + b * Vec2(cos_th, sin_th);
 

@@ -25,6 +25,7 @@ void to_msg(const Observation& o, msg::ObservationMsg& m) {
   m.tick_k(o.tick);
   m.vid(o.id);
   m.pose(pose(o.pose));
+  m.heading_dir(vec(Vec2(o.heading.c, o.heading.s)));
   m.velocity(vec(o.velocity_mps));
   m.target_seen(o.target.has_value());
   m.target_position(vec(o.target ? o.target->position : Vec2(0, 0)));
@@ -52,6 +53,7 @@ void from_msg(const msg::ObservationMsg& m, Observation& o) {
   o.tick = m.tick_k();
   o.id = m.vid();
   o.pose = pose(m.pose());
+  o.heading = CosSin{m.heading_dir().x(), m.heading_dir().y()};
   o.velocity_mps = vec(m.velocity());
   if (m.target_seen())
     o.target = Sighting{vec(m.target_position()), vec(m.target_velocity())};

@@ -55,6 +55,15 @@ bool SampleRules::vec_ok(const Vec2& v, double bound) const {
   return std::fabs(v.x()) <= bound && std::fabs(v.y()) <= bound;
 }
 
+bool SampleRules::heading_matches(double theta, const CosSin& h) {
+  // The carried pair drifts from libm's cos and sin of theta by rounding only (about 1e-16
+  // a tick; kinematics_test bounds it over 10^6 ticks); 1e-6 leaves any run room and still
+  // refuses a pair that belongs to another heading.
+  constexpr double kTolerance = 1e-6;
+  const CosSin ref = cos_sin(theta);
+  return std::fabs(h.c - ref.c) <= kTolerance && std::fabs(h.s - ref.s) <= kTolerance;
+}
+
 Drop SampleRules::tick_ok(std::int64_t k) const { return k < 0 || k > max_tick_ ? Drop::bad_tick : Drop::ok; }
 
 namespace {
@@ -67,8 +76,10 @@ Drop SampleRules::observation(const Observation& o, int topic_id) const {
   if (!is_vehicle(o.id)) return Drop::unknown_id;
   if (o.id != topic_id) return Drop::wrong_sender;
   if (Drop d = tick_ok(o.tick); d != Drop::ok) return d;
-  if (!finite(o.pose) || !finite(o.velocity_mps)) return Drop::non_finite;
+  if (!finite(o.pose) || !finite(o.velocity_mps) || !finite(o.heading.c) || !finite(o.heading.s))
+    return Drop::non_finite;
   if (!pose_ok(o.pose) || !vec_ok(o.velocity_mps, max_speed_)) return Drop::out_of_range;
+  if (!heading_matches(o.pose.theta, o.heading)) return Drop::malformed;
   if (o.target) {
     if (!finite(o.target->position) || !finite(o.target->velocity_mps)) return Drop::non_finite;
     if (!vec_ok(o.target->position, max_coord_) || !vec_ok(o.target->velocity_mps, max_speed_))

@@ -312,7 +312,7 @@ Observation observation(const Vec2& p, const Vec2& v = Vec2(0, 0), bool with_obs
   Observation o;
   o.tick = 10;
   o.id = 1;
-  o.pose = Pose{p.x(), p.y(), 0.0};
+  o.set_pose(Pose{p.x(), p.y(), 0.0});
   o.velocity_mps = v;
   if (with_obstacle) o.obstacles.push_back(SensedObstacle{0, Vec2(0, 0), kRo, v_obs});
   return o;

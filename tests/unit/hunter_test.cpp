@@ -38,7 +38,7 @@ Observation obs(int id, std::int64_t tick, const Pose& pose) {
   Observation o;
   o.tick = tick;
   o.id = id;
-  o.pose = pose;
+  o.set_pose(pose);
   return o;
 }
 

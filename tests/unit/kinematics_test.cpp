@@ -14,17 +14,22 @@
 ///   10^4 additions, observed at most 1.7e-13 relative (straight line, dt = 0.5), so
 ///   1e-12 relative keeps a margin of 6. A naive (v / omega)(sin(theta + omega dt) -
 ///   sin(theta)) form would be off by ~eps v / omega ~ 1e-8 m at omega ~ 4e-9 and fail.
+/// - the carried heading pair against libm's cos and sin of theta after 10^6 steps:
+///   1e-11 (observed 7e-15; a random walk of roundings, see the test).
 /// - hand values: 1e-15 (a few ulp of numbers below 1).
 #include "corral/world/kinematics.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <vector>
 
 #include "corral/agents/apf.h"
+#include "corral/common/heading.h"
 #include "corral/common/rng.h"
 #include "corral/common/types.h"
 
@@ -206,6 +211,48 @@ TEST(IntegrateArc, SmallHalfAngleSeriesIsAsAccurateAsLibm) {
       }
     }
   }
+}
+
+TEST(IntegrateArc, TheCarriedHeadingPairStaysOnTheHeading) {
+  // Given a vehicle driven for 10^6 ticks of 0.05 s (14 hours) with wheel speeds drawn
+  // within the shipped limit (|v_r|, |v_l| <= 0.7 m/s: |omega dt / 2| <= 0.076 rad, the
+  // angle-sum branch throughout). When cos and sin of the heading are carried by
+  // integrate_arc (docs/MODEL-CHOICES.md, heading direction). Then the pair stays within
+  // 1e-11 of libm's cos and sin of the integrated theta, and of unit length to 1e-11: each
+  // step rounds a few times (~1e-16) and the errors add like a random walk (observed
+  // about 1e-14 here; 10^6 errors all of one sign would make 1e-10). The observation's
+  // check (SampleRules::heading_matches) allows 1e-6.
+  const double dt = 0.05;
+  Pose p{0.0, 0.0, 0.4};
+  CosSin h = cos_sin(p.theta);
+  double worst = 0.0, worst_norm = 0.0;
+  for (int k = 0; k < 1000000; ++k) {
+    const rng::Key key = rng::Key(7, "carried heading").with(k);
+    const double vr = 1.4 * rng::uniform(rng::Key(key).with(0)) - 0.7;
+    const double vl = 1.4 * rng::uniform(rng::Key(key).with(1)) - 0.7;
+    p = integrate_arc(p, h, vr, vl, kWheelBase, dt);
+    p.x = p.y = 0.0;  // only the heading matters here
+    const CosSin ref = cos_sin(p.theta);
+    worst = std::max({worst, std::fabs(h.c - ref.c), std::fabs(h.s - ref.s)});
+    worst_norm = std::max(worst_norm, std::fabs(std::hypot(h.c, h.s) - 1.0));
+  }
+  std::printf("carried pair after 10^6 ticks: worst %.3g from libm, worst |norm - 1| %.3g\n", worst, worst_norm);
+  EXPECT_GT(worst, 0.0);  // it is carried, not recomputed
+  EXPECT_LE(worst, 1e-11);
+  EXPECT_LE(worst_norm, 1e-11);
+  // A turn beyond 0.125 rad in one tick takes libm's pair of the new heading.
+  p = integrate_arc(p, h, 3.0, -3.0, kWheelBase, dt);  // |half| = 0.65 rad
+  EXPECT_EQ(h.c, std::cos(p.theta));
+  EXPECT_EQ(h.s, std::sin(p.theta));
+  // And the step from a pose alone takes libm's pair of its theta: the same result as
+  // carrying that pair in.
+  const Pose a{1.0, 2.0, 0.7};
+  CosSin ha = cos_sin(a.theta);
+  const Pose q1 = integrate_arc(a, ha, 0.6, 0.3, kWheelBase, dt);
+  const Pose q2 = integrate_arc(a, 0.6, 0.3, kWheelBase, dt);
+  EXPECT_EQ(q1.x, q2.x);
+  EXPECT_EQ(q1.y, q2.y);
+  EXPECT_EQ(q1.theta, q2.theta);
 }
 
 TEST(IntegrateArc, ThetaIsWrappedIntoHalfOpenInterval) {

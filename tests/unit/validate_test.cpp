@@ -28,7 +28,7 @@ struct ValidateTest : ::testing::Test {
     Observation o;
     o.tick = 3;
     o.id = 1;
-    o.pose = Pose{1.0, 2.0, 0.5};
+    o.set_pose(Pose{1.0, 2.0, 0.5});
     return o;
   }
   SharedState state() const {
@@ -66,6 +66,20 @@ TEST_F(ValidateTest, ObservationDrops) {
   o = obs();
   o.obstacles.push_back(SensedObstacle{7, Vec2(0, 0), 0.5, Vec2(0, 0)});  // paper-5.2 has 2
   EXPECT_EQ(rules.observation(o, 1), Drop::unknown_id);
+  // The heading pair (MODEL-CHOICES.md, heading direction): finite, and cos and sin of theta.
+  o = obs();
+  o.heading.s = kNaN;
+  EXPECT_EQ(rules.observation(o, 1), Drop::non_finite);
+  o = Observation{};  // a pair never set is NaN
+  o.id = 1;
+  o.pose = Pose{1.0, 2.0, 0.5};
+  EXPECT_EQ(rules.observation(o, 1), Drop::non_finite);
+  o = obs();
+  o.heading = cos_sin(0.5 + 1e-3);  // another heading's pair
+  EXPECT_EQ(rules.observation(o, 1), Drop::malformed);
+  o = obs();
+  o.heading.c += 1e-12;  // rounding drift of a long run: accepted
+  EXPECT_EQ(rules.observation(o, 1), Drop::ok);
 }
 
 TEST_F(ValidateTest, CommandDrops) {

@@ -399,7 +399,7 @@ Observation target_obs(const Vec2& p, double theta = 0.0) {
   Observation o;
   o.tick = 3;
   o.id = kTargetId;
-  o.pose = Pose{p.x(), p.y(), theta};
+  o.set_pose(Pose{p.x(), p.y(), theta});
   return o;
 }
 

@@ -37,25 +37,33 @@ inline void small_sinc_cos(double a, double& sinc_a, double& cos_a) {
 
 Pose integrate_arc(const Pose& p, double v_r_mps, double v_l_mps, double wheel_base_m,
                    double dt_s) {
+  CosSin h = cos_sin(p.theta);
+  return integrate_arc(p, h, v_r_mps, v_l_mps, wheel_base_m, dt_s);
+}
+
+Pose integrate_arc(const Pose& p, CosSin& h, double v_r_mps, double v_l_mps, double wheel_base_m,
+                   double dt_s) {
   const double v = 0.5 * (v_r_mps + v_l_mps);           // Eq 2
   const double omega = (v_r_mps - v_l_mps) / wheel_base_m;  // Eq 2
   const double half = 0.5 * omega * dt_s;
   double c, s, sinc_half;
   if (std::fabs(half) <= kSmallHalf) {
     // The usual step (|omega dt / 2| is at most omega_max dt / 2): cos and sin of
-    // theta + half by the angle sum, from cos and sin of theta itself, which this tick's
-    // observation of the vehicle asked for already (heading.h memo), and a short series
-    // for the half angle. No trigonometric call. (docs/MODEL-CHOICES.md: arc step.)
-    const CosSin h = cos_sin(p.theta);
+    // theta + half by the angle sum from the carried pair of theta and a short series for
+    // the half angle, and the new heading's pair by the same turn once more. No
+    // trigonometric call. (docs/MODEL-CHOICES.md: arc step, heading direction.)
     double cos_half;
     small_sinc_cos(half, sinc_half, cos_half);
     const double sin_half = half * sinc_half;
     c = h.c * cos_half - h.s * sin_half;
     s = h.s * cos_half + h.c * sin_half;
+    h = CosSin{c * cos_half - s * sin_half, s * cos_half + c * sin_half};
   } else {
-    const CosSin heading = cos_sin(p.theta + half);
-    c = heading.c;
-    s = heading.s;
+    // A turn beyond 0.125 rad in one tick (not with the shipped limits): libm's cos and
+    // sin of theta + half, and the new heading's pair from libm too (set below).
+    const CosSin mid = cos_sin(p.theta + half);
+    c = mid.c;
+    s = mid.s;
     sinc_half = sinc(half);
   }
   const double chord = v * dt_s * sinc_half;
@@ -63,6 +71,7 @@ Pose integrate_arc(const Pose& p, double v_r_mps, double v_l_mps, double wheel_b
   q.x = p.x + chord * c;
   q.y = p.y + chord * s;
   q.theta = wrap_angle(p.theta + omega * dt_s);
+  if (!(std::fabs(half) <= kSmallHalf)) h = cos_sin(q.theta);
   return q;
 }
 

@@ -57,7 +57,7 @@ double consensus_disagreement(const World& w, const Topology& topo,
     const int idx = w.index_of(slot.id);
     if (idx <= 0) continue;
     const Pose& p = w.vehicles()[idx].pose;
-    const CosSin heading = cos_sin(p.theta);  // the hunter's own step asked for it already
+    const CosSin heading = w.vehicles()[idx].heading;  // the carried pair, as the hunter's own step uses it
     const Vec2 xi(p.x + b * heading.c, p.y + b * heading.s);
     xhat[idx] = xi - (target + R * slot.dir);
     has[idx] = 1;

@@ -66,7 +66,7 @@ Vec2 TargetBehaviour::desired_velocity(const Observation& obs) {
 
 WheelCommand TargetBehaviour::step(const Observation& obs) {
   const Vec2 u = desired_velocity(obs);
-  const CosSin heading = cos_sin(obs.pose.theta);  // = planar_to_wheels(u, theta, ...)
+  const CosSin& heading = obs.heading;  // the carried pair (MODEL-CHOICES.md, heading direction)
   const auto w = agents::planar_to_wheels(u, heading.c, heading.s, s_.controller.lookahead_m,
                                           s_.vehicle.wheel_base_m, s_.vehicle.max_wheel_speed_mps,
                                           s_.vehicle.max_turn_rate_radps,

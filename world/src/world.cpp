@@ -16,6 +16,7 @@ World::World(const Scenario& s) : s_(s) {
   t.pose = s.target.pose;
   t.pose.theta = wrap_angle(t.pose.theta);
   t.prev = t.pose;
+  t.heading = cos_sin(t.pose.theta);  // libm once; carried from here (Vehicle::heading)
   t.radius_m = s.vehicle.radius_m;
   vehicles_.push_back(t);
   std::vector<HunterSpec> hs = s.hunters;
@@ -27,6 +28,7 @@ World::World(const Scenario& s) : s_(s) {
     v.pose = h.pose;
     v.pose.theta = wrap_angle(v.pose.theta);
     v.prev = v.pose;
+    v.heading = cos_sin(v.pose.theta);
     v.radius_m = s.vehicle.radius_m;
     vehicles_.push_back(v);
     max_id = std::max(max_id, h.id);
@@ -90,7 +92,12 @@ enum : int { kNoiseX = 0, kNoiseY = 1, kNoiseTheta = 2, kNoiseSightX = 3, kNoise
   out.pose = me.pose;
   out.pose.x += noise(id, id, kNoiseX, nz.position_m);
   out.pose.y += noise(id, id, kNoiseY, nz.position_m);
-  if (nz.heading_rad > 0.0) out.pose.theta = wrap_angle(out.pose.theta + noise(id, id, kNoiseTheta, nz.heading_rad));
+  out.heading = me.heading;
+  if (nz.heading_rad > 0.0) {
+    // A sensed heading has its own pair: libm's (docs/MODEL-CHOICES.md, heading direction).
+    out.pose.theta = wrap_angle(out.pose.theta + noise(id, id, kNoiseTheta, nz.heading_rad));
+    out.heading = cos_sin(out.pose.theta);
+  }
   out.velocity_mps = tick_ == 0 ? Vec2(0, 0)
                                 : Vec2((me.pose.x - me.prev.x) * inv_dt, (me.pose.y - me.prev.y) * inv_dt);
 }
@@ -213,7 +220,7 @@ void World::step(const std::vector<const WheelCommand*>& cmds) {
       vr += sigma * rng::normal(rng::Key(k).with(0));
       vl += sigma * rng::normal(rng::Key(k).with(1));
     }
-    v.pose = integrate_arc(v.pose, vr, vl, s_.vehicle.wheel_base_m, s_.dt_s);
+    v.pose = integrate_arc(v.pose, v.heading, vr, vl, s_.vehicle.wheel_base_m, s_.dt_s);
   }
   ++tick_;
   update_centres();

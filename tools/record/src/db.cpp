@@ -49,6 +49,8 @@ std::vector<Table> make_schema() {
         {"x", R, "m, own position as sensed"},
         {"y", R, "m"},
         {"theta", R, "rad"},
+        {"heading_c", R, "cos of theta as the world carries it (docs/MODEL-CHOICES.md, heading direction)"},
+        {"heading_s", R, "sin of theta, likewise"},
         {"vx", R, "m/s, own velocity over the last tick"},
         {"vy", R, "m/s"},
         {"target_seen", I, "0 / 1"},

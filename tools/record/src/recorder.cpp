@@ -256,7 +256,8 @@ int run_record(const RecordArgs& a) {
       const std::int64_t rx = rx_obs[n];
       Stmt& q = ins.obs;
       q.i(m.tick_k()).d(static_cast<double>(m.tick_k()) * dt).i(m.vid());
-      q.d(m.pose().x()).d(m.pose().y()).d(m.pose().theta()).d(m.velocity().x()).d(m.velocity().y());
+      q.d(m.pose().x()).d(m.pose().y()).d(m.pose().theta()).d(m.heading_dir().x()).d(m.heading_dir().y());
+      q.d(m.velocity().x()).d(m.velocity().y());
       q.i(m.target_seen() ? 1 : 0);
       if (m.target_seen())
         q.d(m.target_position().x()).d(m.target_position().y()).d(m.target_velocity().x()).d(m.target_velocity().y());

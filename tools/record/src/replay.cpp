@@ -10,6 +10,7 @@
 #include "corral.h"
 #include "corralPubSubTypes.h"
 #include "corral/bus/process.h"
+#include "corral/common/heading.h"
 #include "corral/bus/session.h"
 #include "corral/record/db.h"
 #include "corral/record/record.h"
@@ -112,8 +113,11 @@ int run_replay(const ReplayArgs& a) {
                          (a.rate > 0 ? ", " + std::to_string(a.rate) + "x" : ", as fast as possible"));
 
   Cursor truth(db, "SELECT tick, t, vid, x, y, theta, live, v_r, v_l, u_x, u_y, stage, src_wall_ns FROM truth ORDER BY tick, rowid");
-  Cursor obs(db, "SELECT tick, vid, x, y, theta, vx, vy, target_seen, target_x, target_y, target_vx, target_vy, src_wall_ns "
-                 "FROM observation ORDER BY tick, vid, rowid");
+  // Schema 1 has no heading pair: its runs took libm's cos and sin of theta (NULL below).
+  const bool has_heading = db.meta("schema_version").value_or("1") != "1";
+  Cursor obs(db, std::string("SELECT tick, vid, x, y, theta, vx, vy, target_seen, target_x, target_y, target_vx, "
+                             "target_vy, src_wall_ns, ") +
+                     (has_heading ? "heading_c, heading_s" : "NULL, NULL") + " FROM observation ORDER BY tick, vid, rowid");
   Cursor oo(db, "SELECT tick, vid, obstacle, cx, cy, radius, vx, vy FROM observation_obstacle ORDER BY tick, vid, rowid");
   Cursor ov(db, "SELECT tick, vid, other, x, y, theta, radius FROM observation_vehicle ORDER BY tick, vid, rowid");
   Cursor cmd(db, "SELECT tick, vid, v_r, v_l, u_x, u_y, obs_src_wall_ns, src_wall_ns FROM command ORDER BY tick, rowid");
@@ -143,6 +147,9 @@ int run_replay(const ReplayArgs& a) {
       m.pose().x(obs.d(2));
       m.pose().y(obs.d(3));
       m.pose().theta(obs.d(4));
+      const CosSin h = obs.q.is_null(13) ? cos_sin(obs.d(4)) : CosSin{obs.d(13), obs.d(14)};
+      m.heading_dir().x(h.c);
+      m.heading_dir().y(h.s);
       m.velocity().x(obs.d(5));
       m.velocity().y(obs.d(6));
       m.target_seen(obs.q.col_i(7) != 0);

@@ -9,7 +9,6 @@
 
 #include "corral/agents/hunter.h"
 #include "corral/agents/inbox.h"
-#include "corral/common/heading.h"
 #include "corral/common/topology.h"
 #include "corral/decision/decision.h"
 #include "corral/world/events.h"
@@ -33,6 +32,8 @@ std::uint64_t TickHasher::of_tick(std::int64_t k, const std::vector<world::Vehic
     h.add(vs[i].pose.x);
     h.add(vs[i].pose.y);
     h.add(vs[i].pose.theta);
+    h.add(vs[i].heading.c);  // carried state too (MODEL-CHOICES.md, heading direction)
+    h.add(vs[i].heading.s);
     if (i < cmds.size() && cmds[i]) {
       h.add(cmds[i]->v_r_mps);
       h.add(cmds[i]->v_l_mps);
@@ -160,11 +161,6 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
       w.observe(kTargetId, obs[0]);
     else
       w.observe_self(kTargetId, obs[0]);
-    // Every vehicle's step starts from cos and sin of its observed heading, a long chain;
-    // asked for here in one run, independent of each other, the steps then find them in
-    // the memo (heading.h).
-    for (std::size_t i = 0; i < nv; ++i)
-      if (i == 0 || hunters[i]) (void)cos_sin(obs[i].pose.theta);
     for (std::size_t i = 1; i < nv; ++i) {
       if (!hunters[i]) continue;
       const decision::Slot* slot = steering.find_slot(vs[i].id);

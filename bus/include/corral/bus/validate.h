@@ -62,6 +62,8 @@ class SampleRules {
  private:
   bool pose_ok(const Pose& p) const;
   bool vec_ok(const Vec2& v, double bound) const;
+  /// An observation's heading pair is cos and sin of its theta, to within rounding drift.
+  static bool heading_matches(double theta, const CosSin& h);
   Drop tick_ok(std::int64_t k) const;
   std::vector<int> hunters_;  // sorted
   std::int64_t max_tick_ = 0;

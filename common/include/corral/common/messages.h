@@ -6,9 +6,11 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
+#include "corral/common/heading.h"
 #include "corral/common/types.h"
 
 namespace corral {
@@ -39,10 +41,22 @@ struct Observation {
   std::int64_t tick = 0;
   int id = 0;
   Pose pose;                      ///< own pose (with noise when set)
+  /// cos and sin of pose.theta: the pair the world carries (docs/MODEL-CHOICES.md, heading
+  /// direction), or libm's of the heading as sensed when heading noise is set. The
+  /// control point and the wheel conversion use this pair, never cos(pose.theta) again. NaN
+  /// until set, so an observation built without it cannot steer anything.
+  CosSin heading{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
   Vec2 velocity_mps{0, 0};        ///< own velocity over the last tick, zero at tick 0
   std::optional<Sighting> target; ///< when within sensing range (and line of sight)
   std::vector<SensedObstacle> obstacles;
   std::vector<SensedVehicle> vehicles;
+
+  /// pose = p, with libm's cos and sin of p.theta as its heading pair (a pose from
+  /// elsewhere than the world's carried state: tests, tools).
+  void set_pose(const Pose& p) {
+    pose = p;
+    heading = cos_sin(p.theta);
+  }
 };
 
 /// A hunter's target estimate: newest source tick wins, ties by lower origin id.

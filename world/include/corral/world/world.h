@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "corral/common/heading.h"
 #include "corral/common/messages.h"
 #include "corral/common/scenario.h"
 
@@ -17,6 +18,10 @@ struct Vehicle {
   int id = 0;  ///< 0: the target
   Pose pose;   ///< at the current tick
   Pose prev;   ///< at the tick before (== pose at tick 0)
+  /// cos and sin of pose.theta, carried: libm's at the start, then turned by each arc
+  /// step's angle sums (docs/MODEL-CHOICES.md, heading direction). Hunters and the target
+  /// get it in their observation; it is part of the state a run reproduces.
+  CosSin heading;
   bool live = true;
   double radius_m = 0.18;
 };

@@ -39,7 +39,9 @@ const std::vector<Table>& schema();
 /// The table named `name`, or null.
 const Table* find_table(const std::string& name);
 /// Version of the schema, stored in meta.schema_version.
-constexpr int kSchemaVersion = 1;
+/// 2: observation.heading_c / heading_s (the carried heading pair). `corral replay` still
+/// reads 1, whose hunters took libm's cos and sin of theta: it sends those.
+constexpr int kSchemaVersion = 2;
 
 class Stmt {
  public:
