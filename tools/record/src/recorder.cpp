@@ -392,6 +392,11 @@ int run_record(const RecordArgs& a) {
   db.set_meta("finished_wall_ns", std::to_string(bus::wall_ns()));
   db.set_meta("rows", std::to_string(rows));
   db.commit();
+  // The recording is whole from here: fold the WAL into run.db, so that an abort in the
+  // participant's teardown (Fast DDS 2.9.1's lease-timer race, docs/FAULTS.md) ends the
+  // recorder with its status and leaves run.db complete on its own.
+  db.exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  bus::mark_run_over(who, rc);
   if (!have_result && rc == bus::kExitOk) bus::log_line(who, "the world's result did not arrive; recording incomplete");
   bus::log_line(who, "recorded " + std::to_string(rows) + " samples up to tick " + std::to_string(last_tick) +
                          " in " + std::to_string(commits) + " commits: " + a.out);
