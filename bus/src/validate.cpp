@@ -56,9 +56,10 @@ bool SampleRules::vec_ok(const Vec2& v, double bound) const {
 }
 
 bool SampleRules::heading_matches(double theta, const CosSin& h) {
-  // The carried pair drifts from libm's cos and sin of theta by rounding only (about 1e-16
-  // a tick; kinematics_test bounds it over 10^6 ticks); 1e-6 leaves any run room and still
-  // refuses a pair that belongs to another heading.
+  // The carried pair drifts from libm's cos and sin of theta by rounding only (at most
+  // about 1e-16 a tick: 1.1e-10 after 10^6 ticks of one constant turn, kinematics_test);
+  // 1e-6 leaves the longest run (3600 s at dt = 0.001) room and still refuses a pair that
+  // belongs to another heading.
   constexpr double kTolerance = 1e-6;
   const CosSin ref = cos_sin(theta);
   return std::fabs(h.c - ref.c) <= kTolerance && std::fabs(h.s - ref.s) <= kTolerance;

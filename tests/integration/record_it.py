@@ -236,9 +236,30 @@ def test_record_sigkill(corral, domain):
           (seen, after, ticks[-1]))
 
 
+def replay_and_record(corral, domain, db, db2):
+    """Replays db onto the domain with a recorder writing db2; both must end with 0."""
+    rec = subprocess.Popen([corral, "record", "--domain", str(domain), "--out", db2], stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True)
+    rc, log = run([corral, "replay", db, "--rate", "20", "--domain", str(domain)], 300)
+    if rc != 0:
+        rec.kill()
+        rec.communicate()
+        fail("replay of %s exited %d:\n%s" % (db, rc, log[-2000:]))
+    try:
+        rlog, _ = rec.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        rec.kill()
+        rlog, _ = rec.communicate()
+        fail("the recorder of the replay did not end:\n%s" % rlog[-2000:])
+    if rec.returncode != 0:
+        fail("the recorder of the replay exited %d:\n%s" % (rec.returncode, rlog[-2000:]))
+
+
 def test_replay(corral, domain):
     """corral replay republishes a recording: a recorder on the replay's domain records
-    the same ground truth, decisions and observations, and the same result."""
+    the same ground truth, decisions and observations (the heading pair included), and the
+    same result. A recording of schema 1 (no heading pair) replays with libm's cos and sin
+    of each observed theta, which is what that version's hunters used."""
     before = shm_entries()
     with tempfile.TemporaryDirectory() as d:
         out = os.path.join(d, "launch")
@@ -247,25 +268,12 @@ def test_replay(corral, domain):
             fail("launch --record exited %d:\n%s" % (rc, log[-3000:]))
         db = os.path.join(out, "run.db")
         db2 = os.path.join(d, "replayed.db")
-        rec = subprocess.Popen([corral, "record", "--domain", str(domain), "--out", db2], stdout=subprocess.PIPE,
-                               stderr=subprocess.STDOUT, text=True)
-        rc, log = run([corral, "replay", db, "--rate", "20", "--domain", str(domain)], 300)
-        if rc != 0:
-            rec.kill()
-            rec.communicate()
-            fail("replay exited %d:\n%s" % (rc, log[-2000:]))
-        try:
-            rlog, _ = rec.communicate(timeout=60)
-        except subprocess.TimeoutExpired:
-            rec.kill()
-            rlog, _ = rec.communicate()
-            fail("the recorder of the replay did not end:\n%s" % rlog[-2000:])
-        if rec.returncode != 0:
-            fail("the recorder of the replay exited %d:\n%s" % (rec.returncode, rlog[-2000:]))
+        replay_and_record(corral, domain, db, db2)
         for sql in ("SELECT tick, t, vid, x, y, theta, v_r, v_l, u_x, u_y, stage FROM truth ORDER BY tick, vid",
                     "SELECT tick, stage, strength_search, strength_approach, strength_hunt FROM decision ORDER BY tick",
                     "SELECT tick, vid, distance, mu_s, mu_m, mu_l FROM decision_hunter ORDER BY tick, vid",
-                    "SELECT tick, vid, x, y, theta, target_seen, target_x FROM observation ORDER BY tick, vid",
+                    "SELECT tick, vid, x, y, theta, heading_c, heading_s, target_seen, target_x FROM observation "
+                    "ORDER BY tick, vid",
                     "SELECT tick, vid, obstacle, cx, cy FROM observation_obstacle ORDER BY tick, vid, obstacle",
                     "SELECT tick, vid, v_r, v_l FROM command ORDER BY tick, vid",
                     "SELECT tick, vid, est_x, xhat_x FROM shared_state ORDER BY tick, vid",
@@ -273,11 +281,38 @@ def test_replay(corral, domain):
             a, b = table_rows(db, sql), table_rows(db2, sql)
             if a != b:
                 fail("replayed recording differs (%d vs %d rows) for: %s" % (len(a), len(b), sql))
+        # The pair was recorded as the world carried it: not libm's of theta bit for bit on
+        # every row, but within rounding of it.
+        obs = table_rows(db, "SELECT theta, heading_c, heading_s FROM observation")
+        if not obs or any(c is None or abs(c - math.cos(th)) > 1e-9 or abs(s - math.sin(th)) > 1e-9
+                          for th, c, s in obs):
+            fail("observation.heading_c / heading_s are not cos and sin of theta")
+        # Schema 1: the same recording without the pair.
+        db1 = os.path.join(d, "schema1.db")
+        con = sqlite3.connect(db)
+        try:
+            con.execute("VACUUM INTO ?", (db1,))
+        finally:
+            con.close()
+        con = sqlite3.connect(db1)
+        try:
+            con.execute("ALTER TABLE observation DROP COLUMN heading_c")
+            con.execute("ALTER TABLE observation DROP COLUMN heading_s")
+            con.execute("UPDATE meta SET value = '1' WHERE key = 'schema_version'")
+            con.commit()
+        finally:
+            con.close()
+        db3 = os.path.join(d, "replayed1.db")
+        replay_and_record(corral, domain, db1, db3)
+        obs3 = table_rows(db3, "SELECT theta, heading_c, heading_s FROM observation ORDER BY tick, vid")
+        if len(obs3) != len(obs) or any(c != math.cos(th) or s != math.sin(th) for th, c, s in obs3):
+            fail("a schema-1 replay does not send libm's cos and sin of theta (%d rows of %d)" % (len(obs3), len(obs)))
     if leftovers(domain):
         fail("processes left: %s" % leftovers(domain))
     if shm_entries() - before:
         fail("/dev/shm entries left: %s" % (shm_entries() - before))
-    print("ok: the replay, recorded again, equals the recording (truth, decisions, observations, commands, result)")
+    print("ok: the replay, recorded again, equals the recording (truth, decisions, observations with their heading "
+          "pair, commands, result); a schema-1 recording replays with libm's pair of theta")
 
 
 def test_bad_input(corral, domain):

@@ -15,7 +15,8 @@
 ///   1e-12 relative keeps a margin of 6. A naive (v / omega)(sin(theta + omega dt) -
 ///   sin(theta)) form would be off by ~eps v / omega ~ 1e-8 m at omega ~ 4e-9 and fail.
 /// - the carried heading pair against libm's cos and sin of theta after 10^6 steps:
-///   1e-11 (observed 7e-15; a random walk of roundings, see the test).
+///   1e-11 for random turns (observed 7e-15, a random walk of roundings), 2.5e-10 for one
+///   constant turn (observed 1.1e-10: every tick rounds the same way; see the test).
 /// - hand values: 1e-15 (a few ulp of numbers below 1).
 #include "corral/world/kinematics.h"
 
@@ -236,10 +237,24 @@ TEST(IntegrateArc, TheCarriedHeadingPairStaysOnTheHeading) {
     worst = std::max({worst, std::fabs(h.c - ref.c), std::fabs(h.s - ref.s)});
     worst_norm = std::max(worst_norm, std::fabs(std::hypot(h.c, h.s) - 1.0));
   }
-  std::printf("carried pair after 10^6 ticks: worst %.3g from libm, worst |norm - 1| %.3g\n", worst, worst_norm);
+  std::printf("carried pair after 10^6 random turns: worst %.3g from libm, worst |norm - 1| %.3g\n", worst,
+              worst_norm);
   EXPECT_GT(worst, 0.0);  // it is carried, not recomputed
   EXPECT_LE(worst, 1e-11);
   EXPECT_LE(worst_norm, 1e-11);
+  // A constant turn (circling, wheels 0.6 and 0.3) for 10^6 ticks: theta += omega dt then
+  // rounds the same way tick after tick, so theta and the pair part linearly, up to half
+  // an ulp of pi (2.2e-16) a tick: at most 2.2e-10 after 10^6 ticks.
+  double worst_const = 0.0;
+  h = cos_sin(p.theta);
+  for (int k = 0; k < 1000000; ++k) {
+    p = integrate_arc(p, h, 0.6, 0.3, kWheelBase, dt);
+    p.x = p.y = 0.0;
+    const CosSin ref = cos_sin(p.theta);
+    worst_const = std::max({worst_const, std::fabs(h.c - ref.c), std::fabs(h.s - ref.s)});
+  }
+  std::printf("carried pair after 10^6 ticks of one turn: worst %.3g from libm\n", worst_const);
+  EXPECT_LE(worst_const, 2.5e-10);
   // A turn beyond 0.125 rad in one tick takes libm's pair of the new heading.
   p = integrate_arc(p, h, 3.0, -3.0, kWheelBase, dt);  // |half| = 0.65 rad
   EXPECT_EQ(h.c, std::cos(p.theta));

@@ -334,6 +334,44 @@ TEST(World, StepWithMissingCommandOrKilledHunterDoesNotMove) {
   EXPECT_EQ(w.tick(), 4);
 }
 
+TEST(World, TheObservationCarriesTheWorldsHeadingPair) {
+  // Given hunter 2 turning (wheels 0.6, 0.3) for 50 ticks from heading 0.3 rad
+  // (docs/MODEL-CHOICES.md, heading direction). Then at tick 0 its pair is libm's cos and
+  // sin of the start heading; after the turns, its observation carries the world's
+  // carried pair bit for bit, which is the arc steps' own (integrate_arc with the pair
+  // carried through) and within rounding of libm's cos and sin of the observed theta: 50
+  // ticks of one turn, each rounding theta's sum by up to 2.2e-16 the same way (observed
+  // 6.1e-15), and the pair's own turns about as much again: 2e-14.
+  Scenario s = scenario(Vec2(0, 0), Vec2(3, 0), Vec2(0, 3), Vec2(-3, -3));
+  s.hunters[2].pose.theta = 0.3;  // listed 3, 1, 2: this is hunter 2
+  World w(s);
+  const auto& v = w.vehicles()[w.index_of(2)];
+  EXPECT_EQ(observe(w, 2).heading.c, std::cos(0.3));
+  EXPECT_EQ(observe(w, 2).heading.s, std::sin(0.3));
+  const WheelCommand turn{0, 2, 0.6, 0.3, {}};
+  auto cmds = no_commands(w);
+  cmds[w.index_of(2)] = &turn;
+  Pose p = v.pose;
+  CosSin h = cos_sin(p.theta);
+  for (int k = 0; k < 50; ++k) {
+    w.step(cmds);
+    p = integrate_arc(p, h, 0.6, 0.3, s.vehicle.wheel_base_m, s.dt_s);
+  }
+  const Observation o = observe(w, 2);
+  EXPECT_EQ(o.pose.theta, p.theta);
+  EXPECT_EQ(o.heading.c, h.c);
+  EXPECT_EQ(o.heading.s, h.s);
+  EXPECT_EQ(o.heading.c, v.heading.c);
+  EXPECT_NEAR(o.heading.c, std::cos(o.pose.theta), 2e-14);
+  EXPECT_NEAR(o.heading.s, std::sin(o.pose.theta), 2e-14);
+  // With heading noise, the sensed heading has libm's pair of the noisy angle.
+  s.noise.heading_rad = 0.05;
+  const Observation n = observe(World(s), 2);
+  EXPECT_NE(n.pose.theta, 0.3);
+  EXPECT_EQ(n.heading.c, std::cos(n.pose.theta));
+  EXPECT_EQ(n.heading.s, std::sin(n.pose.theta));
+}
+
 TEST(World, WheelLimitAppliedKeepingCurvature) {
   // Given a command of (1.4, 1.4) m/s with the limit 0.7. Then it moves 0.7 * 0.05 =
   // 0.035 m, not 0.07. Given (1.4, 0.7): executed (0.7, 0.35) (scaled together).
