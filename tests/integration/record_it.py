@@ -72,6 +72,16 @@ def table_rows(db, sql):
         con.close()
 
 
+def launch_recorded(corral, domain, d):
+    """corral launch --record of the default scenario in lockstep into d/launch; returns
+    the output folder and its run.db."""
+    out = os.path.join(d, "launch")
+    rc, log = run([corral, "launch", "--clock", "lockstep", "--record", "--domain", str(domain), "--out", out, "-q"], 600)
+    if rc != 0:
+        fail("launch --record exited %d:\n%s" % (rc, log[-3000:]))
+    return out, os.path.join(out, "run.db")
+
+
 def test_record_query(corral, domain):
     """launch --record (lockstep, default scenario): the documented SQL query gives each
     hunter's final distance equal to trajectory.csv's; export reproduces trajectory.csv
@@ -79,11 +89,7 @@ def test_record_query(corral, domain):
     recording and from a corral sim folder (with its decision.csv)."""
     before = shm_entries()
     with tempfile.TemporaryDirectory() as d:
-        out = os.path.join(d, "launch")
-        rc, log = run([corral, "launch", "--clock", "lockstep", "--record", "--domain", str(domain), "--out", out, "-q"], 600)
-        if rc != 0:
-            fail("launch --record exited %d:\n%s" % (rc, log[-3000:]))
-        db = os.path.join(out, "run.db")
+        out, db = launch_recorded(corral, domain, d)
         if not os.path.exists(db):
             fail("no run.db in the launch output folder")
         if os.path.exists(db + "-wal") and os.path.getsize(db + "-wal") > 0:
@@ -262,11 +268,7 @@ def test_replay(corral, domain):
     of each observed theta, which is what that version's hunters used."""
     before = shm_entries()
     with tempfile.TemporaryDirectory() as d:
-        out = os.path.join(d, "launch")
-        rc, log = run([corral, "launch", "--clock", "lockstep", "--record", "--domain", str(domain), "--out", out, "-q"], 600)
-        if rc != 0:
-            fail("launch --record exited %d:\n%s" % (rc, log[-3000:]))
-        db = os.path.join(out, "run.db")
+        _, db = launch_recorded(corral, domain, d)
         db2 = os.path.join(d, "replayed.db")
         replay_and_record(corral, domain, db, db2)
         for sql in ("SELECT tick, t, vid, x, y, theta, v_r, v_l, u_x, u_y, stage FROM truth ORDER BY tick, vid",
