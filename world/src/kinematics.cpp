@@ -46,6 +46,8 @@ Pose integrate_arc(const Pose& p, CosSin& h, double v_r_mps, double v_l_mps, dou
   const double v = 0.5 * (v_r_mps + v_l_mps);           // Eq 2
   const double omega = (v_r_mps - v_l_mps) / wheel_base_m;  // Eq 2
   const double half = 0.5 * omega * dt_s;
+  Pose q;
+  q.theta = wrap_angle(p.theta + omega * dt_s);
   double c, s, sinc_half;
   if (std::fabs(half) <= kSmallHalf) {
     // The usual step (|omega dt / 2| is at most omega_max dt / 2): cos and sin of
@@ -60,18 +62,16 @@ Pose integrate_arc(const Pose& p, CosSin& h, double v_r_mps, double v_l_mps, dou
     h = CosSin{c * cos_half - s * sin_half, s * cos_half + c * sin_half};
   } else {
     // A turn beyond 0.125 rad in one tick (not with the shipped limits): libm's cos and
-    // sin of theta + half, and the new heading's pair from libm too (set below).
+    // sin of theta + half, and the new heading's pair from libm too.
     const CosSin mid = cos_sin(p.theta + half);
     c = mid.c;
     s = mid.s;
     sinc_half = sinc(half);
+    h = cos_sin(q.theta);
   }
   const double chord = v * dt_s * sinc_half;
-  Pose q;
   q.x = p.x + chord * c;
   q.y = p.y + chord * s;
-  q.theta = wrap_angle(p.theta + omega * dt_s);
-  if (!(std::fabs(half) <= kSmallHalf)) h = cos_sin(q.theta);
   return q;
 }
 
