@@ -48,7 +48,8 @@ void BM_RunOracleTrials(benchmark::State& state) {
     k = (k + 1) % t.size();
   }
   state.counters["hunter_steps"] = benchmark::Counter(static_cast<double>(steps));
-  state.counters["hunter_steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["hunter_steps/s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
   state.counters["ns/hunter_step"] = benchmark::Counter(
       static_cast<double>(steps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
@@ -63,7 +64,8 @@ void BM_RunOracleDefault(benchmark::State& state) {
     benchmark::DoNotOptimize(r.outcome.control_effort);
     steps += r.stats.hunter_steps;
   }
-  state.counters["hunter_steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["hunter_steps/s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RunOracleDefault)->Unit(benchmark::kMicrosecond);
 
@@ -71,7 +73,8 @@ BENCHMARK(BM_RunOracleDefault)->Unit(benchmark::kMicrosecond);
 int fixed_runs(int n) {
   const auto& t = trials();
   std::int64_t steps = 0;
-  for (int k = 0; k < n; ++k) steps += corral::sim::run_oracle(t[static_cast<std::size_t>(k) % t.size()]).stats.hunter_steps;
+  for (int k = 0; k < n; ++k)
+    steps += corral::sim::run_oracle(t[static_cast<std::size_t>(k) % t.size()]).stats.hunter_steps;
   std::printf("fixed-runs %d: %lld hunter-steps\n", n, static_cast<long long>(steps));
   return 0;
 }

@@ -20,6 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::check(i >= 0);  // validated: a known id
   cmds[static_cast<std::size_t>(i)] = &c;
   for (int k = 0; k < 3; ++k) w.step(cmds);
-  for (const auto& v : w.vehicles()) fuzz::check(fuzz::finite(v.pose.x) && fuzz::finite(v.pose.y) && fuzz::finite(v.pose.theta));
+  for (const auto& v : w.vehicles())
+    fuzz::check(fuzz::finite(v.pose.x) && fuzz::finite(v.pose.y) && fuzz::finite(v.pose.theta));
   return 0;
 }

@@ -5,16 +5,16 @@
 /// scenario every handler runs against, and a check that traps (a finding) when false.
 #pragma once
 
+#include <fastdds/rtps/common/SerializedPayload.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <vector>
 
-#include <fastdds/rtps/common/SerializedPayload.h>
-
 #include "corral.h"
-#include "corralPubSubTypes.h"
 #include "corral/scenario/loader.h"
+#include "corralPubSubTypes.h"
 
 namespace corral::fuzz {
 
@@ -42,8 +42,9 @@ std::vector<std::uint8_t> encode(T& m) {
 /// The scenario the handlers run against: the default (paper-5.2), with noise so that
 /// the noisy paths are exercised too.
 inline const Scenario& scenario() {
-  static const Scenario s = scenario::load_default({scenario::parse_override("noise.position=0.01"),
-                                                    scenario::parse_override("noise.heading=0.005")});
+  static const Scenario s =
+      scenario::load_default({scenario::parse_override("noise.position=0.01"),
+                              scenario::parse_override("noise.heading=0.005")});
   return s;
 }
 
@@ -52,6 +53,8 @@ inline void check(bool ok) {
   if (!ok) __builtin_trap();
 }
 
-inline bool finite(double x) { return std::isfinite(x); }
+inline bool finite(double x) {
+  return std::isfinite(x);
+}
 
 }  // namespace corral::fuzz

@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
     last = dec.step(k, s.hunter_ids());
     msg::DecisionMsg dm;
     bus::to_msg(last, dm);
-    if (keep || last.stage == decision::Stage::hunt) put(out / "decision", n++, fuzz::encode<msg::DecisionMsgPubSubType>(dm));
+    if (keep || last.stage == decision::Stage::hunt)
+      put(out / "decision", n++, fuzz::encode<msg::DecisionMsgPubSubType>(dm));
     w.step(ptr);
   }
   return 0;

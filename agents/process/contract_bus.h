@@ -11,7 +11,9 @@
 
 namespace corral::bus {
 
-inline std::string contract_topic(int id) { return "corral/contract/" + std::to_string(id); }
+inline std::string contract_topic(int id) {
+  return "corral/contract/" + std::to_string(id);
+}
 
 inline void to_msg(const agents::ContractPacket& p, msg::ContractMsg& m) {
   m.tick_k(p.tick);

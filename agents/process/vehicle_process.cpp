@@ -14,23 +14,23 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
-#include <thread>
 #include <nlohmann/json.hpp>
+#include <thread>
 
-#include "corral.h"
-#include "corralPubSubTypes.h"
 #include "contract_bus.h"
+#include "corral.h"
 #include "corral/agents/hunter.h"
 #include "corral/bus/convert.h"
 #include "corral/bus/fleet.h"
-#include "corral/bus/validate.h"
 #include "corral/bus/inject.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
 #include "corral/bus/tick_filter.h"
+#include "corral/bus/validate.h"
 #include "corral/common/topology.h"
 #include "corral/world/events.h"
 #include "corral/world/target.h"
+#include "corralPubSubTypes.h"
 
 namespace corral::bus {
 
@@ -99,10 +99,14 @@ int run_vehicle(const ProcessArgs& a) {
   const double deadline_s = topic_deadline_s(c.rs);  // the same on both sides (fleet.h)
   TopicQos contract_qos = tick_topic_qos(c.rs, 64);
   contract_qos.deadline_s = 0;  // contract_net only: a packet when there is news, not every tick
-  auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(a.id), tick_topic_qos(c.rs, 64));
-  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, tick_topic_qos(c.rs, 256));
-  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(a.id), tick_topic_qos(c.rs, kTickTopicDepth));
-  auto state_w = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(a.id), tick_topic_qos(c.rs, kTickTopicDepth));
+  auto obs_r =
+      p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(a.id), tick_topic_qos(c.rs, 64));
+  auto dec_r =
+      p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, tick_topic_qos(c.rs, 256));
+  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(
+      cmd_topic(a.id), tick_topic_qos(c.rs, kTickTopicDepth));
+  auto state_w = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(
+      state_topic(a.id), tick_topic_qos(c.rs, kTickTopicDepth));
   auto fleet_r = p.reader<FleetMsg, FleetMsgPubSubType>(kFleetTopic, {true, 64});
   // The topology enforced with DDS means: readers only for in-neighbours, each filtered
   // to the ticks its edge exists (an edge added by an event is filtered until then).
@@ -116,8 +120,9 @@ int run_vehicle(const ProcessArgs& a) {
   std::vector<InEdge> in;
   for (const auto& [j, since] : potential_in_edges(s, a.id))
     in.push_back({j, since,
-                  p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(j), tick_topic_qos(c.rs, 64), kTickFilterExpression,
-                                                                     {std::to_string(since)}),
+                  p.reader<SharedStateMsg, SharedStateMsgPubSubType>(
+                      state_topic(j), tick_topic_qos(c.rs, 64), kTickFilterExpression,
+                      {std::to_string(since)}),
                   0, nullptr});
   // contract_net: its packets travel beside the shared state, over the same edges.
   const bool contract = s.strategy == StrategyKind::contract_net;
@@ -125,10 +130,11 @@ int run_vehicle(const ProcessArgs& a) {
   if (contract) {
     contract_w = p.writer<ContractMsg, ContractMsgPubSubType>(contract_topic(a.id), contract_qos);
     for (auto& e : in)
-      e.contract = p.reader<ContractMsg, ContractMsgPubSubType>(contract_topic(e.from), contract_qos, kTickFilterExpression,
-                                                                {std::to_string(e.since)});
+      e.contract = p.reader<ContractMsg, ContractMsgPubSubType>(
+          contract_topic(e.from), contract_qos, kTickFilterExpression, {std::to_string(e.since)});
   }
-  const int out_readers = static_cast<int>(potential_out_edges(s, a.id).size()) + 1;  // + the decision
+  const int out_readers =
+      static_cast<int>(potential_out_edges(s, a.id).size()) + 1;  // + the decision
   CloseGuard guard{p};
 
   // Ready when every entity is matched with its counterpart. A process that joins a run
@@ -145,7 +151,8 @@ int run_vehicle(const ProcessArgs& a) {
     if (state_w->matched() < out_readers) return false;
     for (const auto& e : in)
       if (e.reader->matched() < 1 || (e.contract && e.contract->matched() < 1)) return false;
-    if (contract_w && contract_w->matched() < out_readers - 1) return false;  // the decision reads none
+    if (contract_w && contract_w->matched() < out_readers - 1)
+      return false;  // the decision reads none
     return true;
   };
   if (!c.ses.signal().wait_until(steady_clock::now() + a.startup_timeout,
@@ -162,13 +169,13 @@ int run_vehicle(const ProcessArgs& a) {
   hunter.emplace(s, a.id);
   Topology topo(s);
   const world::EventSchedule sched(s);
-  std::int64_t applied = -1;            // last tick whose events were applied
-  Keyed<std::int64_t> expected;         // (sender, send tick) -> usable from tick
-  Keyed<SharedState> buffered;          // received, not yet used
+  std::int64_t applied = -1;                // last tick whose events were applied
+  Keyed<std::int64_t> expected;             // (sender, send tick) -> usable from tick
+  Keyed<SharedState> buffered;              // received, not yet used
   Keyed<agents::ContractPacket> cbuffered;  // contract_net: the same, for contract packets
   std::vector<ContractMsg> c_in;
   ContractMsg c_msg;
-  std::map<int, long> received_from;    // DDS-level: samples taken per sender
+  std::map<int, long> received_from;                     // DDS-level: samples taken per sender
   std::map<int, std::map<std::int64_t, long>> age_hist;  // sender -> age in ticks -> count
   long lost = 0, late = 0;
   // Realtime: expected samples already counted late (each once, however long it stays
@@ -178,7 +185,7 @@ int run_vehicle(const ProcessArgs& a) {
   std::map<int, std::int64_t> newest_used;
   std::map<int, std::int64_t> forgotten_before;  // sender -> tick of its last kill
   DecisionInbox decisions;
-  RuntimeEvents injected;              // corral inject (bus/inject.h)
+  RuntimeEvents injected;  // corral inject (bus/inject.h)
   std::vector<ControlMsg> ctl_in;
   // Per sender: (send tick, age in ticks at use) each time the age changes.
   std::map<int, std::vector<std::pair<std::int64_t, std::int64_t>>> age_changes;
@@ -206,14 +213,18 @@ int run_vehicle(const ProcessArgs& a) {
       const EventSpec e = fleet_event(m);
       if (m.vid() == a.id && m.kind() == kFleetLost && announced) {
         // Declared lost while running: announce again, to rejoin with empty memory.
-        log_line(who, "the world declared this hunter lost at tick " + std::to_string(m.tick_k()) + "; rejoining");
+        log_line(who, "the world declared this hunter lost at tick " + std::to_string(m.tick_k()) +
+                          "; rejoining");
         c.ses.status(kReady, "rejoin");
       } else if (m.vid() != a.id) {
         log_line(who, std::string("the world says hunter ") + std::to_string(m.vid()) +
-                          (m.kind() == kFleetLost ? " is lost" : " rejoined") + " at tick " + std::to_string(m.tick_k()));
+                          (m.kind() == kFleetLost ? " is lost" : " rejoined") + " at tick " +
+                          std::to_string(m.tick_k()));
       }
-      if (m.tick_k() <= applied) apply_one(e, m.tick_k());
-      else fleet_events[m.tick_k()].push_back(e);
+      if (m.tick_k() <= applied)
+        apply_one(e, m.tick_k());
+      else
+        fleet_events[m.tick_k()].push_back(e);
     }
   };
   SilenceLog silent;  // neighbours (and the decision, id 0) that went silent
@@ -276,7 +287,8 @@ int run_vehicle(const ProcessArgs& a) {
         ++received_from[e.from];
         if (m.tick_k() < topo.revived_at(a.id)) continue;  // sent before this hunter came back
         auto f = forgotten_before.find(e.from);
-        if (f != forgotten_before.end() && m.tick_k() < f->second) continue;  // sent before its kill
+        if (f != forgotten_before.end() && m.tick_k() < f->second)
+          continue;  // sent before its kill
         buffered[{e.from, m.tick_k()}] = from_msg(m);
       }
       if (!e.contract) continue;
@@ -296,8 +308,10 @@ int run_vehicle(const ProcessArgs& a) {
   };
   // Drops buffered samples and packets matching `gone(key)`.
   auto drop_buffered = [&](auto gone) {
-    for (auto it = buffered.begin(); it != buffered.end();) it = gone(it->first) ? buffered.erase(it) : std::next(it);
-    for (auto it = cbuffered.begin(); it != cbuffered.end();) it = gone(it->first) ? cbuffered.erase(it) : std::next(it);
+    for (auto it = buffered.begin(); it != buffered.end();)
+      it = gone(it->first) ? buffered.erase(it) : std::next(it);
+    for (auto it = cbuffered.begin(); it != cbuffered.end();)
+      it = gone(it->first) ? cbuffered.erase(it) : std::next(it);
   };
 
   // Applies the events of ticks applied+1..k and computes the deliveries of every
@@ -312,7 +326,8 @@ int run_vehicle(const ProcessArgs& a) {
           forgotten_before[e->hunter] = t;
           // Receivers forget its samples: those it sent before this tick.
           for (auto it = expected.begin(); it != expected.end();)
-            it = (it->first.first == e->hunter && it->first.second < t) ? expected.erase(it) : std::next(it);
+            it = (it->first.first == e->hunter && it->first.second < t) ? expected.erase(it)
+                                                                        : std::next(it);
           drop_buffered([&](const auto& key) { return key.first == e->hunter && key.second < t; });
         } else if (e->kind == EventKind::kill) {
           // This hunter dies. Samples already here that were sent after a later revive
@@ -339,21 +354,26 @@ int run_vehicle(const ProcessArgs& a) {
         topo.apply(e, t);
         // An edge into this hunter that it has no reader for: one, from this tick on.
         if (e.kind == EventKind::edge && e.edge.to == a.id &&
-            std::none_of(in.begin(), in.end(), [&](const InEdge& x) { return x.from == e.edge.from; })) {
+            std::none_of(in.begin(), in.end(),
+                         [&](const InEdge& x) { return x.from == e.edge.from; })) {
           in.push_back({e.edge.from, t,
-                        p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(e.edge.from), tick_topic_qos(c.rs, 64),
-                                                                           kTickFilterExpression, {std::to_string(t)}),
+                        p.reader<SharedStateMsg, SharedStateMsgPubSubType>(
+                            state_topic(e.edge.from), tick_topic_qos(c.rs, 64),
+                            kTickFilterExpression, {std::to_string(t)}),
                         0, nullptr});
           if (contract)  // its contract packets travel the new edge too
             in.back().contract = p.reader<ContractMsg, ContractMsgPubSubType>(
-                contract_topic(e.edge.from), contract_qos, kTickFilterExpression, {std::to_string(t)});
+                contract_topic(e.edge.from), contract_qos, kTickFilterExpression,
+                {std::to_string(t)});
         }
       }
       if (!topo.live(a.id)) continue;
       for (const Topology::Edge* e : topo.in_edges(a.id)) {
         if (!topo.live(e->from)) continue;
-        if (auto due = topo.arrival(*e, t)) expected[{e->from, t}] = *due;
-        else ++lost;
+        if (auto due = topo.arrival(*e, t))
+          expected[{e->from, t}] = *due;
+        else
+          ++lost;
       }
     }
     applied = std::max(applied, k);
@@ -384,14 +404,16 @@ int run_vehicle(const ProcessArgs& a) {
     if (stop_commands++ == 0) {
       first_stop_tick = stop.tick;
       deaf_noticed_ms = silent_s * 1e3;
-      log_line(who, "no observation for " + std::to_string(static_cast<int>(silent_s * 1e3)) + " ms (deadline " +
-                        std::to_string(static_cast<int>(deadline_s * 1e3)) + " ms): wheels stopped from tick " +
-                        std::to_string(stop.tick));
+      log_line(who, "no observation for " + std::to_string(static_cast<int>(silent_s * 1e3)) +
+                        " ms (deadline " + std::to_string(static_cast<int>(deadline_s * 1e3)) +
+                        " ms): wheels stopped from tick " + std::to_string(stop.tick));
     }
   };
   auto watch_decision = [&] {
     if (!silent.update(0, dec_r->gone(), dec_r->gone_at_ns())) return;
-    log_line(who, "the decision went silent (liveliness lost or lease expired); keeping its last stage and slot");
+    log_line(who,
+             "the decision went silent (liveliness lost or lease expired); keeping its last stage "
+             "and slot");
   };
 
   auto deadline = [&] { return steady_clock::now() + a.stall_timeout; };
@@ -399,23 +421,27 @@ int run_vehicle(const ProcessArgs& a) {
     // The world's observation is the clock. A dead hunter hears nothing until a revive,
     // so it waits without a stall limit.
     // The first observation comes once every process is ready: the start-up limit.
-    const auto until = !hunter ? steady_clock::now() + hours(24 * 365)
+    const auto until = !hunter       ? steady_clock::now() + hours(24 * 365)
                        : applied < 0 ? steady_clock::now() + a.startup_timeout
                                      : deadline();
     // Lockstep, alive: also the decision's output of the tick before the next one (read
     // below), so that the last of the two to arrive wakes it, once.
     const std::int64_t next_k = applied + 1;
     const bool want_decision = lockstep && hunter && next_k >= 1;
-    const bool have = c.ses.signal().wait_all(until, [&]() -> std::uint64_t {
-      drain();
-      watch_neighbours();
-      watch_decision();
-      if (c.ses.finished() || a.stop->load() || (obs_by_tick.empty() && deaf_now())) return 0;
-      std::uint64_t m = obs_by_tick.empty() ? obs_r->bit() : 0;
-      if (m == 0 && want_decision && obs_by_tick.begin()->first == next_k && !decisions.at(next_k - 1))
-        m |= dec_r->bit();
-      return m;
-    }, c.ses.control_bit());
+    const bool have = c.ses.signal().wait_all(
+        until,
+        [&]() -> std::uint64_t {
+          drain();
+          watch_neighbours();
+          watch_decision();
+          if (c.ses.finished() || a.stop->load() || (obs_by_tick.empty() && deaf_now())) return 0;
+          std::uint64_t m = obs_by_tick.empty() ? obs_r->bit() : 0;
+          if (m == 0 && want_decision && obs_by_tick.begin()->first == next_k &&
+              !decisions.at(next_k - 1))
+            m |= dec_r->bit();
+          return m;
+        },
+        c.ses.control_bit());
     if (a.stop->load()) return kExitSignal;
     if (c.ses.finished() && obs_by_tick.empty()) break;
     if (obs_by_tick.empty() && deaf_now()) {
@@ -425,8 +451,8 @@ int run_vehicle(const ProcessArgs& a) {
     // Realtime: a hunter the world still knows waits (its wheels stopped) rather than fail.
     if (!have && obs_by_tick.empty() && !lockstep && obs_r->matched() >= 1) continue;
     if (!have && obs_by_tick.empty()) {
-      log_line(who, "no observation from the world after tick " + std::to_string(applied) + " within " +
-                        std::to_string(a.stall_timeout.count()) + " s");
+      log_line(who, "no observation from the world after tick " + std::to_string(applied) +
+                        " within " + std::to_string(a.stall_timeout.count()) + " s");
       return kExitFault;
     }
     // Lockstep: every tick in order; realtime: act on the newest observation.
@@ -439,11 +465,16 @@ int run_vehicle(const ProcessArgs& a) {
     // Lockstep: every run-time event in force by tick k must be here before the tick's
     // topology is computed (the world counts them in the observation).
     if (lockstep && injected.count_up_to(k) < om.events_in_force() &&
-        !c.ses.signal().wait_until(deadline(), [&] {
-          drain();
-          return injected.count_up_to(k) >= om.events_in_force() || c.ses.finished() || a.stop->load();
-        }, c.ses.control_bit())) {
-      log_line(who, "stalled at tick " + std::to_string(k) + " waiting for the world's run-time events");
+        !c.ses.signal().wait_until(
+            deadline(),
+            [&] {
+              drain();
+              return injected.count_up_to(k) >= om.events_in_force() || c.ses.finished() ||
+                     a.stop->load();
+            },
+            c.ses.control_bit())) {
+      log_line(who,
+               "stalled at tick " + std::to_string(k) + " waiting for the world's run-time events");
       return kExitFault;
     }
     if (a.stop->load()) return kExitSignal;
@@ -467,7 +498,8 @@ int run_vehicle(const ProcessArgs& a) {
           const bool packet_here = !contract || cbuffered.count(key) > 0;
           if (state_here && packet_here) continue;
           for (const auto& e : in)
-            if (e.from == key.first) m |= (state_here ? 0 : e.reader->bit()) | (packet_here ? 0 : e.contract->bit());
+            if (e.from == key.first)
+              m |= (state_here ? 0 : e.reader->bit()) | (packet_here ? 0 : e.contract->bit());
         }
         return m;
       };
@@ -476,7 +508,8 @@ int run_vehicle(const ProcessArgs& a) {
         for (const auto& [key, at] : expected)
           if (at <= k && !here(key))
             missing += " " + std::to_string(key.first) + "@" + std::to_string(key.second);
-        log_line(who, "stalled at tick " + std::to_string(k) + " waiting for neighbour samples (id@tick):" + missing);
+        log_line(who, "stalled at tick " + std::to_string(k) +
+                          " waiting for neighbour samples (id@tick):" + missing);
         return kExitFault;
       }
       if (a.stop->load()) return kExitSignal;
@@ -490,7 +523,8 @@ int run_vehicle(const ProcessArgs& a) {
         continue;
       }
       auto b = buffered.find(it->first);
-      if (b == buffered.end() || !here(it->first)) {  // realtime: not here yet, counted late, used when it comes
+      if (b == buffered.end() ||
+          !here(it->first)) {  // realtime: not here yet, counted late, used when it comes
         const auto used = newest_used.find(it->first.first);
         if (used != newest_used.end() && used->second > it->first.second) {
           // Superseded (it may never come: a tick its sender skipped): no longer expected.
@@ -515,7 +549,8 @@ int run_vehicle(const ProcessArgs& a) {
       }
       ++age_hist[it->first.first][k - it->first.second];
       auto& ch = age_changes[it->first.first];
-      if (ch.empty() || ch.back().second != k - it->first.second) ch.emplace_back(it->first.second, k - it->first.second);
+      if (ch.empty() || ch.back().second != k - it->first.second)
+        ch.emplace_back(it->first.second, k - it->first.second);
       buffered.erase(b);
       it = expected.erase(it);
     }
@@ -527,10 +562,13 @@ int run_vehicle(const ProcessArgs& a) {
     if (k >= 1) {
       const DecisionMsg* d = nullptr;
       if (lockstep) {
-        if (!c.ses.signal().wait_until(deadline(), [&] {
-              drain();
-              return decisions.at(k - 1) || c.ses.finished() || a.stop->load();
-            }, dec_r->bit() | c.ses.control_bit())) {
+        if (!c.ses.signal().wait_until(
+                deadline(),
+                [&] {
+                  drain();
+                  return decisions.at(k - 1) || c.ses.finished() || a.stop->load();
+                },
+                dec_r->bit() | c.ses.control_bit())) {
           log_line(who, "stalled at tick " + std::to_string(k) + " waiting for the decision");
           return kExitFault;
         }
@@ -548,8 +586,10 @@ int run_vehicle(const ProcessArgs& a) {
             steer.slot_dir = decision::slot_direction(sl.phi());
           }
       }
-      if (lockstep) decisions.drop_before(k - 1);
-      else decisions.keep_newest_up_to(k - 1);
+      if (lockstep)
+        decisions.drop_before(k - 1);
+      else
+        decisions.keep_newest_up_to(k - 1);
     }
 
     from_msg(om, obs);
@@ -594,11 +634,14 @@ int run_vehicle(const ProcessArgs& a) {
   for (const auto& e : in) neighbours.push_back(e.from);
   r["readers"] = neighbours;
   r["bad_samples"] = json::parse(drops.json());
-  r["went_silent"] = json::parse(silent.json());  // sender id (0: the decision) -> wall ms of each loss
+  r["went_silent"] =
+      json::parse(silent.json());  // sender id (0: the decision) -> wall ms of each loss
   r["stale_observations"] = stale_obs;
-  if (a.rejoin_tick >= 0) r["rejoin_tick"] = a.rejoin_tick, r["ignored_before_rejoin"] = ignored_before_rejoin;
+  if (a.rejoin_tick >= 0)
+    r["rejoin_tick"] = a.rejoin_tick, r["ignored_before_rejoin"] = ignored_before_rejoin;
   if (stop_commands)
-    r["deaf"] = {{"first_stop_tick", first_stop_tick}, {"noticed_after_ms", deaf_noticed_ms},
+    r["deaf"] = {{"first_stop_tick", first_stop_tick},
+                 {"noticed_after_ms", deaf_noticed_ms},
                  {"stop_commands", stop_commands}};
   c.ses.report(r.dump());
 
@@ -614,8 +657,10 @@ int run_target(const ProcessArgs& a) {
   const Scenario& s = c.rs.scenario;
   Participant& p = c.ses.participant();
   using namespace msg;
-  auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(kTargetId), tick_topic_qos(c.rs, 64));
-  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(kTargetId), tick_topic_qos(c.rs, kTickTopicDepth));
+  auto obs_r = p.reader<ObservationMsg, ObservationMsgPubSubType>(obs_topic(kTargetId),
+                                                                  tick_topic_qos(c.rs, 64));
+  auto cmd_w = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(
+      cmd_topic(kTargetId), tick_topic_qos(c.rs, kTickTopicDepth));
   CloseGuard guard{p};
   if (!c.ses.signal().wait_until(steady_clock::now() + a.startup_timeout, [&] {
         return (obs_r->matched() >= 1 && cmd_w->matched() >= 1) || a.stop->load();
@@ -637,13 +682,14 @@ int run_target(const ProcessArgs& a) {
   for (;;) {
     in.clear();
     // The first observation comes once every process is ready: the start-up limit.
-    const bool have = c.ses.signal().wait_until(steady_clock::now() + (steps == 0 ? a.startup_timeout : a.stall_timeout), [&] {
-      return !obs_r->empty() || c.ses.finished() || a.stop->load();
-    });
+    const bool have = c.ses.signal().wait_until(
+        steady_clock::now() + (steps == 0 ? a.startup_timeout : a.stall_timeout),
+        [&] { return !obs_r->empty() || c.ses.finished() || a.stop->load(); });
     if (a.stop->load()) return kExitSignal;
     if (c.ses.finished() && obs_r->empty()) break;
     if (!have) {
-      log_line(who, "no observation from the world within " + std::to_string(a.stall_timeout.count()) + " s");
+      log_line(who, "no observation from the world within " +
+                        std::to_string(a.stall_timeout.count()) + " s");
       return kExitFault;
     }
     obs_r->drain(in);

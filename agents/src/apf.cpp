@@ -14,8 +14,8 @@ Vec2 attraction(const Vec2& xi, const Vec2& goal, double phi, double d_goal_m, b
   return (phi * d_goal_m / d) * e;  // Eq 3, linear potential beyond d_G*
 }
 
-double safety_distance(double R_o, double R_u, double delta, double k_v, double k_eta,
-                       double v_max, const Vec2& v_rel, const Vec2& to_obstacle, bool variable) {
+double safety_distance(double R_o, double R_u, double delta, double k_v, double k_eta, double v_max,
+                       const Vec2& v_rel, const Vec2& to_obstacle, bool variable) {
   const double base = R_o + R_u + delta;
   if (!variable) return base;
   const double closing = v_rel.dot(to_obstacle);  // Vrel: closing speed

@@ -37,7 +37,8 @@ void ContractNet::handle(const ContractItem& it, std::vector<ContractItem>& outb
       break;
     case ContractItem::bid:
       if (stale) return;
-      if (have && ak == bk && it.announcer == id_ && it.values.size() == best_->ids.size()) bids_.emplace_back(it.bidder, it.values);
+      if (have && ak == bk && it.announcer == id_ && it.values.size() == best_->ids.size())
+        bids_.emplace_back(it.bidder, it.values);
       break;
     case ContractItem::award:
       if (award_key_ && !newer(ak, *award_key_)) return;  // an older award: not relayed
@@ -75,7 +76,8 @@ void ContractNet::award(std::vector<ContractItem>& outbox) {
     if (slot_taken[p.q] || std::find(got.begin(), got.end(), p.bidder) != got.end()) continue;
     slot_taken[p.q] = 1;
     got.push_back(p.bidder);
-    won.emplace_back(p.bidder, wrap_angle(best_->theta0_rad + 2.0 * kPi * static_cast<double>(p.q) / static_cast<double>(n)));
+    won.emplace_back(p.bidder, wrap_angle(best_->theta0_rad + 2.0 * kPi * static_cast<double>(p.q) /
+                                                                  static_cast<double>(n)));
   }
   std::sort(won.begin(), won.end());
   ContractItem a;
@@ -90,16 +92,18 @@ void ContractNet::award(std::vector<ContractItem>& outbox) {
   handle(a, outbox);
 }
 
-std::optional<double> ContractNet::step(std::int64_t k, const Vec2& position, const std::optional<Vec2>& sighting,
-                                        const Topology& topo, ContractPacket& out) {
+std::optional<double> ContractNet::step(std::int64_t k, const Vec2& position,
+                                        const std::optional<Vec2>& sighting, const Topology& topo,
+                                        ContractPacket& out) {
   out.tick = k;
   out.from = id_;
   out.items.clear();
 
   // What was received for this tick, in an order that does not depend on arrival.
-  std::stable_sort(pending_.begin(), pending_.end(), [](const ContractPacket& a, const ContractPacket& b) {
-    return a.tick != b.tick ? a.tick < b.tick : a.from < b.from;
-  });
+  std::stable_sort(pending_.begin(), pending_.end(),
+                   [](const ContractPacket& a, const ContractPacket& b) {
+                     return a.tick != b.tick ? a.tick < b.tick : a.from < b.from;
+                   });
   for (const ContractPacket& p : pending_)
     for (const ContractItem& it : p.items) handle(it, out.items);
   pending_.clear();
@@ -138,7 +142,8 @@ std::optional<double> ContractNet::step(std::int64_t k, const Vec2& position, co
     b.bidder = id_;
     const std::size_t n = best_->ids.size();
     for (std::size_t q = 0; q < n; ++q) {
-      const double phi = best_->theta0_rad + 2.0 * kPi * static_cast<double>(q) / static_cast<double>(n);
+      const double phi =
+          best_->theta0_rad + 2.0 * kPi * static_cast<double>(q) / static_cast<double>(n);
       const Vec2 slot = best_->target + R_c_m_ * Vec2(std::cos(phi), std::sin(phi));
       b.values.push_back((slot - position).norm() / v_max_mps_);
     }

@@ -64,8 +64,10 @@ Hunter::Hunter(const Scenario& s, int id)
     : s_(s),
       id_(id),
       strategy_(make_strategy(s)),
-      cnet_(s.strategy == StrategyKind::contract_net ? std::make_unique<ContractNet>(s, id) : nullptr),
-      consensus_(s.strategy == StrategyKind::improved_apf || s.strategy == StrategyKind::classic_apf),
+      cnet_(s.strategy == StrategyKind::contract_net ? std::make_unique<ContractNet>(s, id)
+                                                     : nullptr),
+      consensus_(s.strategy == StrategyKind::improved_apf ||
+                 s.strategy == StrategyKind::classic_apf),
       grid_(s.arena.min, s.arena.max) {
   vortex_.side.assign(s.obstacles.size(), 0);
 }
@@ -74,7 +76,8 @@ Hunter::Hunter(const Scenario& s, int id)
 int Hunter::search_neighbour(int id) const {
   auto it = std::lower_bound(neighbours_.begin(), neighbours_.end(), id,
                              [](const SharedState& a, int i) { return a.id < i; });
-  return (it != neighbours_.end() && it->id == id) ? static_cast<int>(it - neighbours_.begin()) : -1;
+  return (it != neighbours_.end() && it->id == id) ? static_cast<int>(it - neighbours_.begin())
+                                                   : -1;
 }
 
 void Hunter::receive(const SharedState& st) {
@@ -103,7 +106,8 @@ void Hunter::reindex_neighbours() {
   for (std::size_t n = 0; n < neighbours_.size(); ++n) {
     const int id = neighbours_[n].id;
     if (id < 0) continue;  // searched, not tabled
-    if (static_cast<std::size_t>(id) >= neighbour_index_.size()) neighbour_index_.resize(static_cast<std::size_t>(id) + 1, -1);
+    if (static_cast<std::size_t>(id) >= neighbour_index_.size())
+      neighbour_index_.resize(static_cast<std::size_t>(id) + 1, -1);
     neighbour_index_[static_cast<std::size_t>(id)] = static_cast<int>(n);
   }
 }
@@ -120,7 +124,8 @@ HunterStep Hunter::step(const Observation& obs, const Steering& steer, const Top
   return out;
 }
 
-void Hunter::step(const Observation& obs, const Steering& steer, const Topology& topo, HunterStep& out) {
+void Hunter::step(const Observation& obs, const Steering& steer, const Topology& topo,
+                  HunterStep& out) {
   const std::int64_t k = obs.tick;
   const ControllerSpec& c = s_.controller;
   const double b = c.lookahead_m;
@@ -140,7 +145,8 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
   const Vec2* slot_dir = &steer.slot_dir;
   Vec2 awarded_dir(1, 0);
   if (cnet_) {
-    const std::optional<Vec2> sighting = obs.target ? std::optional<Vec2>(obs.target->position) : std::nullopt;
+    const std::optional<Vec2> sighting =
+        obs.target ? std::optional<Vec2>(obs.target->position) : std::nullopt;
     const std::optional<double> awarded = cnet_->step(k, p, sighting, topo, out.contract);
     has_slot = awarded.has_value();
     if (awarded) awarded_dir = decision::slot_direction(*awarded);
@@ -159,7 +165,8 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
   if (estimate_) {
     target_pos = estimate_->position;
     if (c.predict_target)
-      target_pos += (static_cast<double>(k - estimate_->source_tick) * s_.dt_s) * estimate_->velocity_mps;
+      target_pos +=
+          (static_cast<double>(k - estimate_->source_tick) * s_.dt_s) * estimate_->velocity_mps;
     in.target_velocity = estimate_->velocity_mps;
   }
 
@@ -172,7 +179,8 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
   if (c.delay_model == DelayModel::full) {
     xhat_history_.emplace_back(k, xhat);
     const std::int64_t keep = topo.max_age_ticks() + 1;
-    while (!xhat_history_.empty() && xhat_history_.front().first < k - keep) xhat_history_.pop_front();
+    while (!xhat_history_.empty() && xhat_history_.front().first < k - keep)
+      xhat_history_.pop_front();
   }
 
   switch (in.mode) {

@@ -83,8 +83,9 @@ class ApfStrategy final : public Strategy {
       double d = rel.norm();
       const Vec2 n = d > 0.0 ? Vec2(rel / d) : Vec2(1.0, 0.0);
       const double base = o.radius_m + R_u_ + c_.delta_m;
-      const double R_safe = safety_distance(o.radius_m, R_u_, c_.delta_m, c_.k_v_s, c_.k_eta_m, v_max_,
-                                            obs.velocity_mps - o.velocity_mps, -n, variable_safety_);
+      const double R_safe =
+          safety_distance(o.radius_m, R_u_, c_.delta_m, c_.k_v_s, c_.k_eta_m, v_max_,
+                          obs.velocity_mps - o.velocity_mps, -n, variable_safety_);
       const double mag = obstacle_repulsion(d, o.radius_m + R_u_, R_safe, c_.mu, c_.c_m);
       rep += mag * n;
       if (!vortex_) continue;
@@ -203,10 +204,13 @@ class ApfStrategy final : public Strategy {
 
 std::unique_ptr<Strategy> make_strategy(const Scenario& s) {
   switch (s.strategy) {
-    case StrategyKind::improved_apf: return std::make_unique<ApfStrategy<false>>(s, true, s.strategy);
-    case StrategyKind::classic_apf: return std::make_unique<ApfStrategy<false>>(s, false, s.strategy);
+    case StrategyKind::improved_apf:
+      return std::make_unique<ApfStrategy<false>>(s, true, s.strategy);
+    case StrategyKind::classic_apf:
+      return std::make_unique<ApfStrategy<false>>(s, false, s.strategy);
     case StrategyKind::parallel_guidance:
-    case StrategyKind::contract_net: return std::make_unique<ApfStrategy<true>>(s, false, s.strategy);
+    case StrategyKind::contract_net:
+      return std::make_unique<ApfStrategy<true>>(s, false, s.strategy);
   }
   throw std::invalid_argument(std::string("unknown strategy '") + to_string(s.strategy) + "'");
 }

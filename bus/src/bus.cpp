@@ -1,12 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "corral/bus/bus.h"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/log/Log.hpp>
+#include <arpa/inet.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
-
-#include <arpa/inet.h>
 #include <fcntl.h>
 #include <netdb.h>
 #include <netinet/in.h>
@@ -17,6 +14,8 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fstream>
 #include <mutex>
 #include <regex>
@@ -31,9 +30,15 @@ namespace corral::bus {
 using eprosima::fastrtps::types::ReturnCode_t;
 namespace rtps = eprosima::fastrtps::rtps;
 
-std::string obs_topic(int id) { return "corral/obs/" + std::to_string(id); }
-std::string cmd_topic(int id) { return "corral/cmd/" + std::to_string(id); }
-std::string state_topic(int id) { return "corral/state/" + std::to_string(id); }
+std::string obs_topic(int id) {
+  return "corral/obs/" + std::to_string(id);
+}
+std::string cmd_topic(int id) {
+  return "corral/cmd/" + std::to_string(id);
+}
+std::string state_topic(int id) {
+  return "corral/state/" + std::to_string(id);
+}
 
 std::int64_t wall_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -98,7 +103,8 @@ std::string default_participant_profile(const std::string& path) {
   static const std::regex name(R"re(profile_name\s*=\s*"([^"]*)")re");
   static const std::regex dflt(R"re(is_default_profile\s*=\s*"true")re");
   std::vector<std::string> all;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), tag); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), tag); it != std::sregex_iterator();
+       ++it) {
     const std::string attrs = (*it)[1];
     std::smatch m;
     if (!std::regex_search(attrs, m, name)) continue;
@@ -110,7 +116,9 @@ std::string default_participant_profile(const std::string& path) {
 
 }  // namespace
 
-std::string domain_lock_path(int domain) { return "/tmp/corral-domain-" + std::to_string(domain) + ".lock"; }
+std::string domain_lock_path(int domain) {
+  return "/tmp/corral-domain-" + std::to_string(domain) + ".lock";
+}
 
 DomainClaim::DomainClaim(int domain) {
   fd_ = ::open(domain_lock_path(domain).c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
@@ -136,8 +144,10 @@ Participant::Participant(const BusOptions& opt) : claim_(opt.domain) {
     // ignored (builtin UDP + shared memory transports, multicast discovery).
     const std::string name = default_participant_profile(opt.profile);
     if (name.empty())
-      throw BusError(opt.profile + ": no <participant profile_name=\"...\"> in it (corral uses the one with "
-                     "is_default_profile=\"true\", or the only one)", true);
+      throw BusError(opt.profile +
+                         ": no <participant profile_name=\"...\"> in it (corral uses the one with "
+                         "is_default_profile=\"true\", or the only one)",
+                     true);
     if (factory->get_participant_qos_from_profile(name, q) != ReturnCode_t::RETCODE_OK)
       throw BusError(opt.profile + ": participant profile '" + name + "' does not load", true);
   } else {
@@ -151,10 +161,13 @@ Participant::Participant(const BusOptions& opt) : claim_(opt.domain) {
     const std::string port_text = opt.discovery_server.substr(colon + 1);
     int port = 0;
     if (!port_text.empty() && port_text.size() <= 5 &&
-        std::all_of(port_text.begin(), port_text.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
+        std::all_of(port_text.begin(), port_text.end(),
+                    [](char ch) { return ch >= '0' && ch <= '9'; }))
       port = std::stoi(port_text);
     if (port <= 0 || port > 65535)
-      throw BusError("--discovery-server " + opt.discovery_server + ": bad port '" + port_text + "' (1-65535)", true);
+      throw BusError(
+          "--discovery-server " + opt.discovery_server + ": bad port '" + port_text + "' (1-65535)",
+          true);
     eprosima::fastdds::rtps::RemoteServerAttributes server;
     server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");  // fastdds discovery -i 0
     rtps::Locator_t loc;
@@ -165,21 +178,25 @@ Participant::Participant(const BusOptions& opt) : claim_(opt.domain) {
     hints.ai_socktype = SOCK_DGRAM;
     addrinfo* res = nullptr;
     if (host.empty() || ::getaddrinfo(host.c_str(), nullptr, &hints, &res) != 0 || !res)
-      throw BusError("--discovery-server " + opt.discovery_server + ": cannot resolve host '" + host + "' to an IPv4 address", true);
+      throw BusError("--discovery-server " + opt.discovery_server + ": cannot resolve host '" +
+                         host + "' to an IPv4 address",
+                     true);
     char ip[INET_ADDRSTRLEN] = {0};
     ::inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(res->ai_addr)->sin_addr, ip, sizeof ip);
     ::freeaddrinfo(res);
     rtps::IPLocator::setIPv4(loc, std::string(ip));
     loc.port = static_cast<std::uint32_t>(port);
     server.metatrafficUnicastLocatorList.push_back(loc);
-    q.wire_protocol().builtin.discovery_config.discoveryProtocol = rtps::DiscoveryProtocol_t::CLIENT;
+    q.wire_protocol().builtin.discovery_config.discoveryProtocol =
+        rtps::DiscoveryProtocol_t::CLIENT;
     q.wire_protocol().builtin.discovery_config.m_DiscoveryServers.push_back(server);
   }
   q.name(opt.name.empty() ? "corral" : opt.name);
   // Every process shortens its own lease (a profile's too): the lease that tells the
   // others this process died is its own, and the default 20 s is far beyond 1 s.
   if (opt.lease_s > 0) {
-    q.wire_protocol().builtin.discovery_config.leaseDuration = eprosima::fastrtps::Duration_t(opt.lease_s);
+    q.wire_protocol().builtin.discovery_config.leaseDuration =
+        eprosima::fastrtps::Duration_t(opt.lease_s);
     q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
         eprosima::fastrtps::Duration_t(opt.announce_s > 0 ? opt.announce_s : opt.lease_s / 4);
   }
@@ -192,7 +209,9 @@ Participant::Participant(const BusOptions& opt) : claim_(opt.domain) {
   if (!opt.security.empty()) {
     sec::check_store_dir(opt.security);
     if (profile_secure)
-      throw BusError("--security " + opt.security + " and a --profile with dds.sec.* properties: use one of them", true);
+      throw BusError("--security " + opt.security +
+                         " and a --profile with dds.sec.* properties: use one of them",
+                     true);
     sec::Files f = sec::files_for(opt.security, opt.security_identity);
     sec::add_properties(q, f);
     sec::check_properties(q, static_checks);
@@ -206,18 +225,21 @@ Participant::Participant(const BusOptions& opt) : claim_(opt.domain) {
   }
   // No status in the mask: a participant listener must not take on_data_available from
   // the readers (discovery and authentication callbacks come regardless).
-  participant_ = factory->create_participant(static_cast<dds::DomainId_t>(opt.domain), q, monitor_.get(),
-                                             dds::StatusMask::none());
+  participant_ = factory->create_participant(static_cast<dds::DomainId_t>(opt.domain), q,
+                                             monitor_.get(), dds::StatusMask::none());
   if (!participant_) {
     if (secure_) {
       eprosima::fastdds::dds::Log::Flush();
-      throw BusError("DDS Security: the participant could not be created with the security plugins on "
-                     "(see the Fast DDS errors above)", true);
+      throw BusError(
+          "DDS Security: the participant could not be created with the security plugins on "
+          "(see the Fast DDS errors above)",
+          true);
     }
     throw BusError("cannot create a DDS participant on domain " + std::to_string(opt.domain));
   }
   static TickFilterFactory tick_filter;  // stateless; shared by every participant
-  if (participant_->register_content_filter_factory(kTickFilterClass, &tick_filter) != ReturnCode_t::RETCODE_OK)
+  if (participant_->register_content_filter_factory(kTickFilterClass, &tick_filter) !=
+      ReturnCode_t::RETCODE_OK)
     throw BusError("cannot register the corral tick content filter");
   publisher_ = participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
@@ -238,9 +260,11 @@ void Participant::reserve_liveliness_readers(int reserve) {
   // reader any remote writer could match (so nothing walks the list yet), leaves the
   // list's capacity at reserve: later readers are appended without reallocating.
   dds::TypeSupport type(new msg::ClockMsgPubSubType());
-  const std::string type_name = "corral::reserve";  // its own name: the real types register theirs later
+  const std::string type_name =
+      "corral::reserve";  // its own name: the real types register theirs later
   if (type.register_type(participant_, type_name) != ReturnCode_t::RETCODE_OK) return;
-  dds::Topic* topic = participant_->create_topic("corral/_reserve", type_name, dds::TOPIC_QOS_DEFAULT);
+  dds::Topic* topic =
+      participant_->create_topic("corral/_reserve", type_name, dds::TOPIC_QOS_DEFAULT);
   if (!topic) return;  // e.g. not allowed by a permissions document: then without it
   dds::DataReaderQos q = dds::DATAREADER_QOS_DEFAULT;
   q.data_sharing().off();
@@ -256,8 +280,9 @@ void Participant::reserve_liveliness_readers(int reserve) {
   participant_->delete_topic(topic);
   participant_->unregister_type(type_name);
   if (std::getenv("CORRAL_DEBUG_RESERVE"))
-    std::fprintf(stderr, "corral: %zu readers reserved in %.1f ms\n", readers.size(),
-                 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    std::fprintf(
+        stderr, "corral: %zu readers reserved in %.1f ms\n", readers.size(),
+        1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 }
 
 void Participant::check_access_control() {
@@ -266,30 +291,38 @@ void Participant::check_access_control() {
   register_type<msg::StatusMsgPubSubType>();
   sec::g_canary.store(true);
   dds::TypeSupport ts(new msg::StatusMsgPubSubType());
-  dds::Topic* t = participant_->create_topic(sec::kCanaryTopic, ts.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+  dds::Topic* t =
+      participant_->create_topic(sec::kCanaryTopic, ts.get_type_name(), dds::TOPIC_QOS_DEFAULT);
   dds::DataWriter* w = t ? publisher_->create_datawriter(t, dds::DATAWRITER_QOS_DEFAULT) : nullptr;
   if (w) publisher_->delete_datawriter(w);
   if (t) participant_->delete_topic(t);
-  eprosima::fastdds::dds::Log::Flush();  // the expected "not allowed" errors are consumed (and hidden)
+  eprosima::fastdds::dds::Log::Flush();  // the expected "not allowed" errors are consumed (and
+                                         // hidden)
   sec::g_canary.store(false);
   if (w) {
     close();
-    throw BusError(std::string("DDS Security asked for but access control is not active: a writer on ") +
-                       sec::kCanaryTopic + ", which corral's permissions never grant, was allowed (is a plugin "
-                       "property misspelled, or do the permissions grant every topic?)",
-                   true);
+    throw BusError(
+        std::string("DDS Security asked for but access control is not active: a writer on ") +
+            sec::kCanaryTopic +
+            ", which corral's permissions never grant, was allowed (is a plugin "
+            "property misspelled, or do the permissions grant every topic?)",
+        true);
   }
 }
 
 void Participant::verify_authenticated() const {
   if (!secure_) return;
   if (monitor_->authorized() < 1)
-    throw BusError("DDS Security asked for, but this process matched its peers without authenticating any of them: "
-                   "authentication is not active",
-                   true);
+    throw BusError(
+        "DDS Security asked for, but this process matched its peers without authenticating any of "
+        "them: "
+        "authentication is not active",
+        true);
 }
 
-Participant::~Participant() { close(); }
+Participant::~Participant() {
+  close();
+}
 
 void Participant::close() {
   if (closed_ || !participant_) return;
@@ -297,7 +330,8 @@ void Participant::close() {
   // Samples not yet acknowledged by a matched reader (a recorder running behind) go with
   // their writer: give the readers a moment first (bounded: a dead reader stays matched
   // until its lease ends).
-  if (publisher_) (void)publisher_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 500000000));
+  if (publisher_)
+    (void)publisher_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 500000000));
   participant_->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   participant_ = nullptr;
@@ -310,7 +344,8 @@ namespace {
 template <class Q>
 void set_topic_qos(Q& q, const TopicQos& t) {
   q.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = t.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+  q.durability().kind =
+      t.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   q.history().kind = dds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = t.depth;
   q.resource_limits().max_samples = t.depth;
@@ -329,7 +364,8 @@ dds::DataWriterQos Participant::writer_qos(const TopicQos& t) const {
   dds::DataWriterQos q = publisher_->get_default_datawriter_qos();
   set_topic_qos(q, t);
   q.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 100000000);
-  q.reliable_writer_qos().times.nackSupressionDuration = eprosima::fastrtps::Duration_t(0, kNackSuppression_ns);
+  q.reliable_writer_qos().times.nackSupressionDuration =
+      eprosima::fastrtps::Duration_t(0, kNackSuppression_ns);
   // One heartbeat per sample would make every reader answer with an ACKNACK each tick:
   // on a lockstep tick that doubles the packets (and the wake-ups) for nothing, since a
   // lost sample is still repaired by the periodic heartbeat.

@@ -11,14 +11,18 @@ msg::PoseMsg pose(const Pose& p) {
   m.theta(p.theta);
   return m;
 }
-Pose pose(const msg::PoseMsg& m) { return Pose{m.x(), m.y(), m.theta()}; }
+Pose pose(const msg::PoseMsg& m) {
+  return Pose{m.x(), m.y(), m.theta()};
+}
 msg::Vec2Msg vec(const Vec2& v) {
   msg::Vec2Msg m;
   m.x(v.x());
   m.y(v.y());
   return m;
 }
-Vec2 vec(const msg::Vec2Msg& m) { return Vec2(m.x(), m.y()); }
+Vec2 vec(const msg::Vec2Msg& m) {
+  return Vec2(m.x(), m.y());
+}
 }  // namespace
 
 void to_msg(const Observation& o, msg::ObservationMsg& m) {
@@ -61,9 +65,11 @@ void from_msg(const msg::ObservationMsg& m, Observation& o) {
     o.target.reset();
   o.obstacles.clear();
   for (const auto& x : m.obstacles())
-    o.obstacles.push_back(SensedObstacle{x.index(), vec(x.center()), x.radius(), vec(x.velocity())});
+    o.obstacles.push_back(
+        SensedObstacle{x.index(), vec(x.center()), x.radius(), vec(x.velocity())});
   o.vehicles.clear();
-  for (const auto& x : m.vehicles()) o.vehicles.push_back(SensedVehicle{x.vid(), pose(x.pose()), x.radius()});
+  for (const auto& x : m.vehicles())
+    o.vehicles.push_back(SensedVehicle{x.vid(), pose(x.pose()), x.radius()});
 }
 
 void to_msg(const WheelCommand& c, msg::WheelCommandMsg& m) {
@@ -99,7 +105,8 @@ SharedState from_msg(const msg::SharedStateMsg& m) {
   s.id = m.vid();
   s.pose = pose(m.pose());
   if (m.has_estimate())
-    s.estimate = TargetEstimate{vec(m.est_position()), vec(m.est_velocity()), m.est_source_tick(), m.est_origin()};
+    s.estimate = TargetEstimate{vec(m.est_position()), vec(m.est_velocity()), m.est_source_tick(),
+                                m.est_origin()};
   if (m.has_xhat()) s.xhat = vec(m.xhat());
   return s;
 }
@@ -131,8 +138,10 @@ decision::DecisionOutput from_msg(const msg::DecisionMsg& m) {
   d.strength = {m.strength_search(), m.strength_approach(), m.strength_hunt()};
   d.ids.assign(m.ids().begin(), m.ids().end());
   d.distance_m = m.distance();
-  for (std::size_t i = 0; i + 2 < m.mu().size(); i += 3) d.mu.push_back({m.mu()[i], m.mu()[i + 1], m.mu()[i + 2]});
-  for (const auto& x : m.slots()) d.slots.push_back({x.vid(), x.phi(), decision::slot_direction(x.phi())});
+  for (std::size_t i = 0; i + 2 < m.mu().size(); i += 3)
+    d.mu.push_back({m.mu()[i], m.mu()[i + 1], m.mu()[i + 2]});
+  for (const auto& x : m.slots())
+    d.slots.push_back({x.vid(), x.phi(), decision::slot_direction(x.phi())});
   return d;
 }
 

@@ -8,7 +8,6 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "corral/bus/bus.h"
@@ -54,7 +53,9 @@ bool SupervisorLink::send(const std::string& line) {
   return ::write(fd_, l.data(), l.size()) == static_cast<ssize_t>(l.size());
 }
 
-bool SupervisorLink::kill_vehicle(int id) { return send("kill vehicle " + std::to_string(id)); }
+bool SupervisorLink::kill_vehicle(int id) {
+  return send("kill vehicle " + std::to_string(id));
+}
 
 bool SupervisorLink::start_vehicle(int id, std::int64_t rejoin_tick) {
   return send("start vehicle " + std::to_string(id) + " " + std::to_string(rejoin_tick));
@@ -75,13 +76,15 @@ void SilenceLog::log_silent(const std::string& who, const std::string& name, dou
                     std::to_string(static_cast<int>(noticed_ms)) + " ms ago)");
 }
 
-void take_fleet(Reader<msg::FleetMsg>& r, const SampleRules& rules, DropCounts& drops, std::vector<msg::FleetMsg>& out) {
+void take_fleet(Reader<msg::FleetMsg>& r, const SampleRules& rules, DropCounts& drops,
+                std::vector<msg::FleetMsg>& out) {
   out.clear();
   r.drain(out);
   out.erase(std::remove_if(out.begin(), out.end(),
                            [&](const msg::FleetMsg& m) {
                              const Drop why = rules.fleet(
-                                 m.vid(), m.kind() == kFleetLost || m.kind() == kFleetRejoined, m.tick_k());
+                                 m.vid(), m.kind() == kFleetLost || m.kind() == kFleetRejoined,
+                                 m.tick_k());
                              if (why != Drop::ok) drops.add(kFleetTopic, why);
                              return why != Drop::ok;
                            }),

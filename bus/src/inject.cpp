@@ -35,34 +35,42 @@ std::string check_event(const EventSpec& e, const Scenario& s) {
   auto hunter = [&](int id) { return s.hunter_index(id) >= 0; };
   switch (e.kind) {
     case EventKind::edge:
-      if (!hunter(e.edge.from)) return "no hunter " + std::to_string(e.edge.from) + " in scenario '" + s.name + "'";
-      if (!hunter(e.edge.to)) return "no hunter " + std::to_string(e.edge.to) + " in scenario '" + s.name + "'";
+      if (!hunter(e.edge.from))
+        return "no hunter " + std::to_string(e.edge.from) + " in scenario '" + s.name + "'";
+      if (!hunter(e.edge.to))
+        return "no hunter " + std::to_string(e.edge.to) + " in scenario '" + s.name + "'";
       if (e.edge.from == e.edge.to) return "an edge needs two different hunters";
       [[fallthrough]];
     case EventKind::all_edges: {
       const auto& p = e.edge.params;
-      if (!p.delay_s && !p.loss && !p.jitter_s) return "nothing to change: give --delay, --jitter or --loss";
+      if (!p.delay_s && !p.loss && !p.jitter_s)
+        return "nothing to change: give --delay, --jitter or --loss";
       if (p.delay_s && !(std::isfinite(*p.delay_s) && *p.delay_s >= 0 && *p.delay_s <= 10))
         return "delay must be in [0, 10] s";
       if (p.jitter_s && !(std::isfinite(*p.jitter_s) && *p.jitter_s >= 0 && *p.jitter_s <= 10))
         return "jitter must be in [0, 10] s";
-      if (p.loss && !(std::isfinite(*p.loss) && *p.loss >= 0 && *p.loss < 1)) return "loss must be in [0, 1)";
+      if (p.loss && !(std::isfinite(*p.loss) && *p.loss >= 0 && *p.loss < 1))
+        return "loss must be in [0, 1)";
       return {};
     }
     case EventKind::cut:
     case EventKind::restore:
-      if (!hunter(e.hunter)) return "no hunter " + std::to_string(e.hunter) + " in scenario '" + s.name + "'";
+      if (!hunter(e.hunter))
+        return "no hunter " + std::to_string(e.hunter) + " in scenario '" + s.name + "'";
       return {};
     default:
-      return std::string("a run-time event is edge, all_edges, cut or restore, not ") + to_string(e.kind);
+      return std::string("a run-time event is edge, all_edges, cut or restore, not ") +
+             to_string(e.kind);
   }
 }
 
 std::string describe(const EventSpec& e) {
   std::string out = to_string(e.kind);
   char buf[64];
-  if (e.kind == EventKind::edge) out += " " + std::to_string(e.edge.from) + "->" + std::to_string(e.edge.to);
-  if (e.kind == EventKind::cut || e.kind == EventKind::restore) out += " " + std::to_string(e.hunter);
+  if (e.kind == EventKind::edge)
+    out += " " + std::to_string(e.edge.from) + "->" + std::to_string(e.edge.to);
+  if (e.kind == EventKind::cut || e.kind == EventKind::restore)
+    out += " " + std::to_string(e.hunter);
   const auto& p = e.edge.params;
   if (p.delay_s) std::snprintf(buf, sizeof buf, " delay=%g s", *p.delay_s), out += buf;
   if (p.jitter_s) std::snprintf(buf, sizeof buf, " jitter=%g s", *p.jitter_s), out += buf;

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "corral/bus/security.h"
 
-#include <fastdds/dds/log/Log.hpp>
 #include <openssl/bio.h>
 #include <openssl/err.h>
 #include <openssl/pem.h>
@@ -11,6 +10,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <fastdds/dds/log/Log.hpp>
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -26,7 +26,9 @@ namespace dds = eprosima::fastdds::dds;
 void check_store_dir(const std::string& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
-    throw BusError("--security " + dir + ": no such key store (make one with `corral security init " + dir + "`)", true);
+    throw BusError("--security " + dir +
+                       ": no such key store (make one with `corral security init " + dir + "`)",
+                   true);
 }
 
 Files files_for(const std::string& dir, const std::string& identity) {
@@ -45,12 +47,18 @@ std::string identity_name(const std::string& role, int vid) {
   return role == "vehicle" ? "vehicle-" + std::to_string(vid) : role;
 }
 
-std::string subject_rfc2253(const std::string& identity) { return "CN=corral-" + identity + ",O=corral"; }
-std::string subject_openssl(const std::string& identity) { return "/O=corral/CN=corral-" + identity; }
+std::string subject_rfc2253(const std::string& identity) {
+  return "CN=corral-" + identity + ",O=corral";
+}
+std::string subject_openssl(const std::string& identity) {
+  return "/O=corral/CN=corral-" + identity;
+}
 
 namespace {
 
-[[noreturn]] void bad(const std::string& what) { throw BusError(what, true); }
+[[noreturn]] void bad(const std::string& what) {
+  throw BusError(what, true);
+}
 
 std::string ssl_error() {
   const unsigned long e = ERR_get_error();
@@ -61,18 +69,31 @@ std::string ssl_error() {
   return buf;
 }
 
-struct BioFree { void operator()(BIO* b) const { BIO_free(b); } };
-struct X509Free { void operator()(X509* x) const { X509_free(x); } };
-struct KeyFree { void operator()(EVP_PKEY* k) const { EVP_PKEY_free(k); } };
-struct StoreFree { void operator()(X509_STORE* s) const { X509_STORE_free(s); } };
-struct CtxFree { void operator()(X509_STORE_CTX* c) const { X509_STORE_CTX_free(c); } };
-struct P7Free { void operator()(PKCS7* p) const { PKCS7_free(p); } };
+struct BioFree {
+  void operator()(BIO* b) const { BIO_free(b); }
+};
+struct X509Free {
+  void operator()(X509* x) const { X509_free(x); }
+};
+struct KeyFree {
+  void operator()(EVP_PKEY* k) const { EVP_PKEY_free(k); }
+};
+struct StoreFree {
+  void operator()(X509_STORE* s) const { X509_STORE_free(s); }
+};
+struct CtxFree {
+  void operator()(X509_STORE_CTX* c) const { X509_STORE_CTX_free(c); }
+};
+struct P7Free {
+  void operator()(PKCS7* p) const { PKCS7_free(p); }
+};
 using Bio = std::unique_ptr<BIO, BioFree>;
 using Cert = std::unique_ptr<X509, X509Free>;
 
 Bio open_file(const std::string& path, const std::string& what) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) bad(what + " " + path + ": no such file (make a key store with `corral security init DIR`)");
+  if (!fs::exists(path, ec))
+    bad(what + " " + path + ": no such file (make a key store with `corral security init DIR`)");
   if (!fs::is_regular_file(path, ec)) bad(what + " " + path + ": not a regular file");
   Bio b(BIO_new_file(path.c_str(), "r"));
   if (!b) bad(what + " " + path + ": cannot read (" + ssl_error() + ")");
@@ -112,7 +133,8 @@ std::string read_signed(const std::string& path, const std::string& what, X509* 
   auto store = store_of(ca);
   Bio out(BIO_new(BIO_s_mem()));
   if (PKCS7_verify(p7.get(), nullptr, store.get(), content, out.get(), PKCS7_TEXT) != 1)
-    bad(what + " " + path + ": signature does not verify against the permissions CA (" + ssl_error() + ")");
+    bad(what + " " + path + ": signature does not verify against the permissions CA (" +
+        ssl_error() + ")");
   char* data = nullptr;
   const long n = BIO_get_mem_data(out.get(), &data);
   return std::string(data, static_cast<std::size_t>(n));
@@ -147,7 +169,9 @@ std::string between(const std::string& text, const std::string& open, const std:
   return text.substr(a + open.size(), z - a - open.size());
 }
 
-std::string strip_file_uri(const std::string& v) { return v.rfind("file://", 0) == 0 ? v.substr(7) : v; }
+std::string strip_file_uri(const std::string& v) {
+  return v.rfind("file://", 0) == 0 ? v.substr(7) : v;
+}
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> d(b.size() + 1);
@@ -167,9 +191,11 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 const std::vector<std::string>& known_properties() {
   static const std::vector<std::string> k = [] {
     std::vector<std::string> v = {kAuthPlugin, kAccessPlugin, kCryptoPlugin, "dds.sec.log.plugin"};
-    for (const char* s : {"identity_ca", "identity_certificate", "identity_crl", "private_key", "password"})
+    for (const char* s :
+         {"identity_ca", "identity_certificate", "identity_crl", "private_key", "password"})
       v.push_back(std::string(kAuthPrefix) + s);
-    for (const char* s : {"permissions_ca", "governance", "permissions"}) v.push_back(std::string(kAccessPrefix) + s);
+    for (const char* s : {"permissions_ca", "governance", "permissions"})
+      v.push_back(std::string(kAccessPrefix) + s);
     for (const char* s : {"logging_level", "log_file", "distribute"})
       v.push_back(std::string("dds.sec.log.builtin.DDS_LogTopic.") + s);
     return v;
@@ -185,11 +211,16 @@ void precheck(const Files& f) {
   Cert perm_ca = read_cert(f.permissions_ca, "permissions CA");
   Cert cert = read_cert(f.cert, "identity certificate");
   const std::string why = verify_against(cert.get(), id_ca.get());
-  if (!why.empty()) bad("identity certificate " + f.cert + ": does not verify against the identity CA " + f.identity_ca + ": " + why);
+  if (!why.empty())
+    bad("identity certificate " + f.cert + ": does not verify against the identity CA " +
+        f.identity_ca + ": " + why);
   {
     Bio b = open_file(f.key, "private key");
-    std::unique_ptr<EVP_PKEY, KeyFree> key(PEM_read_bio_PrivateKey(b.get(), nullptr, nullptr, nullptr));
-    if (!key) bad("private key " + f.key + ": not a PEM private key (or encrypted; corral keys have no password): " + ssl_error());
+    std::unique_ptr<EVP_PKEY, KeyFree> key(
+        PEM_read_bio_PrivateKey(b.get(), nullptr, nullptr, nullptr));
+    if (!key)
+      bad("private key " + f.key +
+          ": not a PEM private key (or encrypted; corral keys have no password): " + ssl_error());
     if (X509_check_private_key(cert.get(), key.get()) != 1)
       bad("private key " + f.key + ": does not belong to the certificate " + f.cert);
   }
@@ -198,15 +229,18 @@ void precheck(const Files& f) {
     bad("governance " + f.governance + ": no <domain_access_rules> in the signed document");
   const std::string perm = read_signed(f.permissions, "permissions", perm_ca.get());
   const std::string subject = between(perm, "<subject_name>", "</subject_name>");
-  if (subject.empty()) bad("permissions " + f.permissions + ": no <subject_name> in the signed document");
+  if (subject.empty())
+    bad("permissions " + f.permissions + ": no <subject_name> in the signed document");
   const std::string cert_subject = subject_of(cert.get());
   if (name_parts(subject) != name_parts(cert_subject))
-    bad("permissions " + f.permissions + ": subject '" + subject + "' is not the certificate's ('" + cert_subject +
-        "' in " + f.cert + ")");
+    bad("permissions " + f.permissions + ": subject '" + subject + "' is not the certificate's ('" +
+        cert_subject + "' in " + f.cert + ")");
 }
 
 void add_properties(dds::DomainParticipantQos& q, const Files& f) {
-  auto abs = [](const std::string& p) { return "file://" + fs::absolute(p).lexically_normal().string(); };
+  auto abs = [](const std::string& p) {
+    return "file://" + fs::absolute(p).lexically_normal().string();
+  };
   auto& props = q.properties().properties();
   props.emplace_back(kAuthPlugin, kAuthPki);
   props.emplace_back(std::string(kAuthPrefix) + "identity_ca", abs(f.identity_ca));
@@ -232,21 +266,24 @@ bool check_properties(const dds::DomainParticipantQos& q, bool verify) {
     std::size_t best = 1000;
     for (const auto& k : known)
       if (const std::size_t d = edit_distance(name, k); d < best) best = d, near = k;
-    bad("security property '" + name + "' is not one Fast DDS 2.9 knows (it would be ignored and the plugin left off)" +
+    bad("security property '" + name +
+        "' is not one Fast DDS 2.9 knows (it would be ignored and the plugin left off)" +
         (best <= 4 ? "; did you mean '" + near + "'?" : std::string()));
   }
   const std::pair<const char*, const char*> plugins[] = {
       {kAuthPlugin, kAuthPki}, {kAccessPlugin, kAccessPerm}, {kCryptoPlugin, kCryptoAes}};
   for (const auto& [name, value] : plugins) {
     auto it = sec.find(name);
-    if (it == sec.end()) bad(std::string("security asked for but '") + name + "' is not set (expected " + value + ")");
+    if (it == sec.end())
+      bad(std::string("security asked for but '") + name + "' is not set (expected " + value + ")");
     if (it->second != value)
-      bad(std::string("security property '") + name + "' = '" + it->second + "': not a builtin plugin (expected '" +
-          value + "')");
+      bad(std::string("security property '") + name + "' = '" + it->second +
+          "': not a builtin plugin (expected '" + value + "')");
   }
-  for (const std::string& p : {std::string(kAuthPrefix) + "identity_ca", std::string(kAuthPrefix) + "identity_certificate",
-                              std::string(kAuthPrefix) + "private_key", std::string(kAccessPrefix) + "permissions_ca",
-                              std::string(kAccessPrefix) + "governance", std::string(kAccessPrefix) + "permissions"})
+  for (const std::string& p :
+       {std::string(kAuthPrefix) + "identity_ca", std::string(kAuthPrefix) + "identity_certificate",
+        std::string(kAuthPrefix) + "private_key", std::string(kAccessPrefix) + "permissions_ca",
+        std::string(kAccessPrefix) + "governance", std::string(kAccessPrefix) + "permissions"})
     if (!sec.count(p)) bad("security asked for but '" + p + "' is not set");
   Files f;
   f.identity_ca = strip_file_uri(sec[std::string(kAuthPrefix) + "identity_ca"]);
@@ -272,13 +309,15 @@ class PlainLog : public eprosima::fastdds::dds::LogConsumer {
     // Routine while a handshake completes, not a failure; a failure says what failed.
     if (e.message.rfind("No key material yet", 0) == 0) return;
     // The refusal the access-control self-check expects (Participant::check_access_control).
-    if (e.message.find(kCanaryTopic) != std::string::npos || (g_canary.load() && e.kind == K::Error)) return;
+    if (e.message.find(kCanaryTopic) != std::string::npos ||
+        (g_canary.load() && e.kind == K::Error))
+      return;
     std::string text = e.message;
     std::replace(text.begin(), text.end(), '\n', ' ');
     const char* kind = e.kind == K::Error ? "error" : e.kind == K::Warning ? "warning" : "info";
     std::fprintf(stderr, "%s: Fast DDS %s [%s]: %s%s%s\n", who_.c_str(), kind,
-                 e.context.category ? e.context.category : "", text.c_str(), e.context.function ? " -> " : "",
-                 e.context.function ? e.context.function : "");
+                 e.context.category ? e.context.category : "", text.c_str(),
+                 e.context.function ? " -> " : "", e.context.function ? e.context.function : "");
     std::fflush(stderr);
   }
 
@@ -327,7 +366,8 @@ std::map<std::string, std::string> Monitor::names() const {
   return names_;
 }
 
-void Monitor::on_participant_discovery(dds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
+void Monitor::on_participant_discovery(dds::DomainParticipant*,
+                                       eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
   using S = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
   if (info.status != S::DISCOVERED_PARTICIPANT) return;
   Prefix p;
@@ -337,8 +377,8 @@ void Monitor::on_participant_discovery(dds::DomainParticipant*, eprosima::fastrt
 }
 
 #if HAVE_SECURITY
-void Monitor::onParticipantAuthentication(dds::DomainParticipant*,
-                                          eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) {
+void Monitor::onParticipantAuthentication(
+    dds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) {
   using A = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
   Prefix p;
   std::copy(info.guid.guidPrefix.value, info.guid.guidPrefix.value + 12, p.begin());
@@ -349,8 +389,9 @@ void Monitor::onParticipantAuthentication(dds::DomainParticipant*,
   } else {
     ++unauthorized_;
     // Kept visible in the process log: a stranger (or a misconfigured peer) was refused.
-    std::fprintf(stderr, "%s: security: remote participant %s failed authentication and is refused\n", who_.c_str(),
-                 id.c_str());
+    std::fprintf(stderr,
+                 "%s: security: remote participant %s failed authentication and is refused\n",
+                 who_.c_str(), id.c_str());
     std::fflush(stderr);
   }
 }

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "corral/bus/process.h"
 #include "corral/bus/inject.h"
+#include "corral/bus/process.h"
 #include "corral/scenario/loader.h"
 
 namespace corral::bus {
@@ -24,7 +24,8 @@ std::string digest(const std::string& text) {
 namespace {
 BusOptions with_identity(BusOptions o, const std::string& role, int vid) {
   if (o.security_identity.empty()) o.security_identity = sec::identity_name(role, vid);
-  if (o.name.empty()) o.name = "corral " + (role == "vehicle" ? "vehicle " + std::to_string(vid) : role);
+  if (o.name.empty())
+    o.name = "corral " + (role == "vehicle" ? "vehicle " + std::to_string(vid) : role);
   return o;
 }
 }  // namespace
@@ -47,12 +48,15 @@ Session::Session(const BusOptions& opt, const std::string& role, int vid)
     control_r_ = p_->reader<ControlMsg, ControlMsgPubSubType>(kControlTopic, many);
     // An observer (the recorder) reports nothing: its identity may write only its status
     // (docs/SECURITY.md), so that a recorder's key cannot fake a process's counters.
-    if (role != "recorder") report_w_ = p_->writer<ReportMsg, ReportMsgPubSubType>(kReportTopic, many);
+    if (role != "recorder")
+      report_w_ = p_->writer<ReportMsg, ReportMsgPubSubType>(kReportTopic, many);
   }
   status_w_ = p_->writer<StatusMsg, StatusMsgPubSubType>(kStatusTopic, many);
 }
 
-Session::~Session() { p_->close(); }
+Session::~Session() {
+  p_->close();
+}
 
 void Session::publish_settings(const RunSettings& rs, const std::string& source_name,
                                const std::string& source_text) {
@@ -72,13 +76,15 @@ RunSettings Session::await_settings(const std::string& local_path, std::chrono::
   std::vector<msg::ScenarioMsg> got;
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (got.empty()) {
-    signal().wait_until(std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(200)),
-                        [&] { return !scenario_r_->empty() || stop.load(); });
+    signal().wait_until(
+        std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(200)),
+        [&] { return !scenario_r_->empty() || stop.load(); });
     scenario_r_->drain(got);
     if (stop.load()) throw BusError("interrupted while waiting for the world", false);
     if (got.empty() && std::chrono::steady_clock::now() >= deadline)
       throw BusError("no world on this domain: no scenario received within " +
-                         std::to_string(timeout.count()) + " s (is `corral world` running on the same --domain?)",
+                         std::to_string(timeout.count()) +
+                         " s (is `corral world` running on the same --domain?)",
                      false);
   }
   const msg::ScenarioMsg& m = got.back();
@@ -88,12 +94,13 @@ RunSettings Session::await_settings(const std::string& local_path, std::chrono::
     std::stringstream ss;
     ss << f.rdbuf();
     if (digest(ss.str()) != m.source_digest())
-      throw BusError(local_path + ": not the scenario the world loaded (the world runs " + m.source_name() +
-                         "); start without --scenario to take the world's",
+      throw BusError(local_path + ": not the scenario the world loaded (the world runs " +
+                         m.source_name() + "); start without --scenario to take the world's",
                      true);
   }
   RunSettings rs;
-  rs.scenario = scenario::load_string(m.yaml(), "(scenario from the world: " + m.source_name() + ")");
+  rs.scenario =
+      scenario::load_string(m.yaml(), "(scenario from the world: " + m.source_name() + ")");
   rs.clock = m.clock() == 1 ? ClockMode::lockstep : ClockMode::realtime;
   rs.rate = m.rate();
   rs.max_missed = m.max_missed();
@@ -123,7 +130,8 @@ void Session::verify_security() {
     security_logged_ = true;
     log_line(role_ == "vehicle" ? "vehicle " + std::to_string(vid_) : role_,
              "DDS Security on (PKI-DH, Access-Permissions, AES-GCM-GMAC): " +
-                 std::to_string(p_->monitor().authorized()) + " remote participants authenticated, " +
+                 std::to_string(p_->monitor().authorized()) +
+                 " remote participants authenticated, " +
                  std::to_string(p_->monitor().unauthorized()) + " refused");
   }
 }

@@ -14,7 +14,8 @@ namespace {
 class TickFilter final : public eprosima::fastdds::dds::IContentFilter {
  public:
   explicit TickFilter(std::int64_t from) : from_(from) {}
-  bool evaluate(const SerializedPayload& payload, const FilterSampleInfo&, const GUID_t&) const override {
+  bool evaluate(const SerializedPayload& payload, const FilterSampleInfo&,
+                const GUID_t&) const override {
     std::int64_t tick = 0;
     return payload_tick(payload, tick) && tick >= from_;
   }
@@ -23,7 +24,8 @@ class TickFilter final : public eprosima::fastdds::dds::IContentFilter {
 
 }  // namespace
 
-bool payload_tick(const eprosima::fastrtps::rtps::SerializedPayload_t& payload, std::int64_t& tick) {
+bool payload_tick(const eprosima::fastrtps::rtps::SerializedPayload_t& payload,
+                  std::int64_t& tick) {
   // CDR: a 4-byte encapsulation header (byte 1: 0 big endian, 1 little endian), then the
   // struct; an int64 first member sits at offset 0 of the body, already aligned.
   if (payload.length < 12 || payload.data == nullptr) return false;
@@ -37,11 +39,10 @@ bool payload_tick(const eprosima::fastrtps::rtps::SerializedPayload_t& payload, 
   return true;
 }
 
-ReturnCode_t TickFilterFactory::create_content_filter(const char*, const char*,
-                                                      const eprosima::fastdds::dds::TopicDataType*,
-                                                      const char* filter_expression,
-                                                      const ParameterSeq& filter_parameters,
-                                                      eprosima::fastdds::dds::IContentFilter*& filter_instance) {
+ReturnCode_t TickFilterFactory::create_content_filter(
+    const char*, const char*, const eprosima::fastdds::dds::TopicDataType*,
+    const char* filter_expression, const ParameterSeq& filter_parameters,
+    eprosima::fastdds::dds::IContentFilter*& filter_instance) {
   if (filter_expression == nullptr || std::string(filter_expression) != kTickFilterExpression ||
       filter_parameters.length() != 1)
     return ReturnCode_t::RETCODE_BAD_PARAMETER;
@@ -57,7 +58,8 @@ ReturnCode_t TickFilterFactory::create_content_filter(const char*, const char*,
   return ReturnCode_t::RETCODE_OK;
 }
 
-ReturnCode_t TickFilterFactory::delete_content_filter(const char*, eprosima::fastdds::dds::IContentFilter* f) {
+ReturnCode_t TickFilterFactory::delete_content_filter(const char*,
+                                                      eprosima::fastdds::dds::IContentFilter* f) {
   delete f;
   return ReturnCode_t::RETCODE_OK;
 }

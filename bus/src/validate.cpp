@@ -35,7 +35,8 @@ SampleRules::SampleRules(const Scenario& s) {
   const double noise = s.noise.position_m + s.noise.sighting_m + s.noise.wheel_mps;
   max_speed_ = 10.0 * speed + 1000.0 * noise / dt + 10.0;
   double extent = 0;
-  for (const Vec2& c : {s.arena.min, s.arena.max}) extent = std::max({extent, std::fabs(c.x()), std::fabs(c.y())});
+  for (const Vec2& c : {s.arena.min, s.arena.max})
+    extent = std::max({extent, std::fabs(c.x()), std::fabs(c.y())});
   for (const auto& o : s.obstacles)
     extent = std::max({extent, std::fabs(o.center.x()), std::fabs(o.center.y())});
   const double duration = std::isfinite(s.duration_s) ? s.duration_s : 0.0;
@@ -45,10 +46,13 @@ SampleRules::SampleRules(const Scenario& s) {
   max_radius_ = 10.0 * max_radius_ + 1.0;
 }
 
-bool SampleRules::is_hunter(int id) const { return std::binary_search(hunters_.begin(), hunters_.end(), id); }
+bool SampleRules::is_hunter(int id) const {
+  return std::binary_search(hunters_.begin(), hunters_.end(), id);
+}
 
 bool SampleRules::pose_ok(const Pose& p) const {
-  return std::fabs(p.x) <= max_coord_ && std::fabs(p.y) <= max_coord_ && std::fabs(p.theta) <= 8.0 * kPi;
+  return std::fabs(p.x) <= max_coord_ && std::fabs(p.y) <= max_coord_ &&
+         std::fabs(p.theta) <= 8.0 * kPi;
 }
 
 bool SampleRules::vec_ok(const Vec2& v, double bound) const {
@@ -65,12 +69,20 @@ bool SampleRules::heading_matches(double theta, const CosSin& h) {
   return std::fabs(h.c - ref.c) <= kTolerance && std::fabs(h.s - ref.s) <= kTolerance;
 }
 
-Drop SampleRules::tick_ok(std::int64_t k) const { return k < 0 || k > max_tick_ ? Drop::bad_tick : Drop::ok; }
+Drop SampleRules::tick_ok(std::int64_t k) const {
+  return k < 0 || k > max_tick_ ? Drop::bad_tick : Drop::ok;
+}
 
 namespace {
-bool finite(double x) { return std::isfinite(x); }
-bool finite(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
-bool finite(const Pose& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }
+bool finite(double x) {
+  return std::isfinite(x);
+}
+bool finite(const Vec2& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y());
+}
+bool finite(const Pose& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta);
+}
 }  // namespace
 
 Drop SampleRules::observation(const Observation& o, int topic_id) const {
@@ -91,9 +103,10 @@ Drop SampleRules::observation(const Observation& o, int topic_id) const {
     if (ob.index < 0 || ob.index >= obstacles_) return Drop::unknown_id;
     if (ob.index <= last_index) return Drop::malformed;  // scenario order, each once
     last_index = ob.index;
-    if (!finite(ob.center) || !finite(ob.radius_m) || !finite(ob.velocity_mps)) return Drop::non_finite;
-    if (!vec_ok(ob.center, max_coord_) || !vec_ok(ob.velocity_mps, max_speed_) || !(ob.radius_m > 0) ||
-        ob.radius_m > max_radius_)
+    if (!finite(ob.center) || !finite(ob.radius_m) || !finite(ob.velocity_mps))
+      return Drop::non_finite;
+    if (!vec_ok(ob.center, max_coord_) || !vec_ok(ob.velocity_mps, max_speed_) ||
+        !(ob.radius_m > 0) || ob.radius_m > max_radius_)
       return Drop::out_of_range;
   }
   int last_id = -1;
@@ -102,7 +115,8 @@ Drop SampleRules::observation(const Observation& o, int topic_id) const {
     if (v.id == o.id || v.id <= last_id) return Drop::malformed;  // id order, never itself
     last_id = v.id;
     if (!finite(v.pose) || !finite(v.radius_m)) return Drop::non_finite;
-    if (!pose_ok(v.pose) || !(v.radius_m > 0) || v.radius_m > max_radius_) return Drop::out_of_range;
+    if (!pose_ok(v.pose) || !(v.radius_m > 0) || v.radius_m > max_radius_)
+      return Drop::out_of_range;
   }
   return Drop::ok;
 }
@@ -112,7 +126,8 @@ Drop SampleRules::command(const WheelCommand& c, int topic_id) const {
   if (c.id != topic_id) return Drop::wrong_sender;
   if (Drop d = tick_ok(c.tick); d != Drop::ok) return d;
   if (!finite(c.v_r_mps) || !finite(c.v_l_mps) || !finite(c.u)) return Drop::non_finite;
-  if (std::fabs(c.v_r_mps) > max_speed_ || std::fabs(c.v_l_mps) > max_speed_ || !vec_ok(c.u, max_speed_))
+  if (std::fabs(c.v_r_mps) > max_speed_ || std::fabs(c.v_l_mps) > max_speed_ ||
+      !vec_ok(c.u, max_speed_))
     return Drop::out_of_range;
   return Drop::ok;
 }
@@ -128,7 +143,8 @@ Drop SampleRules::state(const SharedState& st, int topic_id) const {
     if (!finite(e.position) || !finite(e.velocity_mps)) return Drop::non_finite;
     if (!is_hunter(e.origin_id)) return Drop::unknown_id;
     if (e.source_tick < 0 || e.source_tick > st.tick) return Drop::bad_tick;
-    if (!vec_ok(e.position, max_coord_) || !vec_ok(e.velocity_mps, max_speed_)) return Drop::out_of_range;
+    if (!vec_ok(e.position, max_coord_) || !vec_ok(e.velocity_mps, max_speed_))
+      return Drop::out_of_range;
   }
   if (st.xhat) {
     if (!finite(*st.xhat)) return Drop::non_finite;
@@ -160,7 +176,8 @@ Drop SampleRules::decision(const decision::DecisionOutput& d, int raw_stage) con
   last = 0;
   for (const auto& s : d.slots) {
     if (!is_hunter(s.id)) return Drop::unknown_id;
-    if (s.id <= last || !std::binary_search(d.ids.begin(), d.ids.end(), s.id)) return Drop::malformed;
+    if (s.id <= last || !std::binary_search(d.ids.begin(), d.ids.end(), s.id))
+      return Drop::malformed;
     last = s.id;
     if (!finite(s.phi_rad)) return Drop::non_finite;
     if (std::fabs(s.phi_rad) > 1000.0) return Drop::out_of_range;
@@ -220,7 +237,8 @@ std::string DropCounts::json() const {
     first = false;
   }
   reasons += "}";
-  return "{\"total\":" + std::to_string(total_) + ",\"by_reason\":" + reasons + ",\"by_source\":" + src + "}";
+  return "{\"total\":" + std::to_string(total_) + ",\"by_reason\":" + reasons +
+         ",\"by_source\":" + src + "}";
 }
 
 }  // namespace corral::bus

@@ -7,7 +7,9 @@
 
 namespace corral {
 
-const char* to_string(ClockMode m) { return m == ClockMode::lockstep ? "lockstep" : "realtime"; }
+const char* to_string(ClockMode m) {
+  return m == ClockMode::lockstep ? "lockstep" : "realtime";
+}
 
 const char* to_string(TargetBehavior b) {
   switch (b) {
@@ -29,7 +31,9 @@ const char* to_string(StrategyKind s) {
   return "?";
 }
 
-const char* to_string(DelayModel d) { return d == DelayModel::full ? "full" : "neighbour"; }
+const char* to_string(DelayModel d) {
+  return d == DelayModel::full ? "full" : "neighbour";
+}
 
 const char* to_string(EventKind k) {
   switch (k) {

@@ -218,7 +218,8 @@ bool Topology::arrives_general(const Edge& e, std::int64_t send_tick, std::int64
   EdgeTicks own;
   const EdgeTicks* t = ticks_of(e);
   if (!t) {  // not one of ours: computed as refresh_ticks would
-    own = {slot(e.from), slot(e.to), corral::delay_ticks(e.params.delay_s, dt_s_), ticks(e.params.jitter_s, dt_s_)};
+    own = {slot(e.from), slot(e.to), corral::delay_ticks(e.params.delay_s, dt_s_),
+           ticks(e.params.jitter_s, dt_s_)};
     t = &own;
   }
   const int kf = t->from_slot, kt = t->to_slot;

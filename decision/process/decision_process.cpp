@@ -10,15 +10,15 @@
 #include <thread>
 
 #include "corral.h"
-#include "corralPubSubTypes.h"
 #include "corral/bus/convert.h"
 #include "corral/bus/fleet.h"
-#include "corral/bus/validate.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
+#include "corral/bus/validate.h"
 #include "corral/common/topology.h"
 #include "corral/decision/decision.h"
 #include "corral/world/events.h"
+#include "corralPubSubTypes.h"
 
 namespace corral::bus {
 
@@ -27,7 +27,8 @@ using namespace std::chrono;
 int run_decision(const ProcessArgs& a) {
   const std::string who = "decision";
   BusOptions bus = a.bus;
-  bus.reserve_readers = std::max(bus.reserve_readers, 80);  // a state reader per hunter, known later
+  bus.reserve_readers =
+      std::max(bus.reserve_readers, 80);  // a state reader per hunter, known later
   Session ses(bus, "decision", -1);
   const RunSettings rs = ses.await_settings(a.scenario, a.startup_timeout, *a.stop);
   const Scenario& s = rs.scenario;
@@ -41,8 +42,10 @@ int run_decision(const ProcessArgs& a) {
   std::vector<In> in;
   // Per-tick topics: the same QoS on both sides (fleet.h tick_topic_qos).
   for (int id : s.hunter_ids())
-    in.push_back({id, p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(id), tick_topic_qos(rs, 64))});
-  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, tick_topic_qos(rs, kTickTopicDepth));
+    in.push_back({id, p.reader<SharedStateMsg, SharedStateMsgPubSubType>(state_topic(id),
+                                                                         tick_topic_qos(rs, 64))});
+  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic,
+                                                            tick_topic_qos(rs, kTickTopicDepth));
   auto clock_r = p.reader<ClockMsg, ClockMsgPubSubType>(kClockTopic, {false, 8});
   auto fleet_r = p.reader<FleetMsg, FleetMsgPubSubType>(kFleetTopic, {true, 64});
   const int consumers = static_cast<int>(s.hunters.size()) + 1;  // every hunter and the world
@@ -88,9 +91,11 @@ int run_decision(const ProcessArgs& a) {
       dec.forget(e.hunter);
       forgotten_before[e.hunter] = t;
       for (auto it = buffered.begin(); it != buffered.end();)
-        it = (it->first.first == e.hunter && it->first.second < t) ? buffered.erase(it) : std::next(it);
+        it = (it->first.first == e.hunter && it->first.second < t) ? buffered.erase(it)
+                                                                   : std::next(it);
       for (auto it = expected.begin(); it != expected.end();)
-        it = (it->first.first == e.hunter && it->first.second < t) ? expected.erase(it) : std::next(it);
+        it = (it->first.first == e.hunter && it->first.second < t) ? expected.erase(it)
+                                                                   : std::next(it);
     }
   };
   SilenceLog silent;
@@ -99,10 +104,12 @@ int run_decision(const ProcessArgs& a) {
     take_fleet(*fleet_r, rules, drops, fleet_in);
     for (const auto& m : fleet_in) {
       log_line(who, std::string("hunter ") + std::to_string(m.vid()) +
-                        (m.kind() == kFleetLost ? " lost" : " rejoined") + " at tick " + std::to_string(m.tick_k()) +
-                        ": slots re-assigned over the live hunters");
-      if (m.tick_k() <= applied) apply_one(fleet_event(m), m.tick_k());
-      else fleet_events[m.tick_k()].push_back(fleet_event(m));
+                        (m.kind() == kFleetLost ? " lost" : " rejoined") + " at tick " +
+                        std::to_string(m.tick_k()) + ": slots re-assigned over the live hunters");
+      if (m.tick_k() <= applied)
+        apply_one(fleet_event(m), m.tick_k());
+      else
+        fleet_events[m.tick_k()].push_back(fleet_event(m));
     }
   };
 
@@ -156,16 +163,19 @@ int run_decision(const ProcessArgs& a) {
     if (lockstep) {
       // Woken once, by the last of the due states to arrive (Signal::wait_all). Tick 0
       // starts once every process is ready: the start-up limit.
-      const bool ok = ses.signal().wait_all(steady_clock::now() + (k == 0 ? a.startup_timeout : a.stall_timeout), [&]() -> std::uint64_t {
-        drain();
-        if (ses.finished() || a.stop->load()) return 0;
-        std::uint64_t m = 0;
-        for (const auto& [key, _] : expected)
-          if (key.second <= usable && !buffered.count(key))
-            for (const auto& x : in)
-              if (x.id == key.first) m |= x.reader->bit();
-        return m;
-      }, ses.control_bit());
+      const bool ok = ses.signal().wait_all(
+          steady_clock::now() + (k == 0 ? a.startup_timeout : a.stall_timeout),
+          [&]() -> std::uint64_t {
+            drain();
+            if (ses.finished() || a.stop->load()) return 0;
+            std::uint64_t m = 0;
+            for (const auto& [key, _] : expected)
+              if (key.second <= usable && !buffered.count(key))
+                for (const auto& x : in)
+                  if (x.id == key.first) m |= x.reader->bit();
+            return m;
+          },
+          ses.control_bit());
       if (a.stop->load()) return kExitSignal;
       if (ses.finished()) break;
       if (!ok) {
@@ -173,7 +183,8 @@ int run_decision(const ProcessArgs& a) {
         for (const auto& [key, _] : expected)
           if (key.second <= usable && !buffered.count(key))
             missing += " " + std::to_string(key.first) + "@" + std::to_string(key.second);
-        log_line(who, "stalled at tick " + std::to_string(k) + " waiting for hunter states (id@tick):" + missing);
+        log_line(who, "stalled at tick " + std::to_string(k) +
+                          " waiting for hunter states (id@tick):" + missing);
         return kExitFault;
       }
     } else {

@@ -37,8 +37,9 @@ RuleTable parse_rules(const std::string& text, const std::vector<int>& hunter_id
 
 Decision::Decision(const Scenario& s)
     : s_(s),
-      table_(parse_rules(s.decision.rules_text.empty() ? default_rules_text() : s.decision.rules_text,
-                         s.hunter_ids())),
+      table_(
+          parse_rules(s.decision.rules_text.empty() ? default_rules_text() : s.decision.rules_text,
+                      s.hunter_ids())),
       d_dec_(corral::delay_ticks(s.topology.decision_delay_s, s.dt_s)),
       planner_(s) {
   ids_ = s.hunter_ids();
@@ -118,7 +119,8 @@ const DecisionOutput& Decision::step(std::int64_t k, const std::vector<int>& liv
   // In a loop of their own, so that the distances' square roots overlap; written in place
   // (a returned array copied in would be read back before its stores land).
   out_.mu.resize(out_.distance_m.size());
-  for (std::size_t i = 0; i < out_.mu.size(); ++i) fuzzify(s_.decision, out_.distance_m[i], out_.mu[i]);
+  for (std::size_t i = 0; i < out_.mu.size(); ++i)
+    fuzzify(s_.decision, out_.distance_m[i], out_.mu[i]);
 
   table_.evaluate(live_ids, out_.mu, ev_);
   const Evaluation& ev = ev_;

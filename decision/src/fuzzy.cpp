@@ -58,7 +58,9 @@ inline double trap(const FuzzySet& set, double x) {
 
 }  // namespace
 
-double trapezoid(const FuzzySet& set, double x) { return trap(set, x); }
+double trapezoid(const FuzzySet& set, double x) {
+  return trap(set, x);
+}
 
 Memberships fuzzify(const DecisionSpec& spec, double distance_m) {
   return {trap(spec.S, distance_m), trap(spec.M, distance_m), trap(spec.L, distance_m)};
@@ -98,8 +100,8 @@ bool is_word_char(char c) {
 
 bool is_number(const std::string& s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
-           return std::isdigit(static_cast<unsigned char>(c)) != 0;
-         });
+    return std::isdigit(static_cast<unsigned char>(c)) != 0;
+  });
 }
 
 /// Splits one line (comment already removed) into words, numbers and "->".
@@ -125,13 +127,12 @@ std::vector<Token> tokenize(const std::string& line, int line_no) {
       i = j;
       continue;
     }
-    std::string shown = std::isprint(static_cast<unsigned char>(c)) != 0
-                            ? std::string(1, c)
-                            : "\\x" + [&] {
-                                std::ostringstream h;
-                                h << std::hex << (static_cast<unsigned>(c) & 0xffu);
-                                return h.str();
-                              }();
+    std::string shown =
+        std::isprint(static_cast<unsigned char>(c)) != 0 ? std::string(1, c) : "\\x" + [&] {
+          std::ostringstream h;
+          h << std::hex << (static_cast<unsigned>(c) & 0xffu);
+          return h.str();
+        }();
     throw RuleError(line_no, column, "unexpected character '" + shown + "'");
   }
   return out;
@@ -271,7 +272,8 @@ RuleTable RuleTable::parse(const std::string& text, const std::vector<int>& hunt
     const int end_column = static_cast<int>(line.find_last_not_of(" \t")) + 2;
     table.rules_.push_back(LineParser(std::move(tokens), line_no, end_column, hunter_ids).parse());
   }
-  if (table.rules_.empty()) throw RuleError(1, 1, "empty rule table (no rules, only blanks and comments)");
+  if (table.rules_.empty())
+    throw RuleError(1, 1, "empty rule table (no rules, only blanks and comments)");
   return table;
 }
 
@@ -281,7 +283,9 @@ RuleTable RuleTable::parse(const std::string& text, const std::vector<int>& hunt
 namespace {
 
 constexpr unsigned kAllLabels = (1u << kLabelCount) - 1u;
-constexpr unsigned bit(Label l) { return 1u << static_cast<unsigned>(l); }
+constexpr unsigned bit(Label l) {
+  return 1u << static_cast<unsigned>(l);
+}
 
 using Constraint = RuleTable::Constraint;
 using Program = RuleTable::Program;
@@ -297,9 +301,7 @@ Constraint constrain(const Rule& rule, const std::vector<int>& ids) {
       case Term::Kind::none:
         for (unsigned& a : c.allowed) a &= ~bit(t.label);
         break;
-      case Term::Kind::any:
-        c.required |= bit(t.label);
-        break;
+      case Term::Kind::any: c.required |= bit(t.label); break;
       case Term::Kind::hunter: {
         const auto it = std::find(ids.begin(), ids.end(), t.hunter_id);
         if (it != ids.end()) c.allowed[static_cast<std::size_t>(it - ids.begin())] &= bit(t.label);
@@ -455,10 +457,11 @@ Evaluation RuleTable::evaluate(const std::vector<int>& ids,
 void RuleTable::evaluate(const std::vector<int>& ids, const std::vector<Memberships>& mu,
                          Evaluation& e) const {
   if (ids.size() != mu.size()) {
-    throw std::invalid_argument("RuleTable::evaluate: " + std::to_string(ids.size()) +
-                                " ids but " + std::to_string(mu.size()) + " memberships");
+    throw std::invalid_argument("RuleTable::evaluate: " + std::to_string(ids.size()) + " ids but " +
+                                std::to_string(mu.size()) + " memberships");
   }
-  if (!same_ids(ids, cached_ids_) || cached_.size() != rules_.size() || programs_.size() != rules_.size()) {
+  if (!same_ids(ids, cached_ids_) || cached_.size() != rules_.size() ||
+      programs_.size() != rules_.size()) {
     check_ids(ids, "RuleTable::evaluate");
     cached_.clear();
     programs_.clear();

@@ -10,23 +10,28 @@ namespace corral::decision {
 
 namespace {
 constexpr double kStepRad = 5.0 * kPi / 180.0;  // offset search step (section 3)
-constexpr int kMaxSteps = 36;                    // +-36 steps of 5 degrees
-constexpr int kCandidates = 1 + 2 * kMaxSteps;   // the best fit, then +1, -1, ..., +36, -36
+constexpr int kMaxSteps = 36;                   // +-36 steps of 5 degrees
+constexpr int kCandidates = 1 + 2 * kMaxSteps;  // the best fit, then +1, -1, ..., +36, -36
 }  // namespace
 
 SlotPlanner::SlotPlanner(const Scenario& s) : s_(s) {
   keep_m_.reserve(s_.obstacles.size());
   for (const auto& o : s_.obstacles) {
-    keep_m_.push_back(o.radius_m + s_.vehicle.radius_m + s_.controller.delta_m + s_.controller.k_eta_m);
+    keep_m_.push_back(o.radius_m + s_.vehicle.radius_m + s_.controller.delta_m +
+                      s_.controller.k_eta_m);
     keep_sq_.push_back(sq_at_least(keep_m_.back()));  // |p - c| < keep  <=>  squared < this
   }
   centre_.resize(s_.obstacles.size());
   forget_candidates();
 }
 
-std::vector<int> SlotPlanner::members() const { return members_; }
+std::vector<int> SlotPlanner::members() const {
+  return members_;
+}
 
-std::vector<Slot> SlotPlanner::slots() const { return slots_; }
+std::vector<Slot> SlotPlanner::slots() const {
+  return slots_;
+}
 
 void SlotPlanner::set_offset(double offset, const Vec2* dirs) {
   // The search settles on the same offset tick after tick; the slots are a function of
@@ -150,8 +155,9 @@ void SlotPlanner::assign(const Vec2& target, const std::vector<SlotHunter>& hunt
   std::vector<Entry> e;
   e.reserve(hunters.size());
   for (const auto& h : hunters)
-    e.push_back({h.id, h.known,
-                 h.known ? std::atan2(h.position.y() - target.y(), h.position.x() - target.x()) : 0.0});
+    e.push_back(
+        {h.id, h.known,
+         h.known ? std::atan2(h.position.y() - target.y(), h.position.x() - target.x()) : 0.0});
   // By bearing in (-pi, pi], ties by id; hunters with no state yet last, by id.
   std::sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) {
     if (a.known != b.known) return a.known;

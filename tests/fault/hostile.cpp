@@ -11,15 +11,17 @@
 #include <thread>
 
 #include "corral.h"
-#include "corralPubSubTypes.h"
 #include "corral/bus/bus.h"
+#include "corralPubSubTypes.h"
 
 using namespace corral;
 using namespace corral::bus;
 using namespace corral::msg;
 
 static volatile std::sig_atomic_t g_stop = 0;
-static void on_term(int) { g_stop = 1; }
+static void on_term(int) {
+  g_stop = 1;
+}
 
 int main(int argc, char** argv) {
   if (argc != 3) {

@@ -31,8 +31,8 @@ namespace {
 constexpr double kPhi = 0.5, kDGoal = 1.4;
 constexpr double kMu = 0.5, kC = 0.5, kDelta = 0.1, kKv = 0.5, kKeta = 0.3;
 constexpr double kRu = 0.18, kRo = 0.5, kVmax = 0.7;
-constexpr double kDmin = kRo + kRu;           // 0.68 m
-constexpr double kBase = kRo + kRu + kDelta;  // 0.78 m
+constexpr double kDmin = kRo + kRu;                    // 0.68 m
+constexpr double kBase = kRo + kRu + kDelta;           // 0.78 m
 constexpr double kZone = kBase + kKv * kVmax + kKeta;  // 0.78 + 0.35 + 0.3 = 1.43 m
 
 /// f(d) written as in the spec, independently of the code under test.
@@ -329,7 +329,8 @@ StrategyInput input(const Observation& obs, int id, Mode mode, const Vec2& goal_
 }
 
 TEST(Strategy, MakesTheRequestedKinds) {
-  EXPECT_EQ(make_strategy(scenario(StrategyKind::improved_apf))->kind(), StrategyKind::improved_apf);
+  EXPECT_EQ(make_strategy(scenario(StrategyKind::improved_apf))->kind(),
+            StrategyKind::improved_apf);
   EXPECT_EQ(make_strategy(scenario(StrategyKind::classic_apf))->kind(), StrategyKind::classic_apf);
 }
 
@@ -570,14 +571,17 @@ TEST(Strategy, MovingObstacleUsesTheRelativeVelocity) {
   const auto st = make_strategy(scenario(StrategyKind::improved_apf));
   const Vec2 goal_pt(-0.8, 0.2);
   VortexMemory m1, m2, m3;
-  const Vec2 a = st->command(
-      input(observation(Vec2(-0.85, 0), Vec2(0, 0), true, Vec2(-0.5, 0)), 1, Mode::approach, goal_pt), m1);
-  const Vec2 b = st->command(
-      input(observation(Vec2(-0.85, 0), Vec2(0.5, 0), true, Vec2(0, 0)), 1, Mode::approach, goal_pt), m2);
+  const Vec2 a = st->command(input(observation(Vec2(-0.85, 0), Vec2(0, 0), true, Vec2(-0.5, 0)), 1,
+                                   Mode::approach, goal_pt),
+                             m1);
+  const Vec2 b = st->command(input(observation(Vec2(-0.85, 0), Vec2(0.5, 0), true, Vec2(0, 0)), 1,
+                                   Mode::approach, goal_pt),
+                             m2);
   EXPECT_EQ(a, b);
   EXPECT_GT((a - Vec2(0, 0.1)).norm(), 0.01);  // a repulsion acts
-  const Vec2 c = st->command(
-      input(observation(Vec2(-0.85, 0), Vec2(0.5, 0), true, Vec2(0.5, 0)), 1, Mode::approach, goal_pt), m3);
+  const Vec2 c = st->command(input(observation(Vec2(-0.85, 0), Vec2(0.5, 0), true, Vec2(0.5, 0)), 1,
+                                   Mode::approach, goal_pt),
+                             m3);
   EXPECT_NEAR(c.x(), 0.0, 1e-12);
   EXPECT_NEAR(c.y(), 0.1, 1e-12);
 }

@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
 // The contract net baseline (hunting-model.md section 9): announce, bid, award over the
 // delayed ring; re-auction when a hunter is lost; independent of arrival order.
+#include "corral/agents/contract.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 
-#include "corral/agents/contract.h"
 #include "corral/common/topology.h"
 
 using namespace corral;
@@ -20,15 +21,18 @@ Scenario ring(int n) {
   Scenario s;
   s.name = "contract";
   s.dt_s = 0.05;
-  for (int i = 1; i <= n; ++i) s.hunters.push_back({i, Pose{4.0 * std::cos(i), 4.0 * std::sin(i), 0}});
+  for (int i = 1; i <= n; ++i)
+    s.hunters.push_back({i, Pose{4.0 * std::cos(i), 4.0 * std::sin(i), 0}});
   return s;  // topology: the default ring, 0.1 s per edge (2 ticks)
 }
 
 /// Runs `ticks` ticks of the contract net alone over the scenario's topology; hunters in
 /// `sighted` see the target at the origin. `reverse` hands the packets due at a tick in
 /// the reverse order (the outcome must not change). Returns each hunter's slot.
-std::map<int, std::optional<double>> run(const Scenario& s, int ticks, const std::vector<int>& sighted,
-                                         bool reverse, Topology* topo_out = nullptr, int kill_at = -1, int kill = 0) {
+std::map<int, std::optional<double>> run(const Scenario& s, int ticks,
+                                         const std::vector<int>& sighted, bool reverse,
+                                         Topology* topo_out = nullptr, int kill_at = -1,
+                                         int kill = 0) {
   Topology topo(s);
   std::map<int, ContractNet> net;
   for (const auto& h : s.hunters) net.emplace(h.id, ContractNet(s, h.id));
@@ -42,7 +46,8 @@ std::map<int, std::optional<double>> run(const Scenario& s, int ticks, const std
       topo.apply(e, k);
       net.erase(kill);
       slot.erase(kill);
-      flight.erase(std::remove_if(flight.begin(), flight.end(), [&](auto& f) { return f.second.second.from == kill; }),
+      flight.erase(std::remove_if(flight.begin(), flight.end(),
+                                  [&](auto& f) { return f.second.second.from == kill; }),
                    flight.end());
     }
     std::vector<std::pair<int, ContractPacket>> due;
@@ -61,7 +66,8 @@ std::map<int, std::optional<double>> run(const Scenario& s, int ticks, const std
       const Pose& pose = s.hunters[static_cast<std::size_t>(s.hunter_index(id))].pose;
       const bool sees = std::find(sighted.begin(), sighted.end(), id) != sighted.end();
       ContractPacket out;
-      slot[id] = cn.step(k, pose.position(), sees ? std::optional<Vec2>(Vec2(0, 0)) : std::nullopt, topo, out);
+      slot[id] = cn.step(k, pose.position(), sees ? std::optional<Vec2>(Vec2(0, 0)) : std::nullopt,
+                         topo, out);
       for (const Topology::Edge* e : topo.out_edges(id))
         if (auto at = topo.arrival(*e, k)) flight.push_back({*at, {e->to, out}});
     }
@@ -85,7 +91,8 @@ TEST(ContractNet, GivenOneSighterOnARing_WhenTheAuctionEnds_ThenEveryHunterHolds
   const auto slots = run(s, 40, {4}, false);  // only hunter 4 sees: messages relay over 3 hops
   const auto v = sorted_slots(slots);
   ASSERT_EQ(v.size(), 6u);
-  for (std::size_t i = 1; i < v.size(); ++i) EXPECT_NEAR(v[i] - v[i - 1], 2 * kPi / 6, 1e-9);  // evenly spaced
+  for (std::size_t i = 1; i < v.size(); ++i)
+    EXPECT_NEAR(v[i] - v[i - 1], 2 * kPi / 6, 1e-9);  // evenly spaced
 }
 
 TEST(ContractNet, GivenNoSighting_ThenNoSlot) {
@@ -108,7 +115,8 @@ TEST(ContractNet, GivenAHunterIsLost_WhenReauctioned_ThenTheRestShareNSlotsMinus
   EXPECT_EQ(slots.count(3), 0u);
   std::vector<double> gaps;
   for (std::size_t i = 1; i < v.size(); ++i) gaps.push_back(v[i] - v[i - 1]);
-  for (double g : gaps) EXPECT_NEAR(std::fmod(g + 1e-9, 2 * kPi / 4), 0.0, 1e-6);  // 4 slots, 90 degrees apart
+  for (double g : gaps)
+    EXPECT_NEAR(std::fmod(g + 1e-9, 2 * kPi / 4), 0.0, 1e-6);  // 4 slots, 90 degrees apart
 }
 
 TEST(ContractNet, GivenBidsByTime_ThenTheNearestHunterTakesTheSlotNextToIt) {
@@ -119,7 +127,7 @@ TEST(ContractNet, GivenBidsByTime_ThenTheNearestHunterTakesTheSlotNextToIt) {
   s.hunters = {{1, Pose{0.8, 0, 0}}, {2, Pose{-0.4, 0.69282, 0}}, {3, Pose{-4, -6.9, 0}}};
   const auto slots = run(s, 40, {1}, false);
   ASSERT_TRUE(slots.at(1) && slots.at(2) && slots.at(3));
-  EXPECT_NEAR(*slots.at(1), 0.0, 1e-12);           // theta0: the announcer's own bearing
+  EXPECT_NEAR(*slots.at(1), 0.0, 1e-12);  // theta0: the announcer's own bearing
   EXPECT_NEAR(*slots.at(2), 2 * kPi / 3, 1e-9);
-  EXPECT_NEAR(*slots.at(3), -2 * kPi / 3, 1e-9);   // wrapped to (-pi, pi]
+  EXPECT_NEAR(*slots.at(3), -2 * kPi / 3, 1e-9);  // wrapped to (-pi, pi]
 }

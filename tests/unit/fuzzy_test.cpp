@@ -30,7 +30,8 @@
 namespace corral::decision {
 namespace {
 
-const DecisionSpec kSpec{};  // S = trap(0, 0, 2, 3), M = trap(2, 3, 8, 10), L = trap(8, 10, inf, inf)
+const DecisionSpec
+    kSpec{};  // S = trap(0, 0, 2, 3), M = trap(2, 3, 8, 10), L = trap(8, 10, inf, inf)
 
 /// Distances where one default label has membership 1 and the other two 0.
 constexpr double kCrisp[kLabelCount] = {1.0, 5.0, 20.0};
@@ -145,13 +146,15 @@ const char* const kExplicitHeader =
 TEST(Trapezoid, HandValuesOfTheDefaultSets) {
   // Given the default sets; When evaluated at edges and overlaps; Then the hand values
   // (exact: dyadic results of small integers).
-  const struct { double x, s, m, l; } cases[] = {
+  const struct {
+    double x, s, m, l;
+  } cases[] = {
       {-1.0, 0, 0, 0},  // below every set
       {0.0, 1, 0, 0},   // x == a == b: vertical edge, 1
-      {1.0, 1, 0, 0},   {2.0, 1, 0, 0},     {2.5, 0.5, 0.5, 0}, {2.75, 0.25, 0.75, 0},
-      {3.0, 0, 1, 0},   {5.0, 0, 1, 0},     {8.0, 0, 1, 0},     {8.5, 0, 0.75, 0.25},
-      {9.0, 0, 0.5, 0.5}, {9.5, 0, 0.25, 0.75}, {10.0, 0, 0, 1}, {20.0, 0, 0, 1},
-      {1e300, 0, 0, 1}, {kInf, 0, 0, 1},    // no estimate: far, never NaN
+      {1.0, 1, 0, 0},     {2.0, 1, 0, 0},       {2.5, 0.5, 0.5, 0}, {2.75, 0.25, 0.75, 0},
+      {3.0, 0, 1, 0},     {5.0, 0, 1, 0},       {8.0, 0, 1, 0},     {8.5, 0, 0.75, 0.25},
+      {9.0, 0, 0.5, 0.5}, {9.5, 0, 0.25, 0.75}, {10.0, 0, 0, 1},    {20.0, 0, 0, 1},
+      {1e300, 0, 0, 1},   {kInf, 0, 0, 1},  // no estimate: far, never NaN
   };
   for (const auto& c : cases) {
     SCOPED_TRACE("x = " + std::to_string(c.x));
@@ -199,8 +202,13 @@ TEST(Trapezoid, InfinityIsDefinedNeverNaN) {
   // And a NaN distance belongs to no set rather than poisoning min/max.
   EXPECT_EQ(trapezoid(kSpec.L, std::nan("")), 0.0);
   // When swept over many x on sets with infinite ends; Then never NaN, always in [0, 1].
-  const FuzzySet sets[] = {kSpec.S, kSpec.M, kSpec.L, {1, 2, 3, kInf}, {1, kInf, kInf, kInf},
-                           {0, 0, kInf, kInf}, {kInf, kInf, kInf, kInf}};
+  const FuzzySet sets[] = {kSpec.S,
+                           kSpec.M,
+                           kSpec.L,
+                           {1, 2, 3, kInf},
+                           {1, kInf, kInf, kInf},
+                           {0, 0, kInf, kInf},
+                           {kInf, kInf, kInf, kInf}};
   const double xs[] = {-kInf, -1, 0, 0.5, 1, 2, 3, 9, 1e308, kInf};
   for (const FuzzySet& s : sets) {
     for (double x : xs) {
@@ -436,7 +444,8 @@ TEST(ClosedForm, DefaultEqualsItsExpansionOnSampledDistances) {
   // (seeded) half from the grid and half uniformly in [0, 12) m; Then bit-equal strengths.
   for (int n : {3, 4, 5, 6}) {
     std::vector<int> ids = ids_1_to(n);
-    if (n >= 5) ids = n == 5 ? std::vector<int>{2, 3, 7, 8, 11} : std::vector<int>{1, 4, 5, 6, 9, 12};
+    if (n >= 5)
+      ids = n == 5 ? std::vector<int>{2, 3, 7, 8, 11} : std::vector<int>{1, 4, 5, 6, 9, 12};
     const RuleTable q = default_table(ids);
     const RuleTable x = q.expand(ids);
     EXPECT_EQ(x.rules().size(), static_cast<std::size_t>(std::pow(3, n)));
@@ -583,8 +592,8 @@ TEST(Evaluate, HandComputedPartialMemberships) {
   const Evaluation ex = x.evaluate(ids, fuzzify_all({2.75, 9.5, 8.5, 20.0}));
   EXPECT_EQ(ex.strength, e.strength);
   const Rule& why = x.rules()[static_cast<std::size_t>(ex.strongest_rule[1])];
-  EXPECT_EQ(why, RuleTable::parse("1 is M and 2 is L and 3 is M and 4 is L -> approach",
-                                  ids).rules()[0]);
+  EXPECT_EQ(
+      why, RuleTable::parse("1 is M and 2 is L and 3 is M and 4 is L -> approach", ids).rules()[0]);
 }
 
 TEST(Evaluate, StrongestRuleExplanation) {
@@ -650,8 +659,9 @@ TEST(ChooseStage, HysteresisOverATrajectory) {
     trace.emplace_back(d, stage);
   }
   const std::vector<std::pair<double, Stage>> want = {
-      {20.0, Stage::search}, {5.0, Stage::approach}, {2.25, Stage::hunt},
-      {2.5, Stage::hunt},    {2.625, Stage::hunt},   {2.75, Stage::hunt},
+      {20.0, Stage::search},    {5.0, Stage::approach},
+      {2.25, Stage::hunt},      {2.5, Stage::hunt},
+      {2.625, Stage::hunt},     {2.75, Stage::hunt},
       {2.875, Stage::approach}, {3.0, Stage::approach},
       {2.5, Stage::hunt},  // back at the crossing: the tie goes to hunt
   };

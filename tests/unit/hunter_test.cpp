@@ -49,7 +49,8 @@ Observation obs_seeing(int id, std::int64_t tick, const Pose& pose, const Vec2& 
   return o;
 }
 
-TargetEstimate estimate(const Vec2& p, std::int64_t source, int origin, const Vec2& v = Vec2(0, 0)) {
+TargetEstimate estimate(const Vec2& p, std::int64_t source, int origin,
+                        const Vec2& v = Vec2(0, 0)) {
   TargetEstimate e;
   e.position = p;
   e.velocity_mps = v;
@@ -87,7 +88,8 @@ TEST(HunterEstimate, FromItsOwnSighting) {
   const Topology topo(s);
   Hunter h(s, 3);
   EXPECT_FALSE(h.estimate().has_value());
-  const HunterStep st = h.step(obs_seeing(3, 5, Pose{3, 1, 0}, Vec2(2, 1), Vec2(0.1, 0)), steer(0), topo);
+  const HunterStep st =
+      h.step(obs_seeing(3, 5, Pose{3, 1, 0}, Vec2(2, 1), Vec2(0.1, 0)), steer(0), topo);
   ASSERT_TRUE(h.estimate().has_value());
   EXPECT_EQ(h.estimate()->position, Vec2(2, 1));
   EXPECT_EQ(h.estimate()->velocity_mps, Vec2(0.1, 0));
@@ -202,7 +204,8 @@ TEST(Hunter, XhatAbsentWithoutSlotOrEstimate) {
   // xi = (1, 1.05); slot point (2, 3.8); xhat = (-1, -2.75).
   {
     Hunter h(s, 1);
-    const auto st = h.step(obs_seeing(1, 10, Pose{1, 1, kPi / 2}, Vec2(2, 3)), steer(1, kPi / 2), topo);
+    const auto st =
+        h.step(obs_seeing(1, 10, Pose{1, 1, kPi / 2}, Vec2(2, 3)), steer(1, kPi / 2), topo);
     ASSERT_TRUE(st.shared.xhat.has_value());
     EXPECT_NEAR(st.shared.xhat->x(), -1.0, 1e-12);
     EXPECT_NEAR(st.shared.xhat->y(), -2.75, 1e-12);
@@ -217,8 +220,10 @@ TEST(Hunter, ModeByStageEstimateAndSlot) {
   for (int stage = 0; stage < 3; ++stage) {
     Hunter none(s, 1), est(s, 2), both(s, 3);
     EXPECT_EQ(none.step(obs(1, 1, Pose{1, 1, 0}), steer(stage), topo).mode, Mode::search);
-    EXPECT_EQ(est.step(obs_seeing(2, 1, Pose{2, 1, 0}, Vec2(3, 3)), steer(stage), topo).mode, Mode::approach);
-    const Mode m = both.step(obs_seeing(3, 1, Pose{3, 1, 0}, Vec2(3, 3)), steer(stage, 0.0), topo).mode;
+    EXPECT_EQ(est.step(obs_seeing(2, 1, Pose{2, 1, 0}, Vec2(3, 3)), steer(stage), topo).mode,
+              Mode::approach);
+    const Mode m =
+        both.step(obs_seeing(3, 1, Pose{3, 1, 0}, Vec2(3, 3)), steer(stage, 0.0), topo).mode;
     EXPECT_EQ(m, stage == 2 ? Mode::hunt : Mode::approach) << stage;
   }
 }

@@ -57,8 +57,7 @@ TEST(Sinc, MatchesLongDoubleReferenceFromTinyToLarge) {
   // sinl(a) / a (80-bit) to 4 ulp of the result.
   std::vector<double> as;
   for (double a = 1e-12; a < 10.0; a *= 1.7) as.push_back(a);
-  for (double a : {0.99999e-4, 1e-4, 1.00001e-4, std::nextafter(1e-4, 0.0), 0.5, 1.0,
-                   3.0, 6.0})
+  for (double a : {0.99999e-4, 1e-4, 1.00001e-4, std::nextafter(1e-4, 0.0), 0.5, 1.0, 3.0, 6.0})
     as.push_back(a);
   for (double a : as) {
     for (double s : {1.0, -1.0}) {
@@ -131,8 +130,8 @@ TEST(IntegrateArc, FullCircleReturnsHome) {
 
 /// RK4 of Eq 2 (x' = v cos theta, y' = v sin theta, theta' = omega) with `n` substeps,
 /// integrating the displacement from the origin (less rounding), theta unwrapped.
-std::array<double, 3> rk4_displacement(double theta0, double v_r, double v_l, double l,
-                                       double dt, int n) {
+std::array<double, 3> rk4_displacement(double theta0, double v_r, double v_l, double l, double dt,
+                                       int n) {
   const double v = 0.5 * (v_r + v_l);
   const double w = (v_r - v_l) / l;
   const double h = dt / n;
@@ -159,8 +158,8 @@ TEST(IntegrateArc, MatchesFineRk4ReferenceIncludingOmegaToZero) {
     double r, l;
   };
   const std::vector<Wheels> wheels = {
-      {0.5, 0.5},          {0.7, 0.35},  {-0.4, 0.6}, {0.7, -0.7}, {0.3 + 1e-9, 0.3},
-      {0.3 + 1e-6, 0.3},   {0.7, 0.0},   {-0.7, -0.2}, {0.0, 0.7},  {-0.3, -0.3 - 1e-9}};
+      {0.5, 0.5},        {0.7, 0.35}, {-0.4, 0.6},  {0.7, -0.7}, {0.3 + 1e-9, 0.3},
+      {0.3 + 1e-6, 0.3}, {0.7, 0.0},  {-0.7, -0.2}, {0.0, 0.7},  {-0.3, -0.3 - 1e-9}};
   const Pose start{0.3, -0.2, 0.0};
   for (const auto& wh : wheels) {
     for (double theta : {0.3, 3.1, -2.0}) {
@@ -169,8 +168,8 @@ TEST(IntegrateArc, MatchesFineRk4ReferenceIncludingOmegaToZero) {
         p.theta = theta;
         const Pose q = integrate_arc(p, wh.r, wh.l, kWheelBase, dt);
         const auto ref = rk4_displacement(theta, wh.r, wh.l, kWheelBase, dt, 10000);
-        SCOPED_TRACE(testing::Message() << "v_r=" << wh.r << " v_l=" << wh.l
-                                        << " theta=" << theta << " dt=" << dt);
+        SCOPED_TRACE(testing::Message()
+                     << "v_r=" << wh.r << " v_l=" << wh.l << " theta=" << theta << " dt=" << dt);
         const double tol = 1e-12 * std::hypot(ref[0], ref[1]) + 1e-15;
         EXPECT_NEAR(q.x - p.x, ref[0], tol);
         EXPECT_NEAR(q.y - p.y, ref[1], tol);
@@ -190,7 +189,8 @@ TEST(IntegrateArc, SmallHalfAngleSeriesIsAsAccurateAsLibm) {
   const double dt = 0.05, v = 0.4;
   std::vector<double> halves;
   for (double h = 1e-12; h < 0.3; h *= 1.37) halves.push_back(h);
-  for (double h : {0.125, std::nextafter(0.125, 0.0), std::nextafter(0.125, 1.0), 0.124, 0.126}) halves.push_back(h);
+  for (double h : {0.125, std::nextafter(0.125, 0.0), std::nextafter(0.125, 1.0), 0.124, 0.126})
+    halves.push_back(h);
   for (double h : halves) {
     for (double sign : {1.0, -1.0}) {
       for (double theta : {0.0, 0.3, 1.5707963267948966, 3.1, -2.0, -3.14159}) {
@@ -237,8 +237,8 @@ TEST(IntegrateArc, TheCarriedHeadingPairStaysOnTheHeading) {
     worst = std::max({worst, std::fabs(h.c - ref.c), std::fabs(h.s - ref.s)});
     worst_norm = std::max(worst_norm, std::fabs(std::hypot(h.c, h.s) - 1.0));
   }
-  std::printf("carried pair after 10^6 random turns: worst %.3g from libm, worst |norm - 1| %.3g\n", worst,
-              worst_norm);
+  std::printf("carried pair after 10^6 random turns: worst %.3g from libm, worst |norm - 1| %.3g\n",
+              worst, worst_norm);
   EXPECT_GT(worst, 0.0);  // it is carried, not recomputed
   EXPECT_LE(worst, 1e-11);
   EXPECT_LE(worst_norm, 1e-11);
@@ -364,7 +364,7 @@ TEST(Ticks, DelayTicksIsAtLeastOne) {
   EXPECT_EQ(delay_ticks(0.0, 0.05), 1);
   EXPECT_EQ(delay_ticks(0.01, 0.05), 1);  // ticks = ceil(0.2) = 1
   EXPECT_EQ(delay_ticks(0.05, 0.05), 1);
-  EXPECT_EQ(delay_ticks(0.1, 0.05), 2);   // the default link delay
+  EXPECT_EQ(delay_ticks(0.1, 0.05), 2);  // the default link delay
   EXPECT_EQ(delay_ticks(0.3, 0.1), 3);
 }
 
@@ -468,7 +468,8 @@ TEST(PlanarToWheels, ControlPointMovesWithUWhenNothingClips) {
   // Then the control point's velocity v (cos, sin) + b omega (-sin, cos) is u again
   // (section 4.5 is the exact inverse of the near-identity map), to 1e-15.
   for (int k = 0; k < 200; ++k) {
-    const double th = kPi - 2.0 * kPi * rng::uniform(rng::Key(7, "kinematics test").with(k).with(0));
+    const double th =
+        kPi - 2.0 * kPi * rng::uniform(rng::Key(7, "kinematics test").with(k).with(0));
     const double ux = 0.14 * (rng::uniform(rng::Key(7, "kinematics test").with(k).with(1)) - 0.5);
     const double uy = 0.14 * (rng::uniform(rng::Key(7, "kinematics test").with(k).with(2)) - 0.5);
     const auto w = to_wheels(Vec2(ux, uy), th);

@@ -576,7 +576,9 @@ TEST(RoundTrip, PaperScenario) {
       (fs::path(CORRAL_SOURCE_DIR) / "deploy" / "scenarios" / "paper-5.2.yaml").string()));
 }
 
-TEST(RoundTrip, FullScenario) { expect_round_trip(load_file((kScenarios / "full.yaml").string())); }
+TEST(RoundTrip, FullScenario) {
+  expect_round_trip(load_file((kScenarios / "full.yaml").string()));
+}
 
 TEST(RoundTrip, MinimalScenarioWithDerivedArena) {
   expect_round_trip(load_string(kMinimal, "m.yaml"));

@@ -26,7 +26,9 @@ namespace {
 
 constexpr double kDeg = kPi / 180.0;
 
-Vec2 polar(double r, double deg) { return r * Vec2(std::cos(deg * kDeg), std::sin(deg * kDeg)); }
+Vec2 polar(double r, double deg) {
+  return r * Vec2(std::cos(deg * kDeg), std::sin(deg * kDeg));
+}
 
 // ---------------------------------------------------------------------------------
 // capture_condition and largest_angular_gap
@@ -120,7 +122,9 @@ Scenario circle_scenario() {
   s.dt_s = 0.05;
   s.duration_s = 60.0;
   const Vec2 a = polar(0.8, 90), b = polar(0.8, 210), c = polar(0.8, 330);
-  s.hunters = {{1, Pose{a.x(), a.y(), 0}}, {2, Pose{b.x(), b.y(), 0}}, {3, Pose{c.x(), c.y(), 0}},
+  s.hunters = {{1, Pose{a.x(), a.y(), 0}},
+               {2, Pose{b.x(), b.y(), 0}},
+               {3, Pose{c.x(), c.y(), 0}},
                {4, Pose{5, 5, 0}}};
   s.target.pose = Pose{0, 0, 0};
   derive_arena(s);
@@ -138,9 +142,10 @@ EventSpec event(EventKind k, int hunter) {
 /// gives the commands of tick k (indexed like vehicles()). Returns the tick at which
 /// evaluate() first said "done" (-1 if it never did within `max_ticks`), after the final
 /// bookkeeping (finish, with no hunter lost).
-std::int64_t run(World& w, OutcomeTracker& t, const std::function<void(std::int64_t, World&)>& before,
-                 const std::function<std::vector<const WheelCommand*>(std::int64_t, const World&)>& cmds,
-                 std::int64_t max_ticks = 5000) {
+std::int64_t run(
+    World& w, OutcomeTracker& t, const std::function<void(std::int64_t, World&)>& before,
+    const std::function<std::vector<const WheelCommand*>(std::int64_t, const World&)>& cmds,
+    std::int64_t max_ticks = 5000) {
   for (std::int64_t k = 0; k <= max_ticks; ++k) {
     EXPECT_EQ(w.tick(), k);
     if (before) before(k, w);
@@ -160,9 +165,12 @@ TEST(OutcomeTracker, CaptureFromTickZeroHoldsTenTicks) {
   const Scenario s = circle_scenario();
   World w(s);
   OutcomeTracker t(s);
-  const auto end = run(w, t, [](std::int64_t k, World& w) {
-    if (k == 0) w.apply_event(event(EventKind::kill, 4));
-  }, nullptr);
+  const auto end = run(
+      w, t,
+      [](std::int64_t k, World& w) {
+        if (k == 0) w.apply_event(event(EventKind::kill, 4));
+      },
+      nullptr);
   EXPECT_EQ(end, 9);
   const Outcome& o = t.outcome();
   EXPECT_TRUE(o.captured);
@@ -197,10 +205,13 @@ TEST(OutcomeTracker, BrokenHoldRestarts) {
   const Scenario s = circle_scenario();
   World w(s);
   OutcomeTracker t(s);
-  const auto end = run(w, t, [](std::int64_t k, World& w) {
-    if (k == 0 || k == 6) w.apply_event(event(EventKind::kill, 4));
-    if (k == 5) w.apply_event(event(EventKind::revive, 4));
-  }, nullptr);
+  const auto end = run(
+      w, t,
+      [](std::int64_t k, World& w) {
+        if (k == 0 || k == 6) w.apply_event(event(EventKind::kill, 4));
+        if (k == 5) w.apply_event(event(EventKind::revive, 4));
+      },
+      nullptr);
   EXPECT_EQ(end, 15);
   EXPECT_TRUE(t.outcome().captured);
   EXPECT_EQ(t.outcome().capture_tick, 6);
@@ -214,9 +225,12 @@ TEST(OutcomeTracker, HoldZeroIsOneTick) {
   s.capture.hold_s = 0.0;
   World w(s);
   OutcomeTracker t(s);
-  const auto end = run(w, t, [](std::int64_t k, World& w) {
-    if (k == 0) w.apply_event(event(EventKind::kill, 4));
-  }, nullptr);
+  const auto end = run(
+      w, t,
+      [](std::int64_t k, World& w) {
+        if (k == 0) w.apply_event(event(EventKind::kill, 4));
+      },
+      nullptr);
   EXPECT_EQ(end, 0);
   EXPECT_TRUE(t.outcome().captured);
   EXPECT_EQ(t.outcome().capture_tick, 0);
@@ -230,9 +244,12 @@ TEST(OutcomeTracker, NonWholeHoldRoundsUp) {
   s.capture.hold_s = 0.12;
   World w(s);
   OutcomeTracker t(s);
-  const auto end = run(w, t, [](std::int64_t k, World& w) {
-    if (k == 4) w.apply_event(event(EventKind::kill, 4));
-  }, nullptr);
+  const auto end = run(
+      w, t,
+      [](std::int64_t k, World& w) {
+        if (k == 4) w.apply_event(event(EventKind::kill, 4));
+      },
+      nullptr);
   EXPECT_EQ(end, 6);
   EXPECT_EQ(t.outcome().capture_tick, 4);
 }
@@ -244,18 +261,24 @@ TEST(OutcomeTracker, HoldCompletingAtTheLastTickIsACapture) {
   s.duration_s = 0.45;
   World w(s);
   OutcomeTracker t(s);
-  const auto end = run(w, t, [](std::int64_t k, World& w) {
-    if (k == 0) w.apply_event(event(EventKind::kill, 4));
-  }, nullptr);
+  const auto end = run(
+      w, t,
+      [](std::int64_t k, World& w) {
+        if (k == 0) w.apply_event(event(EventKind::kill, 4));
+      },
+      nullptr);
   EXPECT_EQ(end, 9);
   EXPECT_TRUE(t.outcome().captured);
   // With duration 0.4 s (8 ticks) the hold cannot complete: not captured, ends at 8.
   s.duration_s = 0.4;
   World w2(s);
   OutcomeTracker t2(s);
-  const auto end2 = run(w2, t2, [](std::int64_t k, World& w) {
-    if (k == 0) w.apply_event(event(EventKind::kill, 4));
-  }, nullptr);
+  const auto end2 = run(
+      w2, t2,
+      [](std::int64_t k, World& w) {
+        if (k == 0) w.apply_event(event(EventKind::kill, 4));
+      },
+      nullptr);
   EXPECT_EQ(end2, 8);
   EXPECT_FALSE(t2.outcome().captured);
   EXPECT_EQ(t2.outcome().end_tick, 8);
@@ -364,9 +387,12 @@ TEST(OutcomeTracker, KilledHuntersBodyStillCounts) {
   const Scenario s = line_scenario(Vec2(0.7275, 0), Vec2(-10, -10));
   World w(s);
   OutcomeTracker t(s);
-  run(w, t, [](std::int64_t k, World& w) {
-    if (k == 0) w.apply_event(event(EventKind::kill, 2));
-  }, Drive{});
+  run(
+      w, t,
+      [](std::int64_t k, World& w) {
+        if (k == 0) w.apply_event(event(EventKind::kill, 2));
+      },
+      Drive{});
   EXPECT_EQ(t.outcome().collisions, 2);
   ASSERT_EQ(t.outcome().collision_events.size(), 2u);
   EXPECT_EQ(t.outcome().collision_events[0].tick, 11);

@@ -26,7 +26,9 @@ namespace {
 constexpr double kDeg = kPi / 180.0;
 
 /// The difference of two angles wrapped to (-pi, pi].
-double angle_diff(double a, double b) { return wrap_angle(a - b); }
+double angle_diff(double a, double b) {
+  return wrap_angle(a - b);
+}
 
 #define EXPECT_ANGLE(a, b) EXPECT_NEAR(angle_diff((a), (b)), 0.0, 1e-12)
 
@@ -64,7 +66,8 @@ TEST(SlotPlanner, EvenlySpacedBearingsGetTheirOwnBearings) {
   // (the offset is only defined up to which hunter is q = 0), and each hunter's slot is
   // its own bearing: 1 -> 10, 2 -> 100, 3 -> -170, 4 -> -80.
   SlotPlanner p(scenario());
-  p.assign(Vec2(0, 0), {at_bearing(1, 10), at_bearing(2, 100), at_bearing(3, 190), at_bearing(4, 280)}, 0);
+  p.assign(Vec2(0, 0),
+           {at_bearing(1, 10), at_bearing(2, 100), at_bearing(3, 190), at_bearing(4, 280)}, 0);
   ASSERT_TRUE(p.assigned());
   EXPECT_NEAR(std::remainder(p.offset_rad() - 10 * kDeg, 90 * kDeg), 0.0, 1e-12);
   EXPECT_ANGLE(p.offset_rad(), p.best_fit_rad());  // no obstacle: the best fit is used
@@ -89,7 +92,8 @@ TEST(SlotPlanner, UnevenBearingsGetTheCircularMeanOffset) {
   // bearing - 90 q = -90, -90, -100, -100; circular mean = -95 deg (symmetric pairs).
   // Then slots: 4 -> -95, 1 -> -5, 2 -> 85, 3 -> 175.
   SlotPlanner p(scenario());
-  p.assign(Vec2(0, 0), {at_bearing(1, 0), at_bearing(2, 80), at_bearing(3, 170), at_bearing(4, 270)}, 0);
+  p.assign(Vec2(0, 0),
+           {at_bearing(1, 0), at_bearing(2, 80), at_bearing(3, 170), at_bearing(4, 270)}, 0);
   EXPECT_ANGLE(p.best_fit_rad(), -95 * kDeg);
   EXPECT_ANGLE(p.offset_rad(), -95 * kDeg);
   EXPECT_ANGLE(slot_of(p, 4), -95 * kDeg);
@@ -102,7 +106,10 @@ TEST(SlotPlanner, BearingIsAroundTheTargetNotTheOrigin) {
   // The same hunters shifted with the target to (5, -3): same slots.
   const Vec2 c(5, -3);
   SlotPlanner p(scenario());
-  p.assign(c, {at_bearing(1, 0, 1, c), at_bearing(2, 80, 1, c), at_bearing(3, 170, 1, c), at_bearing(4, 270, 1, c)}, 0);
+  p.assign(c,
+           {at_bearing(1, 0, 1, c), at_bearing(2, 80, 1, c), at_bearing(3, 170, 1, c),
+            at_bearing(4, 270, 1, c)},
+           0);
   EXPECT_ANGLE(slot_of(p, 4), -95 * kDeg);
   EXPECT_ANGLE(slot_of(p, 3), 175 * kDeg);
 }
@@ -132,7 +139,9 @@ TEST(SlotPlanner, UnknownHuntersAreOrderedLastById) {
   // the known ones only: 0 - 0 = 0, 90 - 90 = 0 -> 0; slots 2 -> 0, 4 -> 90, 1 -> 180,
   // 3 -> 270 = -90.
   SlotPlanner p(scenario());
-  p.assign(Vec2(0, 0), {SlotHunter{3, false, {}}, at_bearing(4, 90), SlotHunter{1, false, {}}, at_bearing(2, 0)}, 0);
+  p.assign(
+      Vec2(0, 0),
+      {SlotHunter{3, false, {}}, at_bearing(4, 90), SlotHunter{1, false, {}}, at_bearing(2, 0)}, 0);
   EXPECT_ANGLE(p.best_fit_rad(), 0.0);
   EXPECT_ANGLE(slot_of(p, 2), 0.0);
   EXPECT_ANGLE(slot_of(p, 4), 90 * kDeg);
@@ -151,7 +160,8 @@ TEST(SlotPlanner, UnknownHuntersAreOrderedLastById) {
 // is R_o + R_u + delta + k_eta = R_o + 0.18 + 0.1 + 0.3 = R_o + 0.58.
 
 std::vector<SlotHunter> cross_hunters() {
-  return {at_bearing(1, 0, 10), at_bearing(2, 90, 10), at_bearing(3, 180, 10), at_bearing(4, 270, 10)};
+  return {at_bearing(1, 0, 10), at_bearing(2, 90, 10), at_bearing(3, 180, 10),
+          at_bearing(4, 270, 10)};
 }
 
 Scenario with_obstacle(const Vec2& centre, double radius, const Vec2& velocity = Vec2(0, 0)) {
@@ -168,10 +178,10 @@ Scenario with_obstacle(const Vec2& centre, double radius, const Vec2& velocity =
 TEST(SlotPlanner, ClearsUsesTheKeepOutDistance) {
   // Given an obstacle radius 0.2 at (10, 0): keep-out 0.78 m.
   SlotPlanner p(with_obstacle(Vec2(10, 0), 0.2));
-  EXPECT_FALSE(p.clears(Vec2(0, 0), 0.0, 0));           // distance 0
-  EXPECT_TRUE(p.clears(Vec2(0, 0), 5 * kDeg, 0));       // 0.8724 > 0.78
+  EXPECT_FALSE(p.clears(Vec2(0, 0), 0.0, 0));      // distance 0
+  EXPECT_TRUE(p.clears(Vec2(0, 0), 5 * kDeg, 0));  // 0.8724 > 0.78
   EXPECT_TRUE(p.clears(Vec2(0, 0), -5 * kDeg, 0));
-  EXPECT_FALSE(p.clears(Vec2(0, 0), 4 * kDeg, 0));      // 2 * 10 sin 2 = 0.698 < 0.78
+  EXPECT_FALSE(p.clears(Vec2(0, 0), 4 * kDeg, 0));  // 2 * 10 sin 2 = 0.698 < 0.78
   EXPECT_TRUE(p.clears(Vec2(0, 0), 90 * kDeg, 0));
 }
 

@@ -16,7 +16,9 @@
 namespace {
 
 // glibc's gettid() enters the kernel itself, not through syscall(): the true answer.
-long kernel_tid() { return ::gettid(); }
+long kernel_tid() {
+  return ::gettid();
+}
 
 // The calls resolve to the shim in this executable, not to the C library (else every
 // test below would pass against the kernel alone).

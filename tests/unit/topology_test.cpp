@@ -135,14 +135,16 @@ TEST(Topology, LossRateMatchesProbabilityAndIsAPureFunction) {
   }
   // Different edges draw differently (not the same loss pattern on 3->1 and 1->3).
   int differ = 0;
-  for (int k = 0; k < 1000; ++k) differ += a.arrival(3, 1, k).has_value() != a.arrival(1, 3, k).has_value();
+  for (int k = 0; k < 1000; ++k)
+    differ += a.arrival(3, 1, k).has_value() != a.arrival(1, 3, k).has_value();
   EXPECT_GT(differ, 0);
   // A different seed gives a different pattern.
   Scenario s2 = s;
   s2.seed = 43;
   const Topology c(s2);
   int differ_seed = 0;
-  for (int k = 0; k < 1000; ++k) differ_seed += a.arrival(3, 1, k).has_value() != c.arrival(3, 1, k).has_value();
+  for (int k = 0; k < 1000; ++k)
+    differ_seed += a.arrival(3, 1, k).has_value() != c.arrival(3, 1, k).has_value();
   EXPECT_GT(differ_seed, 0);
 }
 
@@ -455,9 +457,9 @@ TEST(EventSchedule, EventsApplyAtTicksOfAtInFileOrder) {
     e.hunter = h;
     return e;
   };
-  s.events = {ev(0.5, EventKind::kill, 2),   ev(0.1, EventKind::cut, 3),
+  s.events = {ev(0.5, EventKind::kill, 2),     ev(0.1, EventKind::cut, 3),
               ev(0.09, EventKind::restore, 3), ev(0.0, EventKind::all_edges, 0),
-              ev(0.1, EventKind::revive, 2), ev(0.12, EventKind::edge, 0)};
+              ev(0.1, EventKind::revive, 2),   ev(0.12, EventKind::edge, 0)};
   const world::EventSchedule sched(s);
   // Then tick 0 holds event 3; tick 2 holds 1, 2, 4 in file order; tick 3 holds 5;
   // tick 10 holds 0; other ticks are empty.

@@ -1,19 +1,20 @@
 // SPDX-License-Identifier: Apache-2.0
 // The sample validation every handler applies (bus/validate.h): what passes, what is
 // dropped and why.
+#include "corral/bus/validate.h"
+
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
 #include <unistd.h>
-#include <nlohmann/json.hpp>
 
 #include <csignal>
 #include <cstdlib>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "corral/bus/fleet.h"
 #include "corral/bus/process.h"
-#include "corral/bus/validate.h"
 #include "corral/scenario/loader.h"
 
 namespace corral::bus {
@@ -42,7 +43,9 @@ struct ValidateTest : ::testing::Test {
   }
 };
 
-TEST_F(ValidateTest, AGoodObservationPasses) { EXPECT_EQ(rules.observation(obs(), 1), Drop::ok); }
+TEST_F(ValidateTest, AGoodObservationPasses) {
+  EXPECT_EQ(rules.observation(obs(), 1), Drop::ok);
+}
 
 TEST_F(ValidateTest, ObservationDrops) {
   Observation o = obs();
@@ -149,7 +152,8 @@ TEST_F(ValidateTest, CountsBySourceAndReason) {
   c.add("corral/obs/1", Drop::ok);  // not a drop
   EXPECT_EQ(c.total(), 3);
   EXPECT_EQ(c.json(),
-            "{\"total\":3,\"by_reason\":{\"non_finite\":1,\"wrong_sender\":2},\"by_source\":{\"corral/cmd/2\":"
+            "{\"total\":3,\"by_reason\":{\"non_finite\":1,\"wrong_sender\":2},\"by_source\":{"
+            "\"corral/cmd/2\":"
             "{\"wrong_sender\":2},\"corral/obs/1\":{\"non_finite\":1}}}");
 }
 
@@ -211,7 +215,8 @@ TEST(RunOver, AnAbortAfterTheRunEndsWithItsStatus) {
         corral::bus::mark_run_over("vehicle 3", 1);
         std::abort();
       },
-      ::testing::ExitedWithCode(1), "corral vehicle 3: aborted after its run was over .*exit status 1");
+      ::testing::ExitedWithCode(1),
+      "corral vehicle 3: aborted after its run was over .*exit status 1");
   EXPECT_EXIT(
       {
         corral::bus::mark_run_over("decision", 0);

@@ -33,7 +33,8 @@ Scenario scenario(const Vec2& h1, const Vec2& h2, const Vec2& h3, const Vec2& ta
   s.name = "world-test";
   s.seed = 1;
   s.dt_s = 0.05;
-  s.hunters = {{3, Pose{h3.x(), h3.y(), 0}}, {1, Pose{h1.x(), h1.y(), 0}}, {2, Pose{h2.x(), h2.y(), 0}}};
+  s.hunters = {
+      {3, Pose{h3.x(), h3.y(), 0}}, {1, Pose{h1.x(), h1.y(), 0}}, {2, Pose{h2.x(), h2.y(), 0}}};
   s.target.pose = Pose{target.x(), target.y(), 0};
   derive_arena(s);
   return s;

@@ -12,9 +12,12 @@ namespace corral::cli {
 
 using nlohmann::json;
 
-int default_jobs() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+int default_jobs() {
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
 
-BatchRun run_trials(const Scenario& base, int n, int jobs, const std::function<void(int, int)>& progress) {
+BatchRun run_trials(const Scenario& base, int n, int jobs,
+                    const std::function<void(int, int)>& progress) {
   BatchRun b;
   b.results = sim::run_batch(base, n, jobs, progress, &g_stop);
   for (int k = 0; k < n; ++k) {

@@ -14,16 +14,17 @@
 namespace corral::cli {
 
 struct BatchRun {
-  std::vector<sim::SimResult> results;    ///< trial order
-  std::vector<world::Outcome> outcomes;   ///< trial order
+  std::vector<sim::SimResult> results;             ///< trial order
+  std::vector<world::Outcome> outcomes;            ///< trial order
   nlohmann::json lines = nlohmann::json::array();  ///< one result object per trial (`trial` key)
-  nlohmann::json summary;                 ///< sim::batch_summary + scenario, strategy, interrupted
+  nlohmann::json summary;  ///< sim::batch_summary + scenario, strategy, interrupted
   bool interrupted = false;
 };
 
 /// Runs trials 0..n-1 of `base` (randomized_trial) on `jobs` threads (results do not
 /// depend on it); `progress(done, total)` as sim::run_batch; stops on g_stop.
-BatchRun run_trials(const Scenario& base, int n, int jobs, const std::function<void(int, int)>& progress = {});
+BatchRun run_trials(const Scenario& base, int n, int jobs,
+                    const std::function<void(int, int)>& progress = {});
 
 /// The default number of threads: every core.
 int default_jobs();

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // corral bench: the same N randomized trials of each scenario for each strategy; the
 // paper's Table 1/2 columns and the statistics that say whether a difference is real.
-#include <CLI/CLI.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -31,7 +31,7 @@ namespace {
 
 constexpr StrategyKind kAll[] = {StrategyKind::improved_apf, StrategyKind::classic_apf,
                                  StrategyKind::parallel_guidance, StrategyKind::contract_net};
-constexpr int kBootstrap = 10000;             // resamples of the paired difference
+constexpr int kBootstrap = 10000;                // resamples of the paired difference
 constexpr std::uint64_t kBootstrapSeed = 20220;  // fixed: the same table every time
 
 struct BenchArgs {
@@ -64,7 +64,8 @@ std::vector<StrategyKind> parse_strategies(const std::string& text) {
     auto k = strategy_from_string(w);
     if (!k)
       throw BadInput("--strategies: '" + w +
-                     "' is not a strategy (improved_apf, classic_apf, parallel_guidance, contract_net, or all)");
+                     "' is not a strategy (improved_apf, classic_apf, parallel_guidance, "
+                     "contract_net, or all)");
     if (std::find(out.begin(), out.end(), *k) == out.end()) out.push_back(*k);
   }
   if (out.empty()) throw BadInput("--strategies: empty list");
@@ -99,7 +100,8 @@ Paired paired_difference(const std::vector<double>& a, const std::vector<double>
   for (int b = 0; b < kBootstrap; ++b) {
     double sum = 0;
     for (std::size_t i = 0; i < d.size(); ++i) {
-      const double u = rng::uniform(rng::Key(kBootstrapSeed, "bootstrap").with(b).with(static_cast<std::int64_t>(i)));
+      const double u = rng::uniform(
+          rng::Key(kBootstrapSeed, "bootstrap").with(b).with(static_cast<std::int64_t>(i)));
       sum += d[std::min(d.size() - 1, static_cast<std::size_t>(u * static_cast<double>(d.size())))];
     }
     means[static_cast<std::size_t>(b)] = sum / static_cast<double>(d.size());
@@ -123,8 +125,9 @@ world::Outcome launch_trial(const Scenario& sk, const fs::path& dir) {
   const fs::path yaml = dir / "scenario.yaml";
   sim::write_atomic(yaml, scenario::to_yaml(sk));
   std::string exe = fs::read_symlink("/proc/self/exe").string();
-  const std::string cmd = "'" + exe + "' launch '" + yaml.string() + "' --clock lockstep -q --out '" +
-                          (dir / "run").string() + "' > '" + (dir / "launch.log").string() + "' 2>&1";
+  const std::string cmd = "'" + exe + "' launch '" + yaml.string() +
+                          "' --clock lockstep -q --out '" + (dir / "run").string() + "' > '" +
+                          (dir / "launch.log").string() + "' 2>&1";
   const int st = std::system(cmd.c_str());
   world::Outcome o;
   std::ifstream f(dir / "run" / "result.json");
@@ -145,7 +148,8 @@ int run_bench(const BenchArgs& a) {
   // Every scenario loads before anything runs or is written.
   std::vector<Scenario> bases;
   for (const auto& f : a.scenarios) bases.push_back(load_scenario(f, a.sets));
-  const std::string dir = make_out_dir(a.out, bases.size() == 1 ? "bench-" + bases[0].name : "bench");
+  const std::string dir =
+      make_out_dir(a.out, bases.size() == 1 ? "bench-" + bases[0].name : "bench");
   const int jobs = a.jobs > 0 ? a.jobs : default_jobs();
   const bool tty = stderr_is_tty();
   const auto t0 = std::chrono::steady_clock::now();
@@ -166,7 +170,8 @@ int run_bench(const BenchArgs& a) {
       const auto c0 = std::chrono::steady_clock::now();
       auto progress = [&](int d, int n) {
         if (!tty) return;
-        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double el =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::fprintf(stderr, "\r[%d/%d] %-20s %-18s %4d/%d trials  %.1f s   ", cell_no, total_cells,
                      base.name.c_str(), to_string(st), d, n, el);
         std::fflush(stderr);
@@ -187,7 +192,8 @@ int run_bench(const BenchArgs& a) {
             try {
               c.outcomes[static_cast<std::size_t>(k)] =
                   launch_trial(randomized_trial(base, k),
-                               fs::path(dir) / "distributed" / (base.name + "-" + to_string(st) + "-" + std::to_string(k)));
+                               fs::path(dir) / "distributed" /
+                                   (base.name + "-" + to_string(st) + "-" + std::to_string(k)));
             } catch (const std::exception& e) {
               std::lock_guard<std::mutex> l(mu);
               if (error.empty()) error = e.what();
@@ -209,15 +215,18 @@ int run_bench(const BenchArgs& a) {
         const auto& o = c.outcomes[k];
         const bool ok = sim::succeeded(o);
         c.success_time.push_back(ok ? static_cast<double>(*o.capture_tick) * base.dt_s : NAN);
-        trials_json.push_back({{"scenario", base.name},
-                               {"strategy", to_string(st)},
-                               {"trial", k},
-                               {"captured", o.captured},
-                               {"collisions", o.collisions},
-                               {"success", ok},
-                               {"capture_time", o.capture_tick ? json(static_cast<double>(*o.capture_tick) * base.dt_s) : json(nullptr)},
-                               {"cycles", o.capture_tick ? json(*o.capture_tick) : json(nullptr)},
-                               {"control_effort", o.control_effort}});
+        trials_json.push_back(
+            {{"scenario", base.name},
+             {"strategy", to_string(st)},
+             {"trial", k},
+             {"captured", o.captured},
+             {"collisions", o.collisions},
+             {"success", ok},
+             {"capture_time", o.capture_tick
+                                  ? json(static_cast<double>(*o.capture_tick) * base.dt_s)
+                                  : json(nullptr)},
+             {"cycles", o.capture_tick ? json(*o.capture_tick) : json(nullptr)},
+             {"control_effort", o.control_effort}});
       }
       cells.push_back(std::move(c));
       if (interrupted) break;
@@ -229,10 +238,13 @@ int run_bench(const BenchArgs& a) {
   // The table.
   json summary = json::array();
   std::ostringstream csv, md;
-  csv << "scenario,strategy,trials,successes,success_rate,wilson95_lo,wilson95_hi,collisions,mean_cycles,"
+  csv << "scenario,strategy,trials,successes,success_rate,wilson95_lo,wilson95_hi,collisions,mean_"
+         "cycles,"
          "mean_time_s,median_time_s,iqr_time_s,q1_time_s,q3_time_s,mean_control_effort,paired_n,"
          "diff_vs_improved_s,diff_ci95_lo_s,diff_ci95_hi_s,wall_s\n";
-  md << "| scenario | strategy | successful hunts | Wilson 95 % | collisions | mean cycles | mean time (s) | median time (s) | IQR (s) | control effort | time vs improved_apf (s) [95 % CI], pairs |\n";
+  md << "| scenario | strategy | successful hunts | Wilson 95 % | collisions | mean cycles | mean "
+        "time (s) | median time (s) | IQR (s) | control effort | time vs improved_apf (s) [95 % "
+        "CI], pairs |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Cell& c : cells) {
     const long n = static_cast<long>(c.outcomes.size());
@@ -256,39 +268,52 @@ int run_bench(const BenchArgs& a) {
     const Cell* ref = nullptr;
     for (const Cell& r : cells)
       if (r.scenario == c.scenario && r.strategy == StrategyKind::improved_apf) ref = &r;
-    if (ref && c.strategy != StrategyKind::improved_apf) p = paired_difference(c.success_time, ref->success_time);
+    if (ref && c.strategy != StrategyKind::improved_apf)
+      p = paired_difference(c.success_time, ref->success_time);
     const std::string st = to_string(c.strategy);
-    csv << c.scenario << "," << st << "," << n << "," << succ << "," << fmt(n ? double(succ) / n : NAN, "%.4f") << ","
-        << fmt(lo, "%.4f") << "," << fmt(hi, "%.4f") << "," << coll << "," << fmt(mean_t / c.dt_s) << ","
-        << fmt(mean_t, "%.3f") << "," << fmt(med, "%.3f") << "," << fmt(q3 - q1, "%.3f") << "," << fmt(q1, "%.3f")
-        << "," << fmt(q3, "%.3f") << "," << fmt(mean_effort, "%.4f") << "," << p.n << "," << fmt(p.mean, "%.3f")
-        << "," << fmt(p.lo, "%.3f") << "," << fmt(p.hi, "%.3f") << "," << fmt(c.wall_s, "%.2f") << "\n";
-    std::string diff = ref && c.strategy != StrategyKind::improved_apf
-                           ? (std::isnan(p.mean) ? "-" : (p.mean >= 0 ? "+" : "") + fmt(p.mean) + " [" + fmt(p.lo) + ", " + fmt(p.hi) + "], " + std::to_string(p.n))
-                           : "(reference)";
+    csv << c.scenario << "," << st << "," << n << "," << succ << ","
+        << fmt(n ? double(succ) / n : NAN, "%.4f") << "," << fmt(lo, "%.4f") << ","
+        << fmt(hi, "%.4f") << "," << coll << "," << fmt(mean_t / c.dt_s) << ","
+        << fmt(mean_t, "%.3f") << "," << fmt(med, "%.3f") << "," << fmt(q3 - q1, "%.3f") << ","
+        << fmt(q1, "%.3f") << "," << fmt(q3, "%.3f") << "," << fmt(mean_effort, "%.4f") << ","
+        << p.n << "," << fmt(p.mean, "%.3f") << "," << fmt(p.lo, "%.3f") << "," << fmt(p.hi, "%.3f")
+        << "," << fmt(c.wall_s, "%.2f") << "\n";
+    std::string diff =
+        ref && c.strategy != StrategyKind::improved_apf
+            ? (std::isnan(p.mean) ? "-"
+                                  : (p.mean >= 0 ? "+" : "") + fmt(p.mean) + " [" + fmt(p.lo) +
+                                        ", " + fmt(p.hi) + "], " + std::to_string(p.n))
+            : "(reference)";
     if (!ref) diff = "-";
-    md << "| " << c.scenario << " | " << st << " | " << succ << "/" << n << " | " << fmt(100 * lo, "%.1f") << "-"
-       << fmt(100 * hi, "%.1f") << " % | " << coll << " | " << fmt(mean_t / c.dt_s) << " | " << fmt(mean_t) << " | "
-       << fmt(med) << " | " << fmt(q3 - q1) << " | " << fmt(mean_effort, "%.3f") << " | " << diff << " |\n";
-    summary.push_back({{"scenario", c.scenario},
-                       {"strategy", st},
-                       {"trials", n},
-                       {"successes", succ},
-                       {"wilson95", {lo, hi}},
-                       {"collisions", coll},
-                       {"mean_capture_time", std::isnan(mean_t) ? json(nullptr) : json(mean_t)},
-                       {"median_capture_time", std::isnan(med) ? json(nullptr) : json(med)},
-                       {"iqr_capture_time", std::isnan(q1) ? json(nullptr) : json(q3 - q1)},
-                       {"mean_control_effort", mean_effort},
-                       {"paired_n", p.n},
-                       {"diff_vs_improved", std::isnan(p.mean) ? json(nullptr) : json({p.mean, p.lo, p.hi})}});
+    md << "| " << c.scenario << " | " << st << " | " << succ << "/" << n << " | "
+       << fmt(100 * lo, "%.1f") << "-" << fmt(100 * hi, "%.1f") << " % | " << coll << " | "
+       << fmt(mean_t / c.dt_s) << " | " << fmt(mean_t) << " | " << fmt(med) << " | " << fmt(q3 - q1)
+       << " | " << fmt(mean_effort, "%.3f") << " | " << diff << " |\n";
+    summary.push_back(
+        {{"scenario", c.scenario},
+         {"strategy", st},
+         {"trials", n},
+         {"successes", succ},
+         {"wilson95", {lo, hi}},
+         {"collisions", coll},
+         {"mean_capture_time", std::isnan(mean_t) ? json(nullptr) : json(mean_t)},
+         {"median_capture_time", std::isnan(med) ? json(nullptr) : json(med)},
+         {"iqr_capture_time", std::isnan(q1) ? json(nullptr) : json(q3 - q1)},
+         {"mean_control_effort", mean_effort},
+         {"paired_n", p.n},
+         {"diff_vs_improved", std::isnan(p.mean) ? json(nullptr) : json({p.mean, p.lo, p.hi})}});
   }
   const std::string note =
-      "Success = captured with no collision event. Times and cycles (ticks) are over the successful trials; "
-      "IQR = Q3 - Q1 of the capture time. Control effort = mean over all trials of the sum over hunters and "
-      "ticks of |u|^2 dt (result.json `control_effort`, m^2/s). The last column is the mean paired difference "
-      "of capture time against improved_apf over the trials both succeed in (negative: faster), with a 95 % "
-      "percentile bootstrap interval (" + std::to_string(kBootstrap) + " resamples, fixed seed).\n";
+      "Success = captured with no collision event. Times and cycles (ticks) are over the "
+      "successful trials; "
+      "IQR = Q3 - Q1 of the capture time. Control effort = mean over all trials of the sum over "
+      "hunters and "
+      "ticks of |u|^2 dt (result.json `control_effort`, m^2/s). The last column is the mean paired "
+      "difference "
+      "of capture time against improved_apf over the trials both succeed in (negative: faster), "
+      "with a 95 % "
+      "percentile bootstrap interval (" +
+      std::to_string(kBootstrap) + " resamples, fixed seed).\n";
   md << "\n" << note;
   sim::write_atomic(fs::path(dir) / "bench.csv", csv.str());
   sim::write_atomic(fs::path(dir) / "bench.md", md.str());
@@ -301,23 +326,29 @@ int run_bench(const BenchArgs& a) {
              {"interrupted", interrupted}};
   sim::write_atomic(fs::path(dir) / "bench.json", bj.dump(1) + "\n");
 
-  std::printf("corral bench: %d randomized trials per strategy (%s), %zu scenario%s, %.1f s\n\n", a.trials,
-              a.distributed ? "distributed, lockstep" : "oracle", bases.size(), bases.size() == 1 ? "" : "s",
+  std::printf("corral bench: %d randomized trials per strategy (%s), %zu scenario%s, %.1f s\n\n",
+              a.trials, a.distributed ? "distributed, lockstep" : "oracle", bases.size(),
+              bases.size() == 1 ? "" : "s",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   std::printf("%s\n", md.str().c_str());
 
   // The capture-time distributions (matplotlib); a missing plotter is said, not fatal.
   if (!a.no_plot && !interrupted) {
     fs::path script = fs::path(CORRAL_SOURCE_DIR) / "tools" / "plot" / "bench_plot.py";
-    if (!fs::exists(script)) script = fs::path(fs::read_symlink("/proc/self/exe")).parent_path() / "../share/corral/bench_plot.py";
+    if (!fs::exists(script))
+      script = fs::path(fs::read_symlink("/proc/self/exe")).parent_path() /
+               "../share/corral/bench_plot.py";
     const std::string png = (fs::path(dir) / "capture_times.png").string();
-    const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + (fs::path(dir) / "bench.json").string() +
-                            "' '" + png + "' > /dev/null 2> '" + (fs::path(dir) / "plot.log").string() + "'";
+    const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" +
+                            (fs::path(dir) / "bench.json").string() + "' '" + png +
+                            "' > /dev/null 2> '" + (fs::path(dir) / "plot.log").string() + "'";
     const int rc = fs::exists(script) ? std::system(cmd.c_str()) : -1;
     if (rc == 0)
       std::printf("plot: %s\n", png.c_str());
     else
-      std::fprintf(stderr, "corral bench: no plot written (needs /usr/bin/python3 with matplotlib; see %s/plot.log)\n",
+      std::fprintf(stderr,
+                   "corral bench: no plot written (needs /usr/bin/python3 with matplotlib; see "
+                   "%s/plot.log)\n",
                    dir.c_str());
   }
   std::printf("output: %s (bench.csv, bench.md, bench.json)\n", dir.c_str());
@@ -340,17 +371,25 @@ void add_bench(CLI::App& app) {
       "capture_times.png (needs /usr/bin/python3 with matplotlib). --distributed runs every\n"
       "trial through `corral launch --clock lockstep` instead of the oracle (slow; same\n"
       "outcomes). Exit: 0 finished, 2 bad input, 130 interrupted (what ran is written).");
-  cmd->add_option("SCENARIO", a->scenarios, "scenario YAML files")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--trials", a->trials, "randomized trials per scenario and strategy (default 100)")
+  cmd->add_option("SCENARIO", a->scenarios, "scenario YAML files")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--trials", a->trials,
+                  "randomized trials per scenario and strategy (default 100)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--strategies", a->strategies,
-                  "comma-separated list, or all (default): improved_apf,classic_apf,parallel_guidance,contract_net");
-  cmd->add_option("-j,--jobs", a->jobs, "threads (distributed: launches at a time; default: all cores)")
+                  "comma-separated list, or all (default): "
+                  "improved_apf,classic_apf,parallel_guidance,contract_net");
+  cmd->add_option("-j,--jobs", a->jobs,
+                  "threads (distributed: launches at a time; default: all cores)")
       ->check(CLI::Range(1, 1024));
-  cmd->add_flag("--distributed", a->distributed, "run each trial as separate processes in lockstep (corral launch)");
+  cmd->add_flag("--distributed", a->distributed,
+                "run each trial as separate processes in lockstep (corral launch)");
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
   cmd->add_flag("--no-plot", a->no_plot, "do not draw capture_times.png");
-  cmd->add_option("--set", a->sets, "override a scenario key in every SCENARIO, KEY=VALUE (repeatable), e.g. controller.vortex=false");
+  cmd->add_option("--set", a->sets,
+                  "override a scenario key in every SCENARIO, KEY=VALUE (repeatable), e.g. "
+                  "controller.vortex=false");
   cmd->callback([a] {
     install_signal_handlers();
     g_exit = run_bench(*a);

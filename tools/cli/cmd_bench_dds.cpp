@@ -2,11 +2,11 @@
 // corral bench-lockstep: lockstep ticks per second of `corral launch` on a scenario,
 // beside a minimal Fast DDS ping-pong round trip between two processes with the same
 // participant and QoS, both measured in the same run (median of N).
-#include <CLI/CLI.hpp>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -18,8 +18,8 @@
 
 #include "common.h"
 #include "corral.h"
-#include "corralPubSubTypes.h"
 #include "corral/bus/bus.h"
+#include "corralPubSubTypes.h"
 
 namespace corral::cli {
 
@@ -71,16 +71,19 @@ double ping_pong(int domain, const std::string& profile, int responders = 1) {
   // threads would inherit a broken participant factory.
   const std::string exe = fs::read_symlink("/proc/self/exe").string();
   const std::string dom = std::to_string(domain);
-  const std::string type = std::is_same<T, msg::ClockMsg>::value ? "clock" : std::is_same<T, msg::SharedStateMsg>::value ? "state" : "obs";
+  const std::string type = std::is_same<T, msg::ClockMsg>::value         ? "clock"
+                           : std::is_same<T, msg::SharedStateMsg>::value ? "state"
+                                                                         : "obs";
   std::vector<pid_t> children;
   for (int c = 0; c < responders; ++c) {
     const pid_t child = ::fork();
     if (child == 0) {
       if (profile.empty())
-        ::execl(exe.c_str(), "corral", "bench-pong", "--domain", dom.c_str(), "--type", type.c_str(), (char*)nullptr);
+        ::execl(exe.c_str(), "corral", "bench-pong", "--domain", dom.c_str(), "--type",
+                type.c_str(), (char*)nullptr);
       else
-        ::execl(exe.c_str(), "corral", "bench-pong", "--domain", dom.c_str(), "--type", type.c_str(), "--profile",
-                profile.c_str(), (char*)nullptr);
+        ::execl(exe.c_str(), "corral", "bench-pong", "--domain", dom.c_str(), "--type",
+                type.c_str(), "--profile", profile.c_str(), (char*)nullptr);
       ::_exit(127);
     }
     if (child > 0) children.push_back(child);
@@ -141,15 +144,19 @@ void add_bench_lockstep(CLI::App& app) {
     auto domain = std::make_shared<int>(0);
     auto type = std::make_shared<std::string>("clock");
     auto pprofile = std::make_shared<std::string>();
-    auto* pong_cmd = app.add_subcommand("bench-pong", "(internal) the echo side of bench-lockstep's ping-pong");
+    auto* pong_cmd =
+        app.add_subcommand("bench-pong", "(internal) the echo side of bench-lockstep's ping-pong");
     pong_cmd->group("");  // hidden from --help
     pong_cmd->add_option("--domain", *domain);
     pong_cmd->add_option("--type", *type);
     pong_cmd->add_option("--profile", *pprofile);
     pong_cmd->callback([=] {
-      if (*type == "state") g_exit = pong<msg::SharedStateMsg, msg::SharedStateMsgPubSubType>(*domain, *pprofile);
-      else if (*type == "obs") g_exit = pong<msg::ObservationMsg, msg::ObservationMsgPubSubType>(*domain, *pprofile);
-      else g_exit = pong<msg::ClockMsg, msg::ClockMsgPubSubType>(*domain, *pprofile);
+      if (*type == "state")
+        g_exit = pong<msg::SharedStateMsg, msg::SharedStateMsgPubSubType>(*domain, *pprofile);
+      else if (*type == "obs")
+        g_exit = pong<msg::ObservationMsg, msg::ObservationMsgPubSubType>(*domain, *pprofile);
+      else
+        g_exit = pong<msg::ClockMsg, msg::ClockMsgPubSubType>(*domain, *pprofile);
     });
   }
   auto scenario = std::make_shared<std::string>();
@@ -164,7 +171,8 @@ void add_bench_lockstep(CLI::App& app) {
       "each the median of --repeats runs, in the same run.");
   cmd->add_option("SCENARIO", *scenario, "scenario YAML file");
   cmd->add_option("--repeats", *repeats, "runs of each (default 3)")->check(CLI::Range(1, 50));
-  cmd->add_option("--domain", *domain, "DDS domain id to use (default 201)")->check(CLI::Range(0, 232));
+  cmd->add_option("--domain", *domain, "DDS domain id to use (default 201)")
+      ->check(CLI::Range(0, 232));
   cmd->add_option("--profile", *profile,
                   "Fast DDS XML profiles file for both the ping-pong and the launch (default:\n"
                   "corral's compiled-in participant, UDP on the loopback), e.g. deploy/dds/shm.xml")
@@ -174,30 +182,37 @@ void add_bench_lockstep(CLI::App& app) {
     const std::string exe = fs::read_symlink("/proc/self/exe").string();
     for (int r = 0; r < *repeats; ++r) {
       rtts.push_back(ping_pong<msg::ClockMsg, msg::ClockMsgPubSubType>(*domain, *profile));
-      bare.push_back(ping_pong<msg::ClockMsg, msg::ClockMsgPubSubType>(*domain, *profile, kBareResponders));
+      bare.push_back(
+          ping_pong<msg::ClockMsg, msg::ClockMsgPubSubType>(*domain, *profile, kBareResponders));
       if (std::getenv("CORRAL_PINGPONG_OBS"))
-        std::printf("state-type ping-pong: %.1f us\n",
-                    1e6 * ping_pong<msg::SharedStateMsg, msg::SharedStateMsgPubSubType>(*domain, *profile));
+        std::printf(
+            "state-type ping-pong: %.1f us\n",
+            1e6 * ping_pong<msg::SharedStateMsg, msg::SharedStateMsgPubSubType>(*domain, *profile));
       if (std::getenv("CORRAL_PINGPONG_OBS"))
-        std::printf("observation-type ping-pong: %.1f us\n",
-                    1e6 * ping_pong<msg::ObservationMsg, msg::ObservationMsgPubSubType>(*domain, *profile));
+        std::printf(
+            "observation-type ping-pong: %.1f us\n",
+            1e6 * ping_pong<msg::ObservationMsg, msg::ObservationMsgPubSubType>(*domain, *profile));
       const std::string out = "/tmp/corral-bench-lockstep-" + std::to_string(::getpid());
-      std::string cmdline = "'" + exe + "' launch " + (scenario->empty() ? "" : "'" + *scenario + "' ") +
-                            "--clock lockstep -q --domain " + std::to_string(*domain) + " --out " + out +
-                            (profile->empty() ? std::string() : " --profile '" + *profile + "'") +
-                            " > /dev/null 2>&1";
+      std::string cmdline =
+          "'" + exe + "' launch " + (scenario->empty() ? "" : "'" + *scenario + "' ") +
+          "--clock lockstep -q --domain " + std::to_string(*domain) + " --out " + out +
+          (profile->empty() ? std::string() : " --profile '" + *profile + "'") +
+          " > /dev/null 2>&1";
       const int rc = std::system(cmdline.c_str());
       std::ifstream f(out + "/result.json");
       auto j = nlohmann::json::parse(f, nullptr, false);
-      if (j.is_discarded() || rc == -1) throw std::runtime_error("the lockstep launch failed: " + cmdline);
+      if (j.is_discarded() || rc == -1)
+        throw std::runtime_error("the lockstep launch failed: " + cmdline);
       tps.push_back(j["run"]["ticks_per_s"].get<double>());
       fs::remove_all(out);
     }
     const double rtt = median_of(rtts), b = median_of(bare), t = median_of(tps);
-    std::printf("bench-lockstep: ping-pong round trip %.1f us (median of %d x %d); bare %d-responder loop %.1f us "
-                "= %.2f round trips; lockstep %.0f ticks/s (median of %d): tick period %.2f round trips\n",
-                rtt * 1e6, *repeats, kPingPongRounds, kBareResponders, b * 1e6, rtt > 0 ? b / rtt : 0.0, t, *repeats,
-                t > 0 ? (1.0 / t) / rtt : 0.0);
+    std::printf(
+        "bench-lockstep: ping-pong round trip %.1f us (median of %d x %d); bare %d-responder loop "
+        "%.1f us "
+        "= %.2f round trips; lockstep %.0f ticks/s (median of %d): tick period %.2f round trips\n",
+        rtt * 1e6, *repeats, kPingPongRounds, kBareResponders, b * 1e6, rtt > 0 ? b / rtt : 0.0, t,
+        *repeats, t > 0 ? (1.0 / t) / rtt : 0.0);
     g_exit = kOk;
   });
 }

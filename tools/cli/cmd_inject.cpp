@@ -2,18 +2,19 @@
 // corral inject: change the topology of a running run (bus/inject.h). The request goes to
 // the world on `corral/inject`; the world gives it its tick and broadcasts it on
 // `corral/control`, where this command waits to read back the tick it took effect.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <unistd.h>
 
 #include "common.h"
-#include "dds_options.h"
 #include "corral.h"
-#include "corralPubSubTypes.h"
 #include "corral/bus/inject.h"
 #include "corral/bus/session.h"
+#include "corralPubSubTypes.h"
+#include "dds_options.h"
 
 namespace corral::cli {
 
@@ -43,7 +44,8 @@ EventSpec event_of(const InjectArgs& a) {
       e.edge.to = std::stoi(a.edge.substr(colon + 1), &p2);
       if (p1 != colon || p2 != a.edge.size() - colon - 1) throw std::invalid_argument("trailing");
     } catch (const std::exception&) {
-      throw BadInput("--edge " + a.edge + ": expected FROM:TO, two hunter ids (TO receives from FROM)");
+      throw BadInput("--edge " + a.edge +
+                     ": expected FROM:TO, two hunter ids (TO receives from FROM)");
     }
   } else if (a.all) {
     e.kind = EventKind::all_edges;
@@ -52,7 +54,8 @@ EventSpec event_of(const InjectArgs& a) {
     e.hunter = a.cut ? a.cut : a.restore;
   }
   if (e.kind == EventKind::cut || e.kind == EventKind::restore) {
-    if (a.delay || a.jitter || a.loss) throw BadInput("--cut and --restore take no --delay, --jitter or --loss");
+    if (a.delay || a.jitter || a.loss)
+      throw BadInput("--cut and --restore take no --delay, --jitter or --loss");
   } else {
     e.edge.params.delay_s = a.delay;
     e.edge.params.jitter_s = a.jitter;
@@ -70,11 +73,13 @@ int run_inject(const InjectArgs& a) {
   const bus::RunSettings rs = ses.await_settings("", timeout, g_stop);
   const std::string why = bus::check_event(e, rs.scenario);
   if (!why.empty()) throw BadInput(bus::describe(e) + ": " + why);
-  auto w = ses.participant().writer<msg::ControlMsg, msg::ControlMsgPubSubType>(bus::kInjectTopic, {true, 16});
+  auto w = ses.participant().writer<msg::ControlMsg, msg::ControlMsgPubSubType>(bus::kInjectTopic,
+                                                                                {true, 16});
   bus::CloseGuard guard{ses.participant()};
   char host[128] = {0};
   ::gethostname(host, sizeof host - 1);
-  const std::string id = std::string(host) + "-" + std::to_string(::getpid()) + "-" + std::to_string(bus::wall_ns());
+  const std::string id =
+      std::string(host) + "-" + std::to_string(::getpid()) + "-" + std::to_string(bus::wall_ns());
   msg::ControlMsg m;
   m.kind(bus::kEventRequest);
   m.tick_k(a.at);
@@ -92,8 +97,9 @@ int run_inject(const InjectArgs& a) {
   });
   if (g_stop.load()) return kInterrupted;
   if (!answer) {
-    std::cerr << "corral inject: " << (ses.finished() ? "the run finished before the world applied "
-                                                      : "no answer from the world within the timeout for ")
+    std::cerr << "corral inject: "
+              << (ses.finished() ? "the run finished before the world applied "
+                                 : "no answer from the world within the timeout for ")
               << bus::describe(e) << "\n";
     return kFault;
   }
@@ -101,9 +107,10 @@ int run_inject(const InjectArgs& a) {
     const std::string r = answer->reason();
     throw BadInput(bus::describe(e) + ": the world rejected it: " + r.substr(r.find('\n') + 1));
   }
-  std::printf("%s: run-time event #%lld (%s) takes effect at tick %lld (t = %.3f s)\n", rs.run_id.c_str(),
-              static_cast<long long>(answer->seq()), bus::describe(e).c_str(),
-              static_cast<long long>(answer->tick_k()), static_cast<double>(answer->tick_k()) * rs.scenario.dt_s);
+  std::printf("%s: run-time event #%lld (%s) takes effect at tick %lld (t = %.3f s)\n",
+              rs.run_id.c_str(), static_cast<long long>(answer->seq()), bus::describe(e).c_str(),
+              static_cast<long long>(answer->tick_k()),
+              static_cast<double>(answer->tick_k()) * rs.scenario.dt_s);
   std::fflush(stdout);
   return kOk;
 }
@@ -127,13 +134,15 @@ void add_inject(CLI::App& app) {
   cmd->add_option("--edge", a->edge, "the directed edge FROM:TO");
   cmd->add_flag("--all", a->all, "every edge");
   cmd->add_option("--cut", a->cut, "cut hunter ID off")->check(CLI::Range(1, 1000000));
-  cmd->add_option("--restore", a->restore, "restore hunter ID's edges")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--restore", a->restore, "restore hunter ID's edges")
+      ->check(CLI::Range(1, 1000000));
   cmd->add_option("--delay", a->delay, "delay, s, [0, 10]");
   cmd->add_option("--jitter", a->jitter, "jitter, s, [0, 10]");
   cmd->add_option("--loss", a->loss, "loss probability, [0, 1)");
   cmd->add_option("--at", a->at, "lockstep: the tick it takes effect (default: the next)")
       ->check(CLI::Range(0LL, 1LL << 40));
-  cmd->add_option("--timeout", a->timeout_s, "seconds to wait for the world (default 30)")->check(CLI::Range(1, 3600));
+  cmd->add_option("--timeout", a->timeout_s, "seconds to wait for the world (default 30)")
+      ->check(CLI::Range(1, 3600));
   cmd->callback([a] {
     install_signal_handlers();
     try {

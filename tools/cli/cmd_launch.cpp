@@ -2,7 +2,6 @@
 // corral launch: world, decision, target and every hunter as separate processes on this
 // host, each `corral ROLE ...` (so `ps` shows which is which), one log file each and
 // prefixed live output; stops everything on Ctrl-C or when any child dies.
-#include <CLI/CLI.hpp>
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -12,14 +11,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <mutex>
-#include <set>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -41,7 +41,7 @@ struct LaunchArgs {
   std::string out;
   bool json = false;
   std::vector<std::string> sets;
-  std::string strategy;  // --strategy X: --set strategy=X
+  std::string strategy;          // --strategy X: --set strategy=X
   std::string discovery_server;  // HOST:PORT for every child, or "auto": start one
   double lease_s = 0;            // the children's --lease (0: 3 s in lockstep, their default else)
   std::string profile;
@@ -50,16 +50,16 @@ struct LaunchArgs {
   bool quiet = false;
   bool record = false;
   int nice = 0;
-  std::string on_failure = "stop";    // stop | continue | restart (docs/FAULTS.md)
-  int max_missed = -1;                // the world's --max-missed (-1: its default)
-  std::vector<std::string> cut_obs;   // hidden test hook, passed to the world
+  std::string on_failure = "stop";   // stop | continue | restart (docs/FAULTS.md)
+  int max_missed = -1;               // the world's --max-missed (-1: its default)
+  std::vector<std::string> cut_obs;  // hidden test hook, passed to the world
 };
 
 /// The fd number the world finds the launcher's request pipe on (--supervisor-fd).
 constexpr int kSupervisorFd = 100;
 
 struct Child {
-  std::string name;  // "world", "decision", "target", "vehicle 3"
+  std::string name;     // "world", "decision", "target", "vehicle 3"
   std::string program;  // what to exec; empty: this corral binary
   std::vector<std::string> argv;
   pid_t pid = -1;
@@ -67,8 +67,8 @@ struct Child {
   bool exited = false;
   int status = 0;
   std::thread pump;
-  int pass_fd = -1;       // inherited by the child as kSupervisorFd (the world only)
-  bool handled = false;   // its end was expected (a kill event) or dealt with (continue / restart)
+  int pass_fd = -1;      // inherited by the child as kSupervisorFd (the world only)
+  bool handled = false;  // its end was expected (a kill event) or dealt with (continue / restart)
   int restarts = 0;
 };
 
@@ -85,7 +85,8 @@ std::string describe(int status) {
   if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
   if (WIFSIGNALED(status)) {
     const int sig = WTERMSIG(status);
-    return std::string("killed by signal ") + std::to_string(sig) + " (" + (strsignal(sig) ? strsignal(sig) : "?") + ")";
+    return std::string("killed by signal ") + std::to_string(sig) + " (" +
+           (strsignal(sig) ? strsignal(sig) : "?") + ")";
   }
   return "ended";
 }
@@ -112,7 +113,8 @@ std::set<std::string> shm_entries() {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
     const std::string n = e.path().filename().string();
-    if (n.rfind("fastrtps_", 0) == 0 || n.rfind("fast_datasharing", 0) == 0 || n.rfind("sem.fastrtps_", 0) == 0)
+    if (n.rfind("fastrtps_", 0) == 0 || n.rfind("fast_datasharing", 0) == 0 ||
+        n.rfind("sem.fastrtps_", 0) == 0)
       out.insert(n);
   }
   return out;
@@ -131,7 +133,9 @@ void spawn(Child& c, const std::string& exe, const fs::path& log_path, bool quie
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(130);
     if (g_child_nice != 0 && ::setpriority(PRIO_PROCESS, 0, g_child_nice) != 0) {
-      const char msg[] = "corral launch: --nice: cannot set the priority (needs root or CAP_SYS_NICE); running at the inherited one\n";
+      const char msg[] =
+          "corral launch: --nice: cannot set the priority (needs root or CAP_SYS_NICE); running at "
+          "the inherited one\n";
       (void)!::write(pipefd[1], msg, sizeof msg - 1);
     }
     ::dup2(pipefd[1], 1);
@@ -186,11 +190,15 @@ int launch(LaunchArgs& a) {
   }
   // Bad input is found here, before any process starts or anything is written.
   const Scenario s = load_scenario(a.scenario, a.sets);
-  if (!a.clock.empty() && !clock_from_string(a.clock)) throw BadInput("--clock " + a.clock + ": expected realtime or lockstep");
+  if (!a.clock.empty() && !clock_from_string(a.clock))
+    throw BadInput("--clock " + a.clock + ": expected realtime or lockstep");
   if (!a.security.empty())  // before anything starts
-    check_key_store(a.security, s, a.record ? std::vector<std::string>{"observer"} : std::vector<std::string>{});
+    check_key_store(a.security, s,
+                    a.record ? std::vector<std::string>{"observer"} : std::vector<std::string>{});
   if (a.discovery_server == "auto" && !fs::exists("/usr/bin/fast-discovery-server"))
-    throw BadInput("--discovery-server auto: /usr/bin/fast-discovery-server is missing (Debian package fastdds-tools)");
+    throw BadInput(
+        "--discovery-server auto: /usr/bin/fast-discovery-server is missing (Debian package "
+        "fastdds-tools)");
   if (a.on_failure != "stop" && a.on_failure != "continue" && a.on_failure != "restart")
     throw BadInput("--on-failure " + a.on_failure + ": expected stop, continue or restart");
   int lock_fd = -1;
@@ -200,14 +208,16 @@ int launch(LaunchArgs& a) {
   const std::string exe = self_exe();
   const auto shm_before = shm_entries();
 
-  std::vector<std::string> common = {"--domain", std::to_string(domain), "--startup-timeout", std::to_string(a.startup_s)};
+  std::vector<std::string> common = {"--domain", std::to_string(domain), "--startup-timeout",
+                                     std::to_string(a.startup_s)};
   // The participants' lease. Fast DDS 2.9.1 asserts now and then in its remote-lease
   // timer (PDP.cpp:1140, `GUID_t::unknown() != remote_participant->m_guid`) when a
   // participant goes away, and a short lease runs that timer five times as often. In
   // lockstep nothing waits on the lease (a vehicle killed by an event is the world's to
   // declare; a silent one stalls the run), so lockstep runs take 3 s unless --lease says
   // otherwise; realtime keeps the short default (a dead hunter noticed within 1 s).
-  const bool lockstep_run = (a.clock.empty() ? s.clock : *clock_from_string(a.clock)) == ClockMode::lockstep;
+  const bool lockstep_run =
+      (a.clock.empty() ? s.clock : *clock_from_string(a.clock)) == ClockMode::lockstep;
   const double lease = a.lease_s > 0 ? a.lease_s : lockstep_run ? 3.0 : 0.0;
   if (lease > 0) common.insert(common.end(), {"--lease", std::to_string(lease)});
   if (!a.profile.empty()) common.insert(common.end(), {"--profile", a.profile});
@@ -220,10 +230,13 @@ int launch(LaunchArgs& a) {
     server = std::make_unique<Child>();
     server->name = "discovery server";
     server->program = "/usr/bin/fast-discovery-server";
-    server->argv = {"fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", std::to_string(port)};
+    server->argv = {"fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p",
+                    std::to_string(port)};
     // UDP only, no shared memory (deploy/dds/discovery-server-host.xml; -l and -p win).
-    const fs::path server_profile = fs::path(CORRAL_SOURCE_DIR) / "deploy" / "dds" / "discovery-server-host.xml";
-    if (fs::exists(server_profile)) server->argv.insert(server->argv.end(), {"-x", server_profile.string()});
+    const fs::path server_profile =
+        fs::path(CORRAL_SOURCE_DIR) / "deploy" / "dds" / "discovery-server-host.xml";
+    if (fs::exists(server_profile))
+      server->argv.insert(server->argv.end(), {"-x", server_profile.string()});
     common.insert(common.end(), {"--discovery-server", "127.0.0.1:" + std::to_string(port)});
   } else if (!a.discovery_server.empty()) {
     common.insert(common.end(), {"--discovery-server", a.discovery_server});
@@ -258,12 +271,13 @@ int launch(LaunchArgs& a) {
   kids.back()->pass_fd = sup[1];
   add("decision", {"decision"});
   add("target", {"target"});
-  for (int id : s.hunter_ids()) add("vehicle " + std::to_string(id), {"vehicle", "--id", std::to_string(id)});
+  for (int id : s.hunter_ids())
+    add("vehicle " + std::to_string(id), {"vehicle", "--id", std::to_string(id)});
 
   {
     std::lock_guard<std::mutex> l(g_out_mu);
-    std::fprintf(stderr, "corral launch: %s, %zu processes on domain %d, output %s\n", s.name.c_str(), kids.size(),
-                 domain, dir.c_str());
+    std::fprintf(stderr, "corral launch: %s, %zu processes on domain %d, output %s\n",
+                 s.name.c_str(), kids.size(), domain, dir.c_str());
   }
   if (server) spawn(*server, exe, fs::path(dir) / "logs" / "discovery-server.log", true);
   for (auto& c : kids) {
@@ -346,7 +360,8 @@ int launch(LaunchArgs& a) {
       if (verb == "kill" && !cur->exited) {
         cur->handled = true;
         ::kill(cur->pid, SIGKILL);
-        say(name + " (pid " + std::to_string(cur->pid) + ") killed at the world's request (scenario kill event)");
+        say(name + " (pid " + std::to_string(cur->pid) +
+            ") killed at the world's request (scenario kill event)");
       } else if (verb == "start") {
         if (!cur->exited) {  // not reaped yet: it was SIGKILLed, wait for it
           cur->handled = true;
@@ -359,13 +374,14 @@ int launch(LaunchArgs& a) {
         // Drop a previous --rejoin-tick: the new one is appended.
         for (std::size_t i = 0; i + 1 < base.argv.size(); ++i)
           if (base.argv[i] == "--rejoin-tick") {
-            base.argv.erase(base.argv.begin() + static_cast<long>(i), base.argv.begin() + static_cast<long>(i) + 2);
+            base.argv.erase(base.argv.begin() + static_cast<long>(i),
+                            base.argv.begin() + static_cast<long>(i) + 2);
             break;
           }
         base.restarts = cur->restarts;
         respawn(base, {"--rejoin-tick", std::to_string(tick)});
-        say(name + " started again at the world's request (scenario revive event at tick " + std::to_string(tick) +
-            ")");
+        say(name + " started again at the world's request (scenario revive event at tick " +
+            std::to_string(tick) + ")");
       }
     }
   };
@@ -391,7 +407,8 @@ int launch(LaunchArgs& a) {
       // Status 0: it finished on the world's word (the world may still be writing).
       if (WIFEXITED(c->status) && WEXITSTATUS(c->status) == 0) continue;
       // A child that ends before the world is a fault (the world has not said finish).
-      const std::string what = c->name + " (pid " + std::to_string(c->pid) + ") " + describe(c->status);
+      const std::string what =
+          c->name + " (pid " + std::to_string(c->pid) + ") " + describe(c->status);
       if (a.on_failure == "continue") {
         c->handled = true;
         say(what + "; the run goes on without it (--on-failure continue)");
@@ -411,7 +428,8 @@ int launch(LaunchArgs& a) {
     std::this_thread::sleep_for(milliseconds(20));
   }
   if (!failure.empty()) {
-    std::fprintf(stderr, "corral launch: %s before the run ended; stopping the rest\n", failure.c_str());
+    std::fprintf(stderr, "corral launch: %s before the run ended; stopping the rest\n",
+                 failure.c_str());
     signal_all(SIGTERM, true);
     wait_all(seconds(5));
     signal_all(SIGKILL, true);
@@ -420,7 +438,8 @@ int launch(LaunchArgs& a) {
     // A process that refused to start on bad input (a bad key store, security not
     // active) makes the launch bad input too.
     for (auto& c : kids)
-      if (c->exited && WIFEXITED(c->status) && WEXITSTATUS(c->status) == kBadInput && failure.find(c->name) == 0)
+      if (c->exited && WIFEXITED(c->status) && WEXITSTATUS(c->status) == kBadInput &&
+          failure.find(c->name) == 0)
         rc = kBadInput;
   } else {
     wait_all(seconds(5));  // the others finish on the world's word
@@ -436,13 +455,16 @@ int launch(LaunchArgs& a) {
     for (auto& c : kids)
       if (c.get() != world_c && c->exited && !c->handled &&
           !(WIFEXITED(c->status) && (WEXITSTATUS(c->status) == 0 || stopping)))
-        std::fprintf(stderr, "corral launch: %s %s\n", c->name.c_str(), describe(c->status).c_str());
+        std::fprintf(stderr, "corral launch: %s %s\n", c->name.c_str(),
+                     describe(c->status).c_str());
   }
   if (server) {  // last: everyone else has gone
     if (!server->exited) ::kill(server->pid, SIGTERM);
     for (int n = 0; n < 300 && !server->exited; ++n) {
-      if (::waitpid(server->pid, nullptr, WNOHANG) == server->pid) server->exited = true;
-      else std::this_thread::sleep_for(milliseconds(10));
+      if (::waitpid(server->pid, nullptr, WNOHANG) == server->pid)
+        server->exited = true;
+      else
+        std::this_thread::sleep_for(milliseconds(10));
     }
     if (!server->exited) {
       ::kill(server->pid, SIGKILL);
@@ -492,38 +514,49 @@ void add_launch(CLI::App& app) {
                   "every process's DDS lease (s; default: 3 in lockstep, 0.6 in realtime, where a\n"
                   "dead hunter must be noticed within 1 s)")
       ->check(CLI::Range(0.2, 600.0));
-  cmd->add_option("--rate", a->rate, "realtime: times real time (default 1)")->check(CLI::Range(0.01, 1000.0));
-  cmd->add_option("--domain", a->domain, "DDS domain id (default: a free one)")->check(CLI::Range(0, 232));
+  cmd->add_option("--rate", a->rate, "realtime: times real time (default 1)")
+      ->check(CLI::Range(0.01, 1000.0));
+  cmd->add_option("--domain", a->domain, "DDS domain id (default: a free one)")
+      ->check(CLI::Range(0, 232));
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
   cmd->add_option("--set", a->sets, "override a scenario key, KEY=VALUE (repeatable; the world's)");
   cmd->add_option("--strategy", a->strategy,
-      "improved_apf | classic_apf | parallel_guidance | contract_net (shorthand for --set strategy=...)");
-  cmd->add_option("--security", a->security,
-                  "DDS Security key store (`corral security init DIR`), passed to every process as\n"
-                  "--security DIR; every identity's files are checked before anything starts");
-  cmd->add_option("--discovery-server", a->discovery_server,
-                  "HOST:PORT of a Fast DDS discovery server for every process (`fastdds discovery\n"
-                  "-i 0 -l HOST -p PORT`; see docs/DEPLOY.md), or `auto`: start one\n"
-                  "(fast-discovery-server on 127.0.0.1, port 21000 + domain) and stop it at the end;\n"
-                  "for many processes (64 hunters), where simple discovery floods every participant");
+                  "improved_apf | classic_apf | parallel_guidance | contract_net (shorthand for "
+                  "--set strategy=...)");
+  cmd->add_option(
+      "--security", a->security,
+      "DDS Security key store (`corral security init DIR`), passed to every process as\n"
+      "--security DIR; every identity's files are checked before anything starts");
+  cmd->add_option(
+      "--discovery-server", a->discovery_server,
+      "HOST:PORT of a Fast DDS discovery server for every process (`fastdds discovery\n"
+      "-i 0 -l HOST -p PORT`; see docs/DEPLOY.md), or `auto`: start one\n"
+      "(fast-discovery-server on 127.0.0.1, port 21000 + domain) and stop it at the end;\n"
+      "for many processes (64 hunters), where simple discovery floods every participant");
   cmd->add_option("--nice", a->nice,
                   "niceness of every process (-20..19; negative raises the priority, needs root):\n"
                   "realtime runs of many processes on a loaded machine keep their 10 Hz loop")
       ->check(CLI::Range(-20, 19));
-  cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file for every process")->check(CLI::ExistingFile);
-  cmd->add_option("--startup-timeout", a->startup_s, "seconds for every process to match (default 60)");
+  cmd->add_option("--profile", a->profile, "Fast DDS XML profiles file for every process")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--startup-timeout", a->startup_s,
+                  "seconds for every process to match (default 60)");
   cmd->add_flag("--json", a->json, "print result.json's object last");
   cmd->add_flag("--record", a->record,
                 "record every topic into OUT/run.db (a `corral record` child; docs/RECORDING.md)");
-  cmd->add_flag("-q,--quiet", a->quiet, "do not echo the processes' output (it is still in the logs)");
-  cmd->add_option("--on-failure", a->on_failure,
-                  "when a process other than the world dies before the end: stop (everything, exit 3;\n"
-                  "the default), continue (without it: the world declares a hunter lost and the\n"
-                  "hunt goes on), restart (start it again, up to 3 times: it rejoins)")
+  cmd->add_flag("-q,--quiet", a->quiet,
+                "do not echo the processes' output (it is still in the logs)");
+  cmd->add_option(
+         "--on-failure", a->on_failure,
+         "when a process other than the world dies before the end: stop (everything, exit 3;\n"
+         "the default), continue (without it: the world declares a hunter lost and the\n"
+         "hunt goes on), restart (start it again, up to 3 times: it rejoins)")
       ->check(CLI::IsMember({"stop", "continue", "restart"}));
   cmd->add_option("--max-missed", a->max_missed, "realtime: the world's --max-missed (default 5)")
       ->check(CLI::Range(0, 100000));
-  cmd->add_option("--cut-obs", a->cut_obs, "test hook: the world stops observing vehicle ID from TICK")->group("");
+  cmd->add_option("--cut-obs", a->cut_obs,
+                  "test hook: the world stops observing vehicle ID from TICK")
+      ->group("");
   cmd->callback([a] {
     if (!a->strategy.empty()) a->sets.push_back("strategy=" + a->strategy);
     g_exit = launch(*a);

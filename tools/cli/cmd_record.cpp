@@ -1,18 +1,18 @@
 // SPDX-License-Identifier: Apache-2.0
 // corral record | replay | export | plot: keeping a run and looking at it afterwards
 // (docs/RECORDING.md).
-#include <CLI/CLI.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
 
 #include "common.h"
-#include "dds_options.h"
 #include "corral/bus/bus.h"
 #include "corral/record/db.h"
 #include "corral/record/record.h"
+#include "dds_options.h"
 
 #ifndef CORRAL_SOURCE_DIR
 #define CORRAL_SOURCE_DIR ""
@@ -48,9 +48,12 @@ std::string plot_script_path() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   std::vector<fs::path> candidates;
-  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "share/corral/plot/corral_plot.py");
-  if (*CORRAL_INSTALL_DATADIR) candidates.push_back(fs::path(CORRAL_INSTALL_DATADIR) / "plot/corral_plot.py");
-  if (*CORRAL_SOURCE_DIR) candidates.push_back(fs::path(CORRAL_SOURCE_DIR) / "tools/plot/corral_plot.py");
+  if (!ec)
+    candidates.push_back(exe.parent_path().parent_path() / "share/corral/plot/corral_plot.py");
+  if (*CORRAL_INSTALL_DATADIR)
+    candidates.push_back(fs::path(CORRAL_INSTALL_DATADIR) / "plot/corral_plot.py");
+  if (*CORRAL_SOURCE_DIR)
+    candidates.push_back(fs::path(CORRAL_SOURCE_DIR) / "tools/plot/corral_plot.py");
   for (const auto& c : candidates)
     if (fs::exists(c)) return c.string();
   return {};
@@ -107,8 +110,9 @@ void add_record(CLI::App& app) {
         ->check(CLI::Range(1, 86400));
     cmd->add_option("--commit-ms", a->commit_ms, "milliseconds between commits (default 100)")
         ->check(CLI::Range(1, 60000));
-    cmd->add_option("--nice", a->nice, "raise the recorder's nice value by N, so that it yields the CPU to the run\n"
-                                       "(corral launch --record passes 10)")
+    cmd->add_option("--nice", a->nice,
+                    "raise the recorder's nice value by N, so that it yields the CPU to the run\n"
+                    "(corral launch --record passes 10)")
         ->check(CLI::Range(0, 19));
     cmd->callback([a] {
       install_signal_handlers();
@@ -143,10 +147,14 @@ void add_record(CLI::App& app) {
         "Publish a recording on DDS again, on the run's topics with the same types, paced by\n"
         "the recorded sim time divided by --rate, so that `corral view` or any DDS tool can\n"
         "watch it. Progress on a terminal. Exit: 0, 2 bad input, 130 interrupted.");
-    cmd->add_option("RUN.db", a->db, "a recording (corral record, corral launch --record)")->required();
-    cmd->add_option("--rate", a->rate, "times the recorded sim time (default 1; 0: as fast as possible)")
+    cmd->add_option("RUN.db", a->db, "a recording (corral record, corral launch --record)")
+        ->required();
+    cmd->add_option("--rate", a->rate,
+                    "times the recorded sim time (default 1; 0: as fast as possible)")
         ->check(CLI::Range(0.0, 10000.0));
-    add_dds_options(cmd, a->b, {"", false, true});  // no --security: a replay is a plain domain (docs/SECURITY.md)
+    add_dds_options(
+        cmd, a->b,
+        {"", false, true});  // no --security: a replay is a plain domain (docs/SECURITY.md)
     cmd->callback([a] {
       install_signal_handlers();
       record::ReplayArgs r;
@@ -208,7 +216,8 @@ void add_record(CLI::App& app) {
         "RUN is a recording (.db) or a corral sim / launch output folder. Exit 2: bad RUN.");
     cmd->add_option("RUN", a->run, "a recording (.db) or an output folder")->required();
     cmd->add_option("--out", a->out, "folder for the PNG files (default: RUN's folder, plots/)");
-    cmd->add_option("--kind", a->kinds, "only these figures: trajectories, xy, controls, stages, distances");
+    cmd->add_option("--kind", a->kinds,
+                    "only these figures: trajectories, xy, controls, stages, distances");
     cmd->callback([a] {
       if (!fs::exists(a->run)) throw BadInput(a->run + ": no such file or folder");
       std::string out = a->out;

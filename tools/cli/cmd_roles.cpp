@@ -4,8 +4,8 @@
 #include <iostream>
 
 #include "common.h"
-#include "dds_options.h"
 #include "corral/bus/process.h"
+#include "dds_options.h"
 
 namespace corral::cli {
 
@@ -21,13 +21,16 @@ struct RoleArgs {
 };
 
 void common_options(CLI::App* cmd, RoleArgs& r, bool world) {
-  cmd->add_option("--scenario", r.p.scenario,
-                  world ? "scenario YAML file (default: the compiled-in paper-5.2)"
-                        : "scenario YAML file; must be the one the world loaded (default: take the world's)");
+  cmd->add_option(
+      "--scenario", r.p.scenario,
+      world ? "scenario YAML file (default: the compiled-in paper-5.2)"
+            : "scenario YAML file; must be the one the world loaded (default: take the world's)");
   add_dds_options(cmd, r.p.bus, {"", true, true});
-  cmd->add_option("--startup-timeout", r.startup_s, "seconds to wait for the other processes (default 60)")
+  cmd->add_option("--startup-timeout", r.startup_s,
+                  "seconds to wait for the other processes (default 60)")
       ->check(CLI::Range(1, 3600));
-  cmd->add_option("--stall-timeout", r.stall_s, "lockstep: seconds without progress before a fault (default 30)")
+  cmd->add_option("--stall-timeout", r.stall_s,
+                  "lockstep: seconds without progress before a fault (default 30)")
       ->check(CLI::Range(1, 3600));
 }
 
@@ -72,22 +75,27 @@ void add_roles(CLI::App& app) {
         "The clock mode, rate and --set overrides are the world's; the others take them from it.");
     common_options(cmd, *r, true);
     cmd->add_option("--clock", r->clock, "lockstep | realtime (default: the scenario's clock:)");
-    cmd->add_option("--rate", r->p.rate, "realtime: times real time (default 1)")->check(CLI::Range(0.01, 1000.0));
+    cmd->add_option("--rate", r->p.rate, "realtime: times real time (default 1)")
+        ->check(CLI::Range(0.01, 1000.0));
     cmd->add_option("--max-missed", r->p.max_missed,
                     "realtime: ticks a vehicle may miss before its wheels are zeroed (default 5)")
         ->check(CLI::Range(0, 100000));
     cmd->add_option("--set", r->p.sets, "override a scenario key, KEY=VALUE (repeatable)");
     cmd->add_option("--strategy", r->strategy,
-        "improved_apf | classic_apf | parallel_guidance | contract_net (shorthand for --set strategy=...;\n"
-        "the other processes take it from the world's published scenario)");
+                    "improved_apf | classic_apf | parallel_guidance | contract_net (shorthand for "
+                    "--set strategy=...;\n"
+                    "the other processes take it from the world's published scenario)");
     cmd->add_option("--out", r->p.out, "output folder (default: runs/NAME-PID)");
     cmd->add_flag("--json", r->p.json, "print result.json's object last");
-    cmd->add_flag("--trace-hash", r->p.trace_hash, "print a hash of the state per tick ('trace TICK HASH')");
-    cmd->add_flag("--wait-recorder", r->p.wait_recorder,
-                  "tick 0 also waits for a `corral record` on the domain (so it records from tick 0)");
+    cmd->add_flag("--trace-hash", r->p.trace_hash,
+                  "print a hash of the state per tick ('trace TICK HASH')");
+    cmd->add_flag(
+        "--wait-recorder", r->p.wait_recorder,
+        "tick 0 also waits for a `corral record` on the domain (so it records from tick 0)");
     // Hidden: set by `corral launch` (the pipe for kill / start requests) and by tests.
     cmd->add_option("--supervisor-fd", r->p.supervisor_fd, "pipe to corral launch")->group("");
-    cmd->add_option("--cut-obs", r->cut_obs, "test hook: stop sending vehicle ID its observations from TICK")
+    cmd->add_option("--cut-obs", r->cut_obs,
+                    "test hook: stop sending vehicle ID its observations from TICK")
         ->group("");
     cmd->callback([r] {
       install_signal_handlers();
@@ -96,7 +104,8 @@ void add_roles(CLI::App& app) {
   }
   {
     auto r = std::make_shared<RoleArgs>();
-    auto* cmd = app.add_subcommand("decision", "The decision process: stage, fuzzy strengths and slots (model section 3).");
+    auto* cmd = app.add_subcommand(
+        "decision", "The decision process: stage, fuzzy strengths and slots (model section 3).");
     common_options(cmd, *r, false);
     cmd->callback([r] {
       install_signal_handlers();
@@ -107,9 +116,12 @@ void add_roles(CLI::App& app) {
     auto r = std::make_shared<RoleArgs>();
     auto* cmd = app.add_subcommand("vehicle", "One hunter vehicle as its own process.");
     common_options(cmd, *r, false);
-    cmd->add_option("--id", r->p.id, "the hunter's id in the scenario")->required()->check(CLI::Range(1, 1000000));
+    cmd->add_option("--id", r->p.id, "the hunter's id in the scenario")
+        ->required()
+        ->check(CLI::Range(1, 1000000));
     // Hidden: a restart at a scenario revive event, started by `corral launch`.
-    cmd->add_option("--rejoin-tick", r->p.rejoin_tick, "ignore observations before TICK")->group("");
+    cmd->add_option("--rejoin-tick", r->p.rejoin_tick, "ignore observations before TICK")
+        ->group("");
     cmd->callback([r] {
       install_signal_handlers();
       g_exit = run(*r, bus::run_vehicle);
@@ -117,7 +129,8 @@ void add_roles(CLI::App& app) {
   }
   {
     auto r = std::make_shared<RoleArgs>();
-    auto* cmd = app.add_subcommand("target", "The target vehicle and its behaviour as its own process.");
+    auto* cmd =
+        app.add_subcommand("target", "The target vehicle and its behaviour as its own process.");
     common_options(cmd, *r, false);
     cmd->callback([r] {
       install_signal_handlers();

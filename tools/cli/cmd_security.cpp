@@ -3,12 +3,12 @@
 // certificate, key and permissions document per process, a governance document, all
 // made and signed with the `openssl` command) and a hostile participant for the tests.
 // docs/SECURITY.md explains the threat model and how to rotate what is made here.
-#include <CLI/CLI.hpp>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -20,10 +20,10 @@
 
 #include "common.h"
 #include "corral.h"
-#include "corralPubSubTypes.h"
 #include "corral/bus/bus.h"
 #include "corral/bus/fleet.h"
 #include "corral/bus/security.h"
+#include "corralPubSubTypes.h"
 
 namespace corral::cli {
 
@@ -46,14 +46,16 @@ struct Identity {
 std::vector<Identity> identities(const Scenario& s) {
   std::vector<Identity> v;
   // Only the world writes observations, the settings, the clock and the outcome (finish).
-  v.push_back({"world",
-               {"corral/obs/*", "corral/scenario", "corral/control", "corral/clock", "corral/fleet", "corral/truth",
-                "corral/status", "corral/report"},
-               {"corral/cmd/*", "corral/decision", "corral/status", "corral/report", "corral/inject"}});
+  v.push_back(
+      {"world",
+       {"corral/obs/*", "corral/scenario", "corral/control", "corral/clock", "corral/fleet",
+        "corral/truth", "corral/status", "corral/report"},
+       {"corral/cmd/*", "corral/decision", "corral/status", "corral/report", "corral/inject"}});
   // Only the decision writes stages and slots.
-  v.push_back({"decision",
-               {"corral/decision", "corral/status", "corral/report"},
-               {"corral/state/*", "corral/clock", "corral/fleet", "corral/scenario", "corral/control"}});
+  v.push_back(
+      {"decision",
+       {"corral/decision", "corral/status", "corral/report"},
+       {"corral/state/*", "corral/clock", "corral/fleet", "corral/scenario", "corral/control"}});
   v.push_back({"target",
                {"corral/cmd/0", "corral/status", "corral/report"},
                {"corral/obs/0", "corral/scenario", "corral/control"}});
@@ -65,31 +67,38 @@ std::vector<Identity> identities(const Scenario& s) {
   // topic of a run and write only their status (the world waits for a recorder's ready).
   v.push_back({"observer",
                {"corral/status"},
-               {"corral/scenario", "corral/control", "corral/status", "corral/report", "corral/truth",
-                "corral/decision", "corral/clock", "corral/fleet", "corral/obs/*", "corral/cmd/*", "corral/state/*",
-                "corral/contract/*"}});
+               {"corral/scenario", "corral/control", "corral/status", "corral/report",
+                "corral/truth", "corral/decision", "corral/clock", "corral/fleet", "corral/obs/*",
+                "corral/cmd/*", "corral/state/*", "corral/contract/*"}});
   // Hunter k writes only its own command and state.
   for (int id : s.hunter_ids()) {
     const std::string k = std::to_string(id);
     // (corral/contract/k: the contract-net strategy's bids and awards, per sender.)
     v.push_back({"vehicle-" + k,
-                 {"corral/cmd/" + k, "corral/state/" + k, "corral/contract/" + k, "corral/status", "corral/report"},
-                 {"corral/obs/" + k, "corral/state/*", "corral/contract/*", "corral/decision", "corral/fleet",
-                  "corral/scenario", "corral/control"}});
+                 {"corral/cmd/" + k, "corral/state/" + k, "corral/contract/" + k, "corral/status",
+                  "corral/report"},
+                 {"corral/obs/" + k, "corral/state/*", "corral/contract/*", "corral/decision",
+                  "corral/fleet", "corral/scenario", "corral/control"}});
   }
   return v;
 }
 
 /// The identities of tools rather than of the run's processes (checked when used).
-bool is_tool_identity(const std::string& name) { return name == "inject" || name == "observer"; }
+bool is_tool_identity(const std::string& name) {
+  return name == "inject" || name == "observer";
+}
 
 std::string xml_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '&') o += "&amp;";
-    else if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else o += c;
+    if (c == '&')
+      o += "&amp;";
+    else if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else
+      o += c;
   }
   return o;
 }
@@ -112,7 +121,8 @@ std::string governance_xml() {
             <domains>
                 <id_range>
                     <min>0</min>
-                    <max>)" + std::to_string(kMaxDomain) + R"(</max>
+                    <max>)" +
+         std::to_string(kMaxDomain) + R"(</max>
                 </id_range>
             </domains>
             <allow_unauthenticated_participants>false</allow_unauthenticated_participants>
@@ -144,30 +154,38 @@ std::string permissions_xml(const Identity& id, std::time_t from, std::time_t un
     return o;
   };
   return R"(<?xml version="1.0" encoding="utf-8"?>
-<!-- corral permissions of )" + id.name + R"( (docs/SECURITY.md): what is not allowed is denied. -->
+<!-- corral permissions of )" +
+         id.name + R"( (docs/SECURITY.md): what is not allowed is denied. -->
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
     xsi:noNamespaceSchemaLocation="http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd">
     <permissions>
-        <grant name="corral-)" + id.name + R"(">
-            <subject_name>)" + xml_escape(sec::subject_rfc2253(id.name)) + R"(</subject_name>
+        <grant name="corral-)" +
+         id.name + R"(">
+            <subject_name>)" +
+         xml_escape(sec::subject_rfc2253(id.name)) + R"(</subject_name>
             <validity>
-                <not_before>)" + iso_utc(from) + R"(</not_before>
-                <not_after>)" + iso_utc(until) + R"(</not_after>
+                <not_before>)" +
+         iso_utc(from) + R"(</not_before>
+                <not_after>)" +
+         iso_utc(until) + R"(</not_after>
             </validity>
             <allow_rule>
                 <domains>
                     <id_range>
                         <min>0</min>
-                        <max>)" + std::to_string(kMaxDomain) + R"(</max>
+                        <max>)" +
+         std::to_string(kMaxDomain) + R"(</max>
                     </id_range>
                 </domains>
                 <publish>
                     <topics>
-)" + topics(id.publish) + R"(                    </topics>
+)" + topics(id.publish) +
+         R"(                    </topics>
                 </publish>
                 <subscribe>
                     <topics>
-)" + topics(id.subscribe) + R"(                    </topics>
+)" + topics(id.subscribe) +
+         R"(                    </topics>
                 </subscribe>
             </allow_rule>
             <default>DENY</default>
@@ -197,7 +215,8 @@ std::string openssl(const std::vector<std::string>& args) {
   ::close(fd[1]);
   std::string out;
   char buf[4096];
-  for (ssize_t n; (n = ::read(fd[0], buf, sizeof buf)) > 0;) out.append(buf, static_cast<std::size_t>(n));
+  for (ssize_t n; (n = ::read(fd[0], buf, sizeof buf)) > 0;)
+    out.append(buf, static_cast<std::size_t>(n));
   ::close(fd[0]);
   int status = 0;
   ::waitpid(pid, &status, 0);
@@ -218,23 +237,27 @@ void write_text(const fs::path& p, const std::string& text) {
 }
 
 void ec_key(const fs::path& p) {
-  openssl({"genpkey", "-algorithm", "EC", "-pkeyopt", "ec_paramgen_curve:P-256", "-out", p.string()});
+  openssl(
+      {"genpkey", "-algorithm", "EC", "-pkeyopt", "ec_paramgen_curve:P-256", "-out", p.string()});
   fs::permissions(p, fs::perms::owner_read | fs::perms::owner_write);
 }
 
 /// A self-signed CA. `signs_documents`: the permissions CA also signs S/MIME documents,
 /// which OpenSSL's S/MIME purpose check wants as digitalSignature in its key usage.
-void make_ca(const fs::path& key, const fs::path& cert, const std::string& cn, int days, bool signs_documents) {
+void make_ca(const fs::path& key, const fs::path& cert, const std::string& cn, int days,
+             bool signs_documents) {
   ec_key(key);
-  openssl({"req", "-x509", "-new", "-key", key.string(), "-sha256", "-days", std::to_string(days), "-subj",
-           "/O=corral/CN=" + cn, "-addext", "basicConstraints=critical,CA:TRUE", "-addext",
-           std::string("keyUsage=critical,keyCertSign,cRLSign") + (signs_documents ? ",digitalSignature" : ""), "-out",
-           cert.string()});
+  openssl({"req", "-x509", "-new", "-key", key.string(), "-sha256", "-days", std::to_string(days),
+           "-subj", "/O=corral/CN=" + cn, "-addext", "basicConstraints=critical,CA:TRUE", "-addext",
+           std::string("keyUsage=critical,keyCertSign,cRLSign") +
+               (signs_documents ? ",digitalSignature" : ""),
+           "-out", cert.string()});
 }
 
-void smime_sign(const fs::path& in, const fs::path& out, const fs::path& ca_cert, const fs::path& ca_key) {
-  openssl({"smime", "-sign", "-text", "-in", in.string(), "-out", out.string(), "-signer", ca_cert.string(), "-inkey",
-           ca_key.string()});
+void smime_sign(const fs::path& in, const fs::path& out, const fs::path& ca_cert,
+                const fs::path& ca_key) {
+  openssl({"smime", "-sign", "-text", "-in", in.string(), "-out", out.string(), "-signer",
+           ca_cert.string(), "-inkey", ca_key.string()});
 }
 
 struct InitArgs {
@@ -251,7 +274,8 @@ int init(const InitArgs& a) {
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw BadInput(a.dir + ": exists and is not a directory");
     if (!fs::is_empty(dir, ec) && !a.force)
-      throw BadInput(a.dir + ": not empty; refusing to overwrite a key store (use --force to replace it)");
+      throw BadInput(a.dir +
+                     ": not empty; refusing to overwrite a key store (use --force to replace it)");
   }
   // Everything is made in a sibling folder and moved in place at the end: an error (or
   // Ctrl-C) leaves no half-made key store.
@@ -272,10 +296,13 @@ int init(const InitArgs& a) {
   const std::time_t now = std::time(nullptr);
   const std::time_t from = now - 3600;  // an hour of slack for clocks a little behind
   const std::time_t until = now + static_cast<std::time_t>(a.days) * 86400;
-  make_ca(tmp / "ca" / "identity_ca.key", tmp / "identity_ca.pem", "corral identity CA", a.days, false);
-  make_ca(tmp / "ca" / "permissions_ca.key", tmp / "permissions_ca.pem", "corral permissions CA", a.days, true);
+  make_ca(tmp / "ca" / "identity_ca.key", tmp / "identity_ca.pem", "corral identity CA", a.days,
+          false);
+  make_ca(tmp / "ca" / "permissions_ca.key", tmp / "permissions_ca.pem", "corral permissions CA",
+          a.days, true);
   write_text(tmp / "governance.xml", governance_xml());
-  smime_sign(tmp / "governance.xml", tmp / "governance.p7s", tmp / "permissions_ca.pem", tmp / "ca" / "permissions_ca.key");
+  smime_sign(tmp / "governance.xml", tmp / "governance.p7s", tmp / "permissions_ca.pem",
+             tmp / "ca" / "permissions_ca.key");
 
   const auto ids = identities(s);
   long serial = static_cast<long>(now % 100000000) * 1000;
@@ -283,26 +310,30 @@ int init(const InitArgs& a) {
     const fs::path d = tmp / id.name;
     fs::create_directories(d);
     ec_key(d / "key.pem");
-    openssl({"req", "-new", "-key", (d / "key.pem").string(), "-subj", sec::subject_openssl(id.name), "-out",
-             (d / "cert.csr").string()});
-    openssl({"x509", "-req", "-in", (d / "cert.csr").string(), "-CA", (tmp / "identity_ca.pem").string(), "-CAkey",
-             (tmp / "ca" / "identity_ca.key").string(), "-set_serial", std::to_string(++serial), "-days",
-             std::to_string(a.days), "-sha256", "-out", (d / "cert.pem").string()});
+    openssl({"req", "-new", "-key", (d / "key.pem").string(), "-subj",
+             sec::subject_openssl(id.name), "-out", (d / "cert.csr").string()});
+    openssl({"x509", "-req", "-in", (d / "cert.csr").string(), "-CA",
+             (tmp / "identity_ca.pem").string(), "-CAkey",
+             (tmp / "ca" / "identity_ca.key").string(), "-set_serial", std::to_string(++serial),
+             "-days", std::to_string(a.days), "-sha256", "-out", (d / "cert.pem").string()});
     fs::remove(d / "cert.csr");
     write_text(d / "permissions.xml", permissions_xml(id, from, until));
-    smime_sign(d / "permissions.xml", d / "permissions.p7s", tmp / "permissions_ca.pem", tmp / "ca" / "permissions_ca.key");
+    smime_sign(d / "permissions.xml", d / "permissions.p7s", tmp / "permissions_ca.pem",
+               tmp / "ca" / "permissions_ca.key");
   }
   // What corral's processes will check, checked now.
   for (const auto& id : ids) sec::precheck(sec::files_for(tmp.string(), id.name));
-  write_text(tmp / "README.txt",
-             "corral DDS Security key store (corral security init; docs/SECURITY.md)\n"
-             "identity_ca.pem       identity CA certificate (trust anchor of every participant's certificate)\n"
-             "permissions_ca.pem    permissions CA certificate (signs governance and permissions)\n"
-             "governance.xml/.p7s   domain governance, and its S/MIME-signed form (the one used)\n"
-             "NAME/cert.pem         NAME's identity certificate (subject CN=corral-NAME,O=corral)\n"
-             "NAME/key.pem          NAME's private key: copy it only to the host that runs NAME\n"
-             "NAME/permissions.*    NAME's permissions, and the signed form (the one used)\n"
-             "ca/*.key              the two CA private keys: keep them offline, off every vehicle\n");
+  write_text(
+      tmp / "README.txt",
+      "corral DDS Security key store (corral security init; docs/SECURITY.md)\n"
+      "identity_ca.pem       identity CA certificate (trust anchor of every participant's "
+      "certificate)\n"
+      "permissions_ca.pem    permissions CA certificate (signs governance and permissions)\n"
+      "governance.xml/.p7s   domain governance, and its S/MIME-signed form (the one used)\n"
+      "NAME/cert.pem         NAME's identity certificate (subject CN=corral-NAME,O=corral)\n"
+      "NAME/key.pem          NAME's private key: copy it only to the host that runs NAME\n"
+      "NAME/permissions.*    NAME's permissions, and the signed form (the one used)\n"
+      "ca/*.key              the two CA private keys: keep them offline, off every vehicle\n");
 
   if (fs::exists(dir, ec)) {
     const fs::path old = parent / (dir.filename().string() + ".old-" + std::to_string(::getpid()));
@@ -314,18 +345,22 @@ int init(const InitArgs& a) {
   }
   cleanup.p.clear();
 
-  std::printf("corral security init: key store %s (scenario '%s', valid %d days)\n", dir.c_str(), s.name.c_str(), a.days);
+  std::printf("corral security init: key store %s (scenario '%s', valid %d days)\n", dir.c_str(),
+              s.name.c_str(), a.days);
   std::printf("  identity CA      identity_ca.pem     (key ca/identity_ca.key)\n");
   std::printf("  permissions CA   permissions_ca.pem  (key ca/permissions_ca.key)\n");
-  std::printf("  governance       governance.p7s      (authentication required, unauthenticated refused,\n"
-              "                                        discovery and liveliness encrypted, data encrypted)\n");
+  std::printf(
+      "  governance       governance.p7s      (authentication required, unauthenticated refused,\n"
+      "                                        discovery and liveliness encrypted, data "
+      "encrypted)\n");
   for (const auto& id : ids) {
     std::string pub;
     for (const auto& t : id.publish) pub += (pub.empty() ? "" : " ") + t;
-    std::printf("  %-16s %s/{cert,key,permissions.p7s}  %s  publishes: %s\n", id.name.c_str(), id.name.c_str(),
-                sec::subject_rfc2253(id.name).c_str(), pub.c_str());
+    std::printf("  %-16s %s/{cert,key,permissions.p7s}  %s  publishes: %s\n", id.name.c_str(),
+                id.name.c_str(), sec::subject_rfc2253(id.name).c_str(), pub.c_str());
   }
-  std::printf("Use: corral launch --security %s   (or --security %s on each process)\n", dir.c_str(), dir.c_str());
+  std::printf("Use: corral launch --security %s   (or --security %s on each process)\n",
+              dir.c_str(), dir.c_str());
   std::printf("Move ca/ off the machines that run corral; docs/SECURITY.md says how to rotate.\n");
   return kOk;
 }
@@ -373,18 +408,27 @@ int intrude(const IntrudeArgs& a) {
   // --target's: two topics, so that it never matches its own writer.
   const std::string cmd_t = bus::cmd_topic(a.target), state_t = bus::state_topic(a.target),
                     obs_t = bus::obs_topic(0), obs_read_t = bus::obs_topic(a.target);
-  auto cmd_w = try_writer([&](const std::string& t) { return p->writer<WheelCommandMsg, WheelCommandMsgPubSubType>(t); }, cmd_t);
-  auto state_w = try_writer([&](const std::string& t) { return p->writer<SharedStateMsg, SharedStateMsgPubSubType>(t); }, state_t);
-  auto obs_w = try_writer([&](const std::string& t) { return p->writer<ObservationMsg, ObservationMsgPubSubType>(t); }, obs_t);
+  auto cmd_w = try_writer(
+      [&](const std::string& t) {
+        return p->writer<WheelCommandMsg, WheelCommandMsgPubSubType>(t);
+      },
+      cmd_t);
+  auto state_w = try_writer(
+      [&](const std::string& t) { return p->writer<SharedStateMsg, SharedStateMsgPubSubType>(t); },
+      state_t);
+  auto obs_w = try_writer(
+      [&](const std::string& t) { return p->writer<ObservationMsg, ObservationMsgPubSubType>(t); },
+      obs_t);
   std::unique_ptr<bus::Reader<ObservationMsg>> obs_r;
   try {
     obs_r = p->reader<ObservationMsg, ObservationMsgPubSubType>(obs_read_t, bus::observer_qos(64));
   } catch (const bus::BusError&) {
     out["readers"][obs_read_t] = {{"created", false}};
   }
-  std::fprintf(stderr, "corral intruder %s: participant %s on domain %d, writing %s, %s, %s, reading %s\n",
-               out["identity"].get<std::string>().c_str(), out["guid_prefix"].get<std::string>().c_str(), a.domain,
-               cmd_t.c_str(), state_t.c_str(), obs_t.c_str(), obs_read_t.c_str());
+  std::fprintf(
+      stderr, "corral intruder %s: participant %s on domain %d, writing %s, %s, %s, reading %s\n",
+      out["identity"].get<std::string>().c_str(), out["guid_prefix"].get<std::string>().c_str(),
+      a.domain, cmd_t.c_str(), state_t.c_str(), obs_t.c_str(), obs_read_t.c_str());
   std::fflush(stderr);
   int cmd_m = 0, state_m = 0, obs_m = 0, obs_rm = 0;
   long written = 0;
@@ -409,16 +453,18 @@ int intrude(const IntrudeArgs& a) {
     ++written;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  auto wj = [&](auto& w, int m) { return json{{"created", true}, {"matched_max", m}, {"written", written}}; };
+  auto wj = [&](auto& w, int m) {
+    return json{{"created", true}, {"matched_max", m}, {"written", written}};
+  };
   if (cmd_w) out["writers"][cmd_t] = wj(cmd_w, cmd_m);
   if (state_w) out["writers"][state_t] = wj(state_w, state_m);
   if (obs_w) out["writers"][obs_t] = wj(obs_w, obs_m);
-  if (obs_r) out["readers"][obs_read_t] = {{"created", true}, {"matched_max", obs_rm}, {"received", obs_r->received()}};
+  if (obs_r)
+    out["readers"][obs_read_t] = {
+        {"created", true}, {"matched_max", obs_rm}, {"received", obs_r->received()}};
   out["authenticated"] = p->monitor().authorized();
   out["refused"] = p->monitor().unauthorized();
-  {
-    bus::CloseGuard g{*p};
-  }
+  { bus::CloseGuard g{*p}; }
   std::printf("%s\n", out.dump().c_str());
   std::fflush(stdout);
   return kOk;
@@ -426,13 +472,16 @@ int intrude(const IntrudeArgs& a) {
 
 }  // namespace
 
-void check_key_store(const std::string& dir, const Scenario& s, const std::vector<std::string>& tools) {
+void check_key_store(const std::string& dir, const Scenario& s,
+                     const std::vector<std::string>& tools) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
-    throw BadInput("--security " + dir + ": no such key store (make one with `corral security init " + dir + "`)");
+    throw BadInput("--security " + dir +
+                   ": no such key store (make one with `corral security init " + dir + "`)");
   try {
     for (const auto& id : identities(s))
-      if (!is_tool_identity(id.name) || std::find(tools.begin(), tools.end(), id.name) != tools.end())
+      if (!is_tool_identity(id.name) ||
+          std::find(tools.begin(), tools.end(), id.name) != tools.end())
         sec::precheck(sec::files_for(dir, id.name));
   } catch (const bus::BusError& e) {
     throw BadInput(std::string("--security ") + dir + ": " + e.what());
@@ -458,9 +507,11 @@ void add_security(CLI::App& app) {
         "the decision writes stages and slots), all S/MIME-signed by the permissions CA.\n"
         "Refuses a non-empty DIR unless --force. Exit 0 made, 2 bad arguments, 3 openssl failed.");
     cmd->add_option("DIR", a->dir, "the key store folder to make")->required();
-    cmd->add_option("--scenario", a->scenario, "scenario whose hunters get identities (default: the compiled-in paper-5.2)")
+    cmd->add_option("--scenario", a->scenario,
+                    "scenario whose hunters get identities (default: the compiled-in paper-5.2)")
         ->check(CLI::ExistingFile);
-    cmd->add_option("--days", a->days, "validity of certificates and permissions, days (default 365)")
+    cmd->add_option("--days", a->days,
+                    "validity of certificates and permissions, days (default 365)")
         ->check(CLI::Range(1, 36500));
     cmd->add_flag("--force", a->force, "replace an existing key store in DIR");
     cmd->callback([a] {
@@ -485,11 +536,13 @@ void add_security(CLI::App& app) {
         "certificate signed by the identity CA, its key, and permissions for its subject; the\n"
         "governance and permissions verify against the permissions CA. Exit 0 good, 2 not.");
     cmd->add_option("DIR", *dir, "the key store")->required();
-    cmd->add_option("--scenario", *scen, "scenario (default: the compiled-in paper-5.2)")->check(CLI::ExistingFile);
+    cmd->add_option("--scenario", *scen, "scenario (default: the compiled-in paper-5.2)")
+        ->check(CLI::ExistingFile);
     cmd->callback([=] {
       const Scenario s = load_scenario(*scen, {});
       check_key_store(*dir, s, {"inject", "observer"});
-      std::printf("corral security check: %s: %zu identities verified\n", dir->c_str(), identities(s).size());
+      std::printf("corral security check: %s: %zu identities verified\n", dir->c_str(),
+                  identities(s).size());
       g_exit = kOk;
     });
   }
@@ -499,13 +552,17 @@ void add_security(CLI::App& app) {
         "intrude",
         "For tests: a hostile participant on --domain that writes vehicle --target's command\n"
         "and state (as if it were that vehicle) and the target vehicle's observation (as if it\n"
-        "were the world), and reads --target's observations, for --seconds. Without --security it has no certificate; with it,\n"
+        "were the world), and reads --target's observations, for --seconds. Without --security it "
+        "has no certificate; with it,\n"
         "it uses --identity's files of that key store. Prints what matched as one JSON line.");
     cmd->add_option("--domain", a->domain, "DDS domain id")->check(CLI::Range(0, 232));
-    cmd->add_option("--security", a->security, "key store to take --identity's files from (default: none)");
+    cmd->add_option("--security", a->security,
+                    "key store to take --identity's files from (default: none)");
     cmd->add_option("--identity", a->identity, "identity in the key store (default vehicle-1)");
-    cmd->add_option("--target", a->target, "the vehicle whose topics it writes (default 2)")->check(CLI::Range(0, 1000000));
-    cmd->add_option("--seconds", a->seconds, "how long to keep writing (default 10)")->check(CLI::Range(0.1, 3600.0));
+    cmd->add_option("--target", a->target, "the vehicle whose topics it writes (default 2)")
+        ->check(CLI::Range(0, 1000000));
+    cmd->add_option("--seconds", a->seconds, "how long to keep writing (default 10)")
+        ->check(CLI::Range(0.1, 3600.0));
     cmd->callback([a] { g_exit = intrude(*a); });
   }
 }

@@ -3,8 +3,8 @@
 // corral bench-sim: hunter-steps per second of the simulation step without I/O.
 #include <CLI/CLI.hpp>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -99,7 +99,8 @@ int run_single(const SimArgs& a) {
   }
   if (a.trace_hash)
     opt.on_tick_hash = [](std::int64_t k, std::uint64_t h) {
-      std::printf("trace %lld %016llx\n", static_cast<long long>(k), static_cast<unsigned long long>(h));
+      std::printf("trace %lld %016llx\n", static_cast<long long>(k),
+                  static_cast<unsigned long long>(h));
     };
   const sim::SimResult r = sim::run_oracle(s, opt);
   if (csv.is_open()) {
@@ -128,12 +129,14 @@ int run_single(const SimArgs& a) {
   std::printf("%s (%s, seed %llu%s): %s", s.name.c_str(), to_string(s.strategy),
               static_cast<unsigned long long>(s.seed),
               a.trial >= 0 ? (", trial " + std::to_string(a.trial)).c_str() : "",
-              o.interrupted ? "INTERRUPTED" : o.captured ? "CAPTURED" : "NOT CAPTURED");
+              o.interrupted ? "INTERRUPTED"
+              : o.captured  ? "CAPTURED"
+                            : "NOT CAPTURED");
   if (o.captured)
     std::printf(" at t = %.2f s (%lld cycles)", static_cast<double>(*o.capture_tick) * s.dt_s,
                 static_cast<long long>(*o.capture_tick));
-  std::printf(", %lld collision%s, %lld ticks", static_cast<long long>(o.collisions), o.collisions == 1 ? "" : "s",
-              static_cast<long long>(o.ticks()));
+  std::printf(", %lld collision%s, %lld ticks", static_cast<long long>(o.collisions),
+              o.collisions == 1 ? "" : "s", static_cast<long long>(o.ticks()));
   if (o.min_clearance_m) std::printf(", min clearance %.3f m", *o.min_clearance_m);
   std::printf("\n  stage time: search %.2f s, approach %.2f s, hunt %.2f s; control effort %.3f\n",
               o.stage_time_s[0], o.stage_time_s[1], o.stage_time_s[2], o.control_effort);
@@ -162,7 +165,8 @@ int run_batch(const SimArgs& a) {
   json batch = {{"trials", lines}, {"summary", summary}};
   sim::write_atomic(fs::path(dir) / "batch.json", batch.dump(2) + "\n");
   sim::write_atomic(fs::path(dir) / "run.json", run_json(base, a, -1).dump(2) + "\n");
-  std::printf("%s: %d randomized trials on %d thread%s\n\n", base.name.c_str(), a.trials, jobs, jobs == 1 ? "" : "s");
+  std::printf("%s: %d randomized trials on %d thread%s\n\n", base.name.c_str(), a.trials, jobs,
+              jobs == 1 ? "" : "s");
   std::printf("%s\n", sim::batch_table(base, outcomes).c_str());
   std::printf("output: %s   (rerun trial K alone: corral sim ... --trial K)\n", dir.c_str());
   if (a.json) {
@@ -186,15 +190,21 @@ void add_sim(CLI::App& app) {
       "paper's Table 1-2 form; --trial K reruns trial K alone, identically. Exit: 0 captured\n"
       "without collision (batch: finished), 1 not, 2 bad input, 130 interrupted.");
   cmd->add_option("SCENARIO", a->scenario, "scenario YAML file (default: compiled-in paper-5.2)");
-  cmd->add_option("--trials", a->trials, "run a batch of N randomized trials")->check(CLI::Range(1, 1000000));
-  cmd->add_option("--trial", a->trial, "run randomized trial K of the batch alone")->check(CLI::Range(0, 1000000));
-  cmd->add_option("-j,--jobs", a->jobs, "threads for a batch (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--trials", a->trials, "run a batch of N randomized trials")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--trial", a->trial, "run randomized trial K of the batch alone")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("-j,--jobs", a->jobs, "threads for a batch (default: all cores)")
+      ->check(CLI::Range(1, 1024));
   cmd->add_option("--seed", a->seed, "override the scenario's seed");
-  cmd->add_option("--strategy", a->strategy, "improved_apf | classic_apf | parallel_guidance | contract_net");
-  cmd->add_option("--set", a->sets, "override any scenario key, KEY=VALUE (repeatable), e.g. controller.kappa=3");
+  cmd->add_option("--strategy", a->strategy,
+                  "improved_apf | classic_apf | parallel_guidance | contract_net");
+  cmd->add_option("--set", a->sets,
+                  "override any scenario key, KEY=VALUE (repeatable), e.g. controller.kappa=3");
   cmd->add_option("--out", a->out, "output folder");
   cmd->add_flag("--json", a->json, "print the result object(s) as JSON, last");
-  cmd->add_flag("--trace-hash", a->trace_hash, "print a hash of the state per tick ('trace TICK HASH')");
+  cmd->add_flag("--trace-hash", a->trace_hash,
+                "print a hash of the state per tick ('trace TICK HASH')");
   cmd->add_flag("--no-csv", a->no_csv, "do not write the trajectory CSV");
   cmd->callback([a, cmd] {
     install_signal_handlers();
@@ -215,7 +225,8 @@ void add_bench_sim(CLI::App& app) {
       "given, then its first 64 randomized trials (those of `corral sim --trials`) in turn;\n"
       "--seconds (or --runs) for each.");
   cmd->add_option("SCENARIO", *scenario, "scenario YAML file");
-  cmd->add_option("--seconds", *seconds, "how long to measure each of the two (s)")->check(CLI::Range(0.1, 600.0));
+  cmd->add_option("--seconds", *seconds, "how long to measure each of the two (s)")
+      ->check(CLI::Range(0.1, 600.0));
   cmd->add_option("--runs", *runs_fixed,
                   "measure exactly N runs instead of a time (a fixed workload, e.g. for\n"
                   "`valgrind --tool=callgrind`, whose instruction counts do not depend on load)")
@@ -238,17 +249,19 @@ void add_bench_sim(CLI::App& app) {
       const double cpu0 = thread_cpu_s();
       double wall = 0;
       while (*runs_fixed > 0 ? runs < *runs_fixed : wall < *seconds) {
-        steps += sim::run_oracle(set[static_cast<std::size_t>(runs) % set.size()]).stats.hunter_steps;
+        steps +=
+            sim::run_oracle(set[static_cast<std::size_t>(runs) % set.size()]).stats.hunter_steps;
         ++runs;
         wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
       }
       const double cpu = thread_cpu_s() - cpu0;
-      std::printf("  %-18s %lld runs, %lld hunter-steps\n"
-                  "    one core, CPU time:  %.3f s  %.2f M hunter-steps/s\n"
-                  "    wall time:          %.3f s  %.2f M hunter-steps/s (%.0f %% of the core was ours)\n",
-                  label, static_cast<long long>(runs), static_cast<long long>(steps), cpu,
-                  1e-6 * static_cast<double>(steps) / cpu, wall, 1e-6 * static_cast<double>(steps) / wall,
-                  100.0 * cpu / wall);
+      std::printf(
+          "  %-18s %lld runs, %lld hunter-steps\n"
+          "    one core, CPU time:  %.3f s  %.2f M hunter-steps/s\n"
+          "    wall time:          %.3f s  %.2f M hunter-steps/s (%.0f %% of the core was ours)\n",
+          label, static_cast<long long>(runs), static_cast<long long>(steps), cpu,
+          1e-6 * static_cast<double>(steps) / cpu, wall, 1e-6 * static_cast<double>(steps) / wall,
+          100.0 * cpu / wall);
       std::fflush(stdout);
     };
     // The randomized trials of a batch (`corral sim --trials`): the first 64, made before
@@ -257,8 +270,9 @@ void add_bench_sim(CLI::App& app) {
     std::vector<Scenario> trials;
     trials.reserve(kTrialSet);
     for (int k = 0; k < kTrialSet; ++k) trials.push_back(randomized_trial(s, k));
-    std::printf("bench-sim %s (%zu hunters, %zu obstacles), whole runs without I/O, set-up included:\n",
-                s.name.c_str(), s.hunters.size(), s.obstacles.size());
+    std::printf(
+        "bench-sim %s (%zu hunters, %zu obstacles), whole runs without I/O, set-up included:\n",
+        s.name.c_str(), s.hunters.size(), s.obstacles.size());
     measure("as given:", {s});
     measure("randomized trials:", trials);
     g_exit = kOk;

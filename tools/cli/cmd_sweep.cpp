@@ -2,15 +2,15 @@
 // corral sweep: randomized batches over a grid of scenario parameters, on the oracle
 // (sim::run_batch, the code of `corral sim --trials`) or, with --distributed, each trial
 // through `corral launch --clock lockstep`; CSV, Markdown, JSON and PNG plots.
-#include <CLI/CLI.hpp>
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -54,7 +54,9 @@ std::string num(double v) {
   std::snprintf(b, sizeof b, "%.10g", v);
   return b;
 }
-std::string opt_num(const std::optional<double>& v) { return v ? num(*v) : ""; }
+std::string opt_num(const std::optional<double>& v) {
+  return v ? num(*v) : "";
+}
 
 /// One trial through the distributed lockstep system: its randomized scenario written
 /// out in full (round-trip precision), `corral launch` on it; the outcome object back.
@@ -63,8 +65,8 @@ json run_distributed_trial(const Scenario& sk, const fs::path& dir, const std::s
   const fs::path yaml = dir / "scenario.yaml";
   sim::write_atomic(yaml, scenario::to_yaml(sk));
   const std::string self = fs::read_symlink("/proc/self/exe").string();
-  std::vector<std::string> args = {self, "launch", yaml.string(), "--clock", "lockstep", "--out",
-                                   (dir / "run").string(), "-q"};
+  std::vector<std::string> args = {self,       "launch", yaml.string(),          "--clock",
+                                   "lockstep", "--out",  (dir / "run").string(), "-q"};
   if (!profile.empty()) args.insert(args.end(), {"--profile", profile});
   std::vector<char*> argv;
   for (auto& s : args) argv.push_back(s.data());
@@ -77,7 +79,8 @@ json run_distributed_trial(const Scenario& sk, const fs::path& dir, const std::s
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, self.c_str(), &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw std::runtime_error("cannot start corral launch: " + std::string(std::strerror(rc)));
+  if (rc != 0)
+    throw std::runtime_error("cannot start corral launch: " + std::string(std::strerror(rc)));
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
@@ -99,10 +102,12 @@ int run_sweep(const SweepArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw BadInput(e.what());
   }
-  if (params.empty()) throw BadInput("nothing to sweep: give --param KEY=START:STOP:STEP (or --delay A:B:S)");
+  if (params.empty())
+    throw BadInput("nothing to sweep: give --param KEY=START:STOP:STEP (or --delay A:B:S)");
   for (std::size_t i = 0; i < params.size(); ++i)
     for (std::size_t j = i + 1; j < params.size(); ++j)
-      if (params[i].key == params[j].key) throw BadInput("--param " + params[i].key + " given twice");
+      if (params[i].key == params[j].key)
+        throw BadInput("--param " + params[i].key + " given twice");
   const auto grid = sim::sweep_grid(params);
   // Every point is loaded (and so validated) before anything runs or is written.
   std::vector<Scenario> points;
@@ -111,16 +116,19 @@ int run_sweep(const SweepArgs& a) {
     sets.insert(sets.end(), g.begin(), g.end());
     points.push_back(load_scenario(a.scenario, sets));
   }
-  const bool delay_sweep = std::any_of(params.begin(), params.end(), [](const auto& p) { return p.key == "topology.delay"; });
+  const bool delay_sweep = std::any_of(params.begin(), params.end(),
+                                       [](const auto& p) { return p.key == "topology.delay"; });
   const std::string dir = make_out_dir(a.out, points.front().name + "-sweep");
   const int jobs = a.jobs > 0 ? a.jobs
-                   : a.distributed ? 1
-                                   : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+                   : a.distributed
+                       ? 1
+                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int total = static_cast<int>(points.size()) * a.trials;
   Progress progress(stderr_is_tty());
-  std::fprintf(stderr, "corral sweep: %zu point%s x %d trials on the %s, %d job%s, output %s\n", points.size(),
-               points.size() == 1 ? "" : "s", a.trials, a.distributed ? "distributed lockstep system" : "oracle", jobs,
-               jobs == 1 ? "" : "s", dir.c_str());
+  std::fprintf(stderr, "corral sweep: %zu point%s x %d trials on the %s, %d job%s, output %s\n",
+               points.size(), points.size() == 1 ? "" : "s", a.trials,
+               a.distributed ? "distributed lockstep system" : "oracle", jobs, jobs == 1 ? "" : "s",
+               dir.c_str());
 
   std::vector<std::vector<json>> outcomes(points.size());
   int done = 0;
@@ -130,12 +138,14 @@ int run_sweep(const SweepArgs& a) {
     auto& out = outcomes[i];
     out.resize(static_cast<std::size_t>(a.trials));
     if (!a.distributed) {
-      const auto res = sim::run_batch(points[i], a.trials, jobs,
-                                      [&](int d, int) { progress.update(done + d, total, "runs"); }, &g_stop);
+      const auto res = sim::run_batch(
+          points[i], a.trials, jobs, [&](int d, int) { progress.update(done + d, total, "runs"); },
+          &g_stop);
       for (int k = 0; k < a.trials; ++k) {
         const auto& r = res[static_cast<std::size_t>(k)];
         interrupted = interrupted || r.outcome.interrupted;
-        out[static_cast<std::size_t>(k)] = sim::outcome_json(randomized_trial(points[i], k), r.outcome);
+        out[static_cast<std::size_t>(k)] =
+            sim::outcome_json(randomized_trial(points[i], k), r.outcome);
       }
     } else {
       std::atomic<int> next{0};
@@ -152,8 +162,8 @@ int run_sweep(const SweepArgs& a) {
           char name[64];
           std::snprintf(name, sizeof name, "p%03zu-t%03d", i, k);
           try {
-            json r = run_distributed_trial(randomized_trial(points[i], k), fs::path(dir) / "distributed" / name,
-                                           a.profile);
+            json r = run_distributed_trial(randomized_trial(points[i], k),
+                                           fs::path(dir) / "distributed" / name, a.profile);
             std::lock_guard<std::mutex> l(mu);
             out[static_cast<std::size_t>(k)] = r;
             if (r.value("interrupted", false)) interrupted = true;
@@ -183,9 +193,11 @@ int run_sweep(const SweepArgs& a) {
   for (const auto& p : params) head += p.key + ",";
   trials_csv = head + "trial,seed,captured,capture_time,collisions,success\n";
   sweep_csv = head +
-              "trials,successes,success_rate,wilson_lo,wilson_hi,captured,mean_capture_time_s,sd_capture_time_s,"
+              "trials,successes,success_rate,wilson_lo,wilson_hi,captured,mean_capture_time_s,sd_"
+              "capture_time_s,"
               "min_capture_time_s,max_capture_time_s,collisions,trials_with_collision";
-  if (delay_sweep) sweep_csv += ",realised_delay_s,critical_delay_full_s,lag_neighbour_m,tolerance_m";
+  if (delay_sweep)
+    sweep_csv += ",realised_delay_s,critical_delay_full_s,lag_neighbour_m,tolerance_m";
   sweep_csv += "\n";
   md = "|";
   for (const auto& p : params) md += " " + p.key + " |";
@@ -197,7 +209,8 @@ int run_sweep(const SweepArgs& a) {
   json jpoints = json::array();
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto& out = outcomes[i];
-    if (std::any_of(out.begin(), out.end(), [](const json& o) { return o.is_null() || o.value("interrupted", false); }))
+    if (std::any_of(out.begin(), out.end(),
+                    [](const json& o) { return o.is_null() || o.value("interrupted", false); }))
       continue;
     std::string vals, mdvals;
     json jv = json::object();
@@ -211,44 +224,49 @@ int run_sweep(const SweepArgs& a) {
       const json& o = out[static_cast<std::size_t>(k)];
       const bool cap = o.value("captured", false);
       const long col = o.value("collisions", 0L);
-      trials_csv += vals + std::to_string(k) + "," + std::to_string(points[i].seed + static_cast<unsigned>(k)) + "," +
-                    (cap ? "true" : "false") + "," +
-                    (o["capture_time"].is_number() ? num(o["capture_time"].get<double>()) : std::string()) + "," +
-                    std::to_string(col) + "," + (cap && col == 0 ? "true" : "false") + "\n";
+      trials_csv +=
+          vals + std::to_string(k) + "," +
+          std::to_string(points[i].seed + static_cast<unsigned>(k)) + "," +
+          (cap ? "true" : "false") + "," +
+          (o["capture_time"].is_number() ? num(o["capture_time"].get<double>()) : std::string()) +
+          "," + std::to_string(col) + "," + (cap && col == 0 ? "true" : "false") + "\n";
     }
     const sim::PointStats st = sim::point_stats(out);
-    sweep_csv += vals + std::to_string(st.trials) + "," + std::to_string(st.successes) + "," + num(st.success_rate) +
-                 "," + num(st.wilson_lo) + "," + num(st.wilson_hi) + "," + std::to_string(st.captured) + "," +
-                 opt_num(st.mean_capture_time_s) + "," + opt_num(st.sd_capture_time_s) + "," +
-                 opt_num(st.min_capture_time_s) + "," + opt_num(st.max_capture_time_s) + "," +
-                 std::to_string(st.collisions) + "," + std::to_string(st.trials_with_collision);
+    sweep_csv += vals + std::to_string(st.trials) + "," + std::to_string(st.successes) + "," +
+                 num(st.success_rate) + "," + num(st.wilson_lo) + "," + num(st.wilson_hi) + "," +
+                 std::to_string(st.captured) + "," + opt_num(st.mean_capture_time_s) + "," +
+                 opt_num(st.sd_capture_time_s) + "," + opt_num(st.min_capture_time_s) + "," +
+                 opt_num(st.max_capture_time_s) + "," + std::to_string(st.collisions) + "," +
+                 std::to_string(st.trials_with_collision);
     char cell[256];
     std::snprintf(cell, sizeof cell, " %ld/%ld = %.0f %% [%.0f-%.0f %%] |", st.successes, st.trials,
                   100 * st.success_rate, 100 * st.wilson_lo, 100 * st.wilson_hi);
     std::string row = "|" + mdvals + cell;
     if (st.mean_capture_time_s)
-      std::snprintf(cell, sizeof cell, " %.2f +- %.2f [%.2f, %.2f] |", *st.mean_capture_time_s, *st.sd_capture_time_s,
-                    *st.min_capture_time_s, *st.max_capture_time_s);
+      std::snprintf(cell, sizeof cell, " %.2f +- %.2f [%.2f, %.2f] |", *st.mean_capture_time_s,
+                    *st.sd_capture_time_s, *st.min_capture_time_s, *st.max_capture_time_s);
     else
       std::snprintf(cell, sizeof cell, " - |");
     row += cell;
     std::snprintf(cell, sizeof cell, " %ld (%ld) |", st.collisions, st.trials_with_collision);
     row += cell;
-    json jp = {{"values", jv},
-               {"delay_model", to_string(points[i].controller.delay_model)},
-               {"trials", st.trials},
-               {"successes", st.successes},
-               {"success_rate", st.success_rate},
-               {"wilson95", {st.wilson_lo, st.wilson_hi}},
-               {"captured", st.captured},
-               {"mean_capture_time_s", st.mean_capture_time_s ? json(*st.mean_capture_time_s) : json(nullptr)},
-               {"sd_capture_time_s", st.sd_capture_time_s ? json(*st.sd_capture_time_s) : json(nullptr)},
-               {"collisions", st.collisions},
-               {"trials_with_collision", st.trials_with_collision}};
+    json jp = {
+        {"values", jv},
+        {"delay_model", to_string(points[i].controller.delay_model)},
+        {"trials", st.trials},
+        {"successes", st.successes},
+        {"success_rate", st.success_rate},
+        {"wilson95", {st.wilson_lo, st.wilson_hi}},
+        {"captured", st.captured},
+        {"mean_capture_time_s",
+         st.mean_capture_time_s ? json(*st.mean_capture_time_s) : json(nullptr)},
+        {"sd_capture_time_s", st.sd_capture_time_s ? json(*st.sd_capture_time_s) : json(nullptr)},
+        {"collisions", st.collisions},
+        {"trials_with_collision", st.trials_with_collision}};
     if (delay_sweep) {
       const sim::DelayPrediction pr = sim::delay_prediction(points[i]);
-      sweep_csv += "," + num(pr.realised_delay_s) + "," + num(pr.critical_delay_s) + "," + num(pr.lag_m) + "," +
-                   num(pr.tolerance_m);
+      sweep_csv += "," + num(pr.realised_delay_s) + "," + num(pr.critical_delay_s) + "," +
+                   num(pr.lag_m) + "," + num(pr.tolerance_m);
       std::snprintf(cell, sizeof cell, " %.2f | %.3f |", pr.realised_delay_s, pr.lag_m);
       row += cell;
       jp["prediction"] = {{"realised_delay_s", pr.realised_delay_s},
@@ -266,29 +284,35 @@ int run_sweep(const SweepArgs& a) {
   if (delay_sweep) {
     const sim::DelayPrediction pr = sim::delay_prediction(points.front());
     char b[512];
-    std::snprintf(b, sizeof b,
-                  "\nhunting-model.md section 6: delay_model full, consensus stable while tau < pi / (2 k "
-                  "lambda_max(L + B)) = %.3f s (k = kappa w_p / w_c, lambda_max = %.3f); delay_model neighbour, the "
-                  "target estimate lags by v_T tau (v_T = %.3g m/s) against the capture tolerance %.3g m, i.e. tau "
-                  "about %.3g s. Delays are realised as max(1, ticks(tau)) dt.\n",
-                  pr.critical_delay_s, pr.lambda_max, pr.target_speed_mps, pr.tolerance_m,
-                  pr.target_speed_mps > 0 ? pr.tolerance_m / pr.target_speed_mps : INFINITY);
+    std::snprintf(
+        b, sizeof b,
+        "\nhunting-model.md section 6: delay_model full, consensus stable while tau < pi / (2 k "
+        "lambda_max(L + B)) = %.3f s (k = kappa w_p / w_c, lambda_max = %.3f); delay_model "
+        "neighbour, the "
+        "target estimate lags by v_T tau (v_T = %.3g m/s) against the capture tolerance %.3g m, "
+        "i.e. tau "
+        "about %.3g s. Delays are realised as max(1, ticks(tau)) dt.\n",
+        pr.critical_delay_s, pr.lambda_max, pr.target_speed_mps, pr.tolerance_m,
+        pr.target_speed_mps > 0 ? pr.tolerance_m / pr.target_speed_mps : INFINITY);
     notes = b;
   }
-  md = "# " + points.front().name + ": sweep, " + std::to_string(a.trials) + " randomized trials per point (" +
-       (a.distributed ? "distributed lockstep" : "oracle") + ")\n\n`" + command_line() + "`\n\n" + md + notes;
-  json sj = {{"command", command_line()},
-             {"corral_version", CORRAL_VERSION},
-             {"scenario", points.front().name},
-             {"scenario_file", a.scenario.empty() ? "(compiled-in default: paper-5.2)" : a.scenario},
-             {"mode", a.distributed ? "distributed" : "oracle"},
-             {"trials", a.trials},
-             {"sets", a.sets},
-             {"params", json::array()},
-             {"delay_sweep", delay_sweep},
-             {"interrupted", interrupted},
-             {"points", jpoints}};
-  for (const auto& p : params) sj["params"].push_back({{"key", p.key}, {"values", p.values}, {"numeric", p.numeric}});
+  md = "# " + points.front().name + ": sweep, " + std::to_string(a.trials) +
+       " randomized trials per point (" + (a.distributed ? "distributed lockstep" : "oracle") +
+       ")\n\n`" + command_line() + "`\n\n" + md + notes;
+  json sj = {
+      {"command", command_line()},
+      {"corral_version", CORRAL_VERSION},
+      {"scenario", points.front().name},
+      {"scenario_file", a.scenario.empty() ? "(compiled-in default: paper-5.2)" : a.scenario},
+      {"mode", a.distributed ? "distributed" : "oracle"},
+      {"trials", a.trials},
+      {"sets", a.sets},
+      {"params", json::array()},
+      {"delay_sweep", delay_sweep},
+      {"interrupted", interrupted},
+      {"points", jpoints}};
+  for (const auto& p : params)
+    sj["params"].push_back({{"key", p.key}, {"values", p.values}, {"numeric", p.numeric}});
   const fs::path d(dir);
   sim::write_atomic(d / "trials.csv", trials_csv);
   sim::write_atomic(d / "sweep.csv", sweep_csv);
@@ -298,11 +322,13 @@ int run_sweep(const SweepArgs& a) {
 
   if (!a.no_plot) {
     sim::write_atomic(d / "sweep_plot.py", scenario::sweep_plot_script());
-    const std::string cmd = "/usr/bin/python3 '" + (d / "sweep_plot.py").string() + "' '" + dir + "'";
+    const std::string cmd =
+        "/usr/bin/python3 '" + (d / "sweep_plot.py").string() + "' '" + dir + "'";
     const int rc = std::system(cmd.c_str());
     if (rc != 0)
       std::fprintf(stderr,
-                   "corral sweep: no plots (%s exited %d; Debian's python3-matplotlib is needed: deploy/setup.sh "
+                   "corral sweep: no plots (%s exited %d; Debian's python3-matplotlib is needed: "
+                   "deploy/setup.sh "
                    "installs it); the tables are written\n",
                    cmd.c_str(), rc);
   }
@@ -330,14 +356,19 @@ void add_sweep(CLI::App& app) {
       "      --param controller.delay_model=neighbour,full");
   cmd->add_option("SCENARIO", a->scenario, "scenario YAML file (default: compiled-in paper-5.2)");
   cmd->add_option("--param", a->params,
-                  "KEY=START:STOP:STEP (STOP included) or KEY=A,B,... : a scenario key and its values (repeatable)");
+                  "KEY=START:STOP:STEP (STOP included) or KEY=A,B,... : a scenario key and its "
+                  "values (repeatable)");
   cmd->add_option("--delay", a->delay, "A:B:S, shorthand for --param topology.delay=A:B:S");
-  cmd->add_option("--set", a->sets, "a fixed override, KEY=VALUE (repeatable), e.g. controller.delay_model=full");
-  cmd->add_option("--trials", a->trials, "randomized trials per point (default 20)")->check(CLI::Range(1, 100000));
+  cmd->add_option("--set", a->sets,
+                  "a fixed override, KEY=VALUE (repeatable), e.g. controller.delay_model=full");
+  cmd->add_option("--trials", a->trials, "randomized trials per point (default 20)")
+      ->check(CLI::Range(1, 100000));
   cmd->add_option("-j,--jobs", a->jobs, "parallel runs (default: all cores; --distributed: 1)")
       ->check(CLI::Range(1, 1024));
-  cmd->add_flag("--distributed", a->distributed, "run every trial through the distributed lockstep system");
-  cmd->add_option("--profile", a->profile, "--distributed: Fast DDS XML profiles file for the processes")
+  cmd->add_flag("--distributed", a->distributed,
+                "run every trial through the distributed lockstep system");
+  cmd->add_option("--profile", a->profile,
+                  "--distributed: Fast DDS XML profiles file for the processes")
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
   cmd->add_flag("--no-plot", a->no_plot, "write the tables only");

@@ -4,8 +4,8 @@
 #include <iostream>
 
 #include "common.h"
-#include "dds_options.h"
 #include "corral/view/view.h"
+#include "dds_options.h"
 
 namespace corral::cli {
 
@@ -23,9 +23,11 @@ void add_view(CLI::App& app) {
       "time and capture status; drag to pan, wheel to zoom. Follows a live run or a\n"
       "`corral replay`, and the next run on the domain. Runs until Ctrl-C (exit 130).");
   add_dds_options(cmd, a->v.bus, {"observer", false, true});
-  cmd->add_option("--port", a->v.port, "TCP port (default 8765; 0: any free port, printed)")->check(CLI::Range(0, 65535));
+  cmd->add_option("--port", a->v.port, "TCP port (default 8765; 0: any free port, printed)")
+      ->check(CLI::Range(0, 65535));
   cmd->add_option("--bind", a->v.bind, "listen address (default 127.0.0.1: this host only)");
-  cmd->add_option("--frame-ms", a->v.frame_ms, "milliseconds between frames sent (default 33)")->check(CLI::Range(5, 10000));
+  cmd->add_option("--frame-ms", a->v.frame_ms, "milliseconds between frames sent (default 33)")
+      ->check(CLI::Range(5, 10000));
   cmd->callback([a] {
     install_signal_handlers();
     a->v.stop = &g_stop;

@@ -45,7 +45,8 @@ std::string make_out_dir(const std::string& out, const std::string& name);
 /// (`inject`, the operator's; `observer`, of record and view), checked in the key store
 /// DIR (cmd_security.cpp).
 /// @throws BadInput naming the file and what is wrong.
-void check_key_store(const std::string& dir, const Scenario& s, const std::vector<std::string>& tools = {});
+void check_key_store(const std::string& dir, const Scenario& s,
+                     const std::vector<std::string>& tools = {});
 
 /// True when standard error is a terminal (progress bars).
 bool stderr_is_tty();
@@ -60,8 +61,8 @@ class Progress {
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
     const int width = 30;
     const int fill = total ? done * width / total : width;
-    std::fprintf(stderr, "\r[%.*s%*s] %d/%d %s  %.1f s", fill, "==============================",
-                 width - fill, "", done, total, what, el);
+    std::fprintf(stderr, "\r[%.*s%*s] %d/%d %s  %.1f s", fill,
+                 "==============================", width - fill, "", done, total, what, el);
     if (done == total) std::fprintf(stderr, "\n");
     std::fflush(stderr);
   }
@@ -70,6 +71,5 @@ class Progress {
   bool on_;
   std::chrono::steady_clock::time_point t0_;
 };
-
 
 }  // namespace corral::cli

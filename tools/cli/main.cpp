@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // corral: cooperative hunting by teams of unmanned ground vehicles.
 // One program, one subcommand per role or tool (`corral sim`, `corral check`, ...).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
-#include <unistd.h>
 
 #include "common.h"
 
@@ -16,7 +17,9 @@ std::atomic<bool> g_stop{false};
 int g_exit = 0;
 std::vector<std::string> g_argv;
 
-static void on_signal(int) { g_stop.store(true); }
+static void on_signal(int) {
+  g_stop.store(true);
+}
 
 void install_signal_handlers() {
   struct sigaction sa {};
@@ -52,7 +55,9 @@ std::string make_out_dir(const std::string& out, const std::string& name) {
   const std::time_t now = std::time(nullptr);
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
   std::string safe;
-  for (char c : name) safe += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.') ? c : '_';
+  for (char c : name)
+    safe +=
+        (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.') ? c : '_';
   std::string base = "runs/" + safe + "-" + stamp;
   std::string dir = base;
   for (int n = 2; fs::exists(dir); ++n) dir = base + "-" + std::to_string(n);
@@ -60,7 +65,9 @@ std::string make_out_dir(const std::string& out, const std::string& name) {
   return dir;
 }
 
-bool stderr_is_tty() { return ::isatty(2) == 1; }
+bool stderr_is_tty() {
+  return ::isatty(2) == 1;
+}
 
 void add_sim(CLI::App& app);
 void add_check(CLI::App& app);

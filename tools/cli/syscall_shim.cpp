@@ -42,7 +42,9 @@ SetsockoptFn next_setsockopt() {
 thread_local long t_tid = 0;
 
 struct ForgetTidInChild {
-  ForgetTidInChild() { pthread_atfork(nullptr, nullptr, [] { t_tid = 0; }); }
+  ForgetTidInChild() {
+    pthread_atfork(nullptr, nullptr, [] { t_tid = 0; });
+  }
 } forget_tid_in_child;
 
 }  // namespace

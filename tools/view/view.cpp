@@ -6,11 +6,12 @@
 //   frame at most every 33 ms --> Boost.Beast WebSocket sessions (one I/O thread).
 //   GET /  : the page (tools/view/page/index.html, compiled in: no CDN, plain JS + canvas)
 //   GET /state : the newest frame as JSON;  /ws : the frames, pushed.
+#include "corral/view/view.h"
+
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
-
 #include <cmath>
 #include <deque>
 #include <iostream>
@@ -21,7 +22,6 @@
 #include <thread>
 
 #include "corral.h"
-#include "corralPubSubTypes.h"
 #include "corral/agents/apf.h"
 #include "corral/bus/fleet.h"
 #include "corral/bus/process.h"
@@ -29,8 +29,8 @@
 #include "corral/common/topology.h"
 #include "corral/scenario/json.h"
 #include "corral/scenario/loader.h"
-#include "corral/view/view.h"
 #include "corral/world/events.h"
+#include "corralPubSubTypes.h"
 
 namespace corral::view {
 
@@ -57,7 +57,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void start(Req req);
   void send(std::shared_ptr<const std::string> msg) {
     asio::post(ws_.get_executor(), [self = shared_from_this(), msg] {
-      if (self->q_.size() >= 3) self->q_.erase(self->q_.begin() + 1, self->q_.end());  // keep the one in flight
+      if (self->q_.size() >= 3)
+        self->q_.erase(self->q_.begin() + 1, self->q_.end());  // keep the one in flight
       self->q_.push_back(msg);
       if (self->q_.size() == 1) self->write_next();
     });
@@ -66,11 +67,12 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
  private:
   void write_next() {
     ws_.text(true);
-    ws_.async_write(asio::buffer(*q_.front()), [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      if (ec) return self->close();
-      self->q_.pop_front();
-      if (!self->q_.empty()) self->write_next();
-    });
+    ws_.async_write(asio::buffer(*q_.front()),
+                    [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                      if (ec) return self->close();
+                      self->q_.pop_front();
+                      if (!self->q_.empty()) self->write_next();
+                    });
   }
   void read_loop() {
     ws_.async_read(buf_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
@@ -143,7 +145,9 @@ void WsSession::start(Req req) {
   });
 }
 
-void WsSession::close() { hub_.remove(this); }
+void WsSession::close() {
+  hub_.remove(this);
+}
 
 /// One HTTP connection: the page, /state, or the WebSocket upgrade.
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
@@ -155,10 +159,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void read() {
     req_ = {};
     stream_.expires_after(seconds(30));
-    http::async_read(stream_, buf_, req_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      if (ec) return;
-      self->handle();
-    });
+    http::async_read(stream_, buf_, req_,
+                     [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                       if (ec) return;
+                       self->handle();
+                     });
   }
   void handle() {
     if (websocket::is_upgrade(req_) && req_.target() == "/ws") {
@@ -189,14 +194,15 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       res->body() = "not found\n";
     }
     res->prepare_payload();
-    http::async_write(stream_, *res, [self = shared_from_this(), res](beast::error_code ec, std::size_t) {
-      if (ec || !res->keep_alive()) {
-        beast::error_code ignored;
-        self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
-        return;
-      }
-      self->read();
-    });
+    http::async_write(stream_, *res,
+                      [self = shared_from_this(), res](beast::error_code ec, std::size_t) {
+                        if (ec || !res->keep_alive()) {
+                          beast::error_code ignored;
+                          self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+                          return;
+                        }
+                        self->read();
+                      });
   }
   beast::tcp_stream stream_;
   Hub& hub_;
@@ -210,7 +216,6 @@ void accept_loop(tcp::acceptor& acc, Hub& hub) {
     if (acc.is_open()) accept_loop(acc, hub);
   });
 }
-
 
 /// What the page draws, from the samples of the run.
 class Model {
@@ -246,7 +251,8 @@ class Model {
     for (std::int64_t k = applied_ + 1; k <= m.tick_k(); ++k)
       for (const EventSpec* e : sched_->at(k)) topo_->apply(*e, k);
     applied_ = m.tick_k();
-    const double dt = s_.dt_s * static_cast<double>(last_truth_ ? m.tick_k() - last_truth_->tick_k() : 1);
+    const double dt =
+        s_.dt_s * static_cast<double>(last_truth_ ? m.tick_k() - last_truth_->tick_k() : 1);
     for (const auto& v : m.vehicles()) {
       const Vec2 p(v.pose().x(), v.pose().y());
       auto it = prev_.find(v.vid());
@@ -284,7 +290,8 @@ class Model {
       json sl = json::array();
       const double rc = s_.capture.radius_m;
       for (const auto& x : dec_->slots())
-        sl.push_back({x.vid(), target.x() + rc * std::cos(x.phi()), target.y() + rc * std::sin(x.phi())});
+        sl.push_back(
+            {x.vid(), target.x() + rc * std::cos(x.phi()), target.y() + rc * std::sin(x.phi())});
       f["slots"] = sl;
     } else {
       f["strengths"] = {1.0, 0.0, 0.0};
@@ -312,8 +319,9 @@ class Model {
         if (d > o.detection_radius_m || d <= 0) continue;
         const auto it = vel_.find(v.vid());
         const Vec2 vrel = (it != vel_.end() ? it->second : Vec2(0, 0)) - o.velocity_mps;
-        safe = std::max(safe, agents::safety_distance(o.radius_m, ru, c.delta_m, c.k_v_s, c.k_eta_m, vmax, vrel,
-                                                      (oc - p) / d, s_.strategy == StrategyKind::improved_apf));
+        safe = std::max(
+            safe, agents::safety_distance(o.radius_m, ru, c.delta_m, c.k_v_s, c.k_eta_m, vmax, vrel,
+                                          (oc - p) / d, s_.strategy == StrategyKind::improved_apf));
       }
       obs.push_back({oc.x(), oc.y(), o.radius_m, o.detection_radius_m, safe});
     }
@@ -354,7 +362,9 @@ int run_view(const ViewArgs& a) {
     if (!ec) acc.set_option(asio::socket_base::reuse_address(true), ec);
     if (!ec) acc.bind(ep, ec);
     if (!ec) acc.listen(asio::socket_base::max_listen_connections, ec);
-    if (ec) throw bus::BusError("cannot listen on " + a.bind + ":" + std::to_string(a.port) + ": " + ec.message(), true);
+    if (ec)
+      throw bus::BusError(
+          "cannot listen on " + a.bind + ":" + std::to_string(a.port) + ": " + ec.message(), true);
   }
   const int port = acc.local_endpoint().port();
   Hub hub;
@@ -380,14 +390,16 @@ int run_view(const ViewArgs& a) {
   using namespace msg;
   auto scen_r = p.reader<ScenarioMsg, ScenarioMsgPubSubType>(bus::kScenarioTopic, {true, 1});
   auto truth_r = p.reader<TruthMsg, TruthMsgPubSubType>(bus::kTruthTopic, bus::observer_qos(64));
-  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(bus::kDecisionTopic, bus::observer_qos(64));
+  auto dec_r =
+      p.reader<DecisionMsg, DecisionMsgPubSubType>(bus::kDecisionTopic, bus::observer_qos(64));
   auto ctl_r = p.reader<ControlMsg, ControlMsgPubSubType>(bus::kControlTopic, {true, 1});
   auto rep_r = p.reader<ReportMsg, ReportMsgPubSubType>(bus::kReportTopic, {true, 256});
   bus::CloseGuard guard{p};
   // The URL on stdout (a test or a script reads it), the rest on stderr.
   std::printf("corral view: http://%s:%d/\n", a.bind.c_str(), port);
   std::fflush(stdout);
-  bus::log_line(who, "domain " + std::to_string(a.bus.domain) + "; open the URL above in a browser");
+  bus::log_line(who,
+                "domain " + std::to_string(a.bus.domain) + "; open the URL above in a browser");
 
   Model model;
   std::vector<ScenarioMsg> sc;
@@ -430,7 +442,8 @@ int run_view(const ViewArgs& a) {
       if (m.role() == "result" && model.ready()) model.result(m.json());
     dirty = dirty || !tr.empty() || !dc.empty() || !ct.empty() || !rp.empty();
     if (dirty && steady_clock::now() - last_sent >= period) {
-      if (auto f = model.frame()) hub.publish(std::make_shared<const std::string>(f->dump()), false);
+      if (auto f = model.frame())
+        hub.publish(std::make_shared<const std::string>(f->dump()), false);
       last_sent = steady_clock::now();
       dirty = false;
     }

@@ -6,22 +6,22 @@
 //
 // The tick order is hunting-model.md section 8, with the same core calls as the oracle
 // (tools/sim/src/sim.cpp), so a lockstep run writes the oracle's trajectory byte for byte.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
-#include <unistd.h>
 
 #include "corral.h"
-#include "corralPubSubTypes.h"
 #include "corral/bus/convert.h"
 #include "corral/bus/fleet.h"
-#include "corral/bus/validate.h"
 #include "corral/bus/inject.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
+#include "corral/bus/validate.h"
 #include "corral/common/topology.h"
 #include "corral/scenario/json.h"
 #include "corral/scenario/loader.h"
@@ -31,6 +31,7 @@
 #include "corral/world/outcome.h"
 #include "corral/world/trajectory.h"
 #include "corral/world/world.h"
+#include "corralPubSubTypes.h"
 
 namespace corral::bus {
 
@@ -63,8 +64,10 @@ int run_world(const ProcessArgs& a) {
   // Bad input first, before anything is written or announced.
   std::vector<scenario::Override> ov;
   for (const auto& x : a.sets) ov.push_back(scenario::parse_override(x));
-  Scenario s = a.scenario.empty() ? scenario::load_default(ov) : scenario::load_file(a.scenario, ov);
-  const std::string source_text = a.scenario.empty() ? scenario::default_scenario_text() : read_file(a.scenario);
+  Scenario s =
+      a.scenario.empty() ? scenario::load_default(ov) : scenario::load_file(a.scenario, ov);
+  const std::string source_text =
+      a.scenario.empty() ? scenario::default_scenario_text() : read_file(a.scenario);
   RunSettings rs;
   rs.clock = a.clock.value_or(s.clock);
   s.clock = rs.clock;
@@ -74,9 +77,11 @@ int run_world(const ProcessArgs& a) {
   rs.run_id = s.name + "-" + std::to_string(wall_ns());
   const bool lockstep = rs.clock == ClockMode::lockstep;
 
-  const std::string dir = a.out.empty() ? std::string("runs/") + s.name + "-" + std::to_string(::getpid()) : a.out;
+  const std::string dir =
+      a.out.empty() ? std::string("runs/") + s.name + "-" + std::to_string(::getpid()) : a.out;
   BusOptions bus = a.bus;
-  bus.reserve_readers = std::max(bus.reserve_readers, static_cast<int>(s.hunters.size()) + 16);  // a command reader each
+  bus.reserve_readers = std::max(bus.reserve_readers,
+                                 static_cast<int>(s.hunters.size()) + 16);  // a command reader each
   Session ses(bus, "world", -1);  // a bad --profile is found here, before any output
   fs::create_directories(dir);
   Participant& p = ses.participant();
@@ -88,15 +93,19 @@ int run_world(const ProcessArgs& a) {
   std::vector<std::unique_ptr<Reader<WheelCommandMsg>>> cmd_r(nv);
   // Per-tick topics: the same QoS on both sides (fleet.h tick_topic_qos).
   for (std::size_t i = 0; i < nv; ++i) {
-    obs_w[i] = p.writer<ObservationMsg, ObservationMsgPubSubType>(obs_topic(vs[i].id), tick_topic_qos(rs, kTickTopicDepth));
-    cmd_r[i] = p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(vs[i].id), tick_topic_qos(rs, 64));
+    obs_w[i] = p.writer<ObservationMsg, ObservationMsgPubSubType>(
+        obs_topic(vs[i].id), tick_topic_qos(rs, kTickTopicDepth));
+    cmd_r[i] = p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(vs[i].id),
+                                                                    tick_topic_qos(rs, 64));
   }
-  auto dec_r = p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, tick_topic_qos(rs, 256));
+  auto dec_r =
+      p.reader<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, tick_topic_qos(rs, 256));
   auto fleet_w = p.writer<FleetMsg, FleetMsgPubSubType>(kFleetTopic, {true, 64});
   auto clock_w = p.writer<ClockMsg, ClockMsgPubSubType>(kClockTopic, {false, 8});
   // Ground truth and the result, for recorders and viewers (docs/RECORDING.md); no
   // process of the run reads them, and a writer without readers costs next to nothing.
-  auto truth_w = p.writer<TruthMsg, TruthMsgPubSubType>(kTruthTopic, tick_topic_qos(rs, kTickTopicDepth));
+  auto truth_w =
+      p.writer<TruthMsg, TruthMsgPubSubType>(kTruthTopic, tick_topic_qos(rs, kTickTopicDepth));
   auto result_w = p.writer<ReportMsg, ReportMsgPubSubType>(kReportTopic, {true, 256});
   CloseGuard guard{p};
   ses.publish_settings(rs, a.scenario.empty() ? "(compiled-in default)" : a.scenario, source_text);
@@ -120,14 +129,16 @@ int run_world(const ProcessArgs& a) {
   log_line(who, "scenario '" + s.name + "', " + std::to_string(s.hunters.size()) + " hunters, " +
                     to_string(rs.clock) + " clock, domain " + std::to_string(a.bus.domain) +
                     "; waiting for the decision, the target and every vehicle");
-  if (!ses.signal().wait_until(steady_clock::now() + a.startup_timeout, [&] { return all_ready() || a.stop->load(); })) {
+  if (!ses.signal().wait_until(steady_clock::now() + a.startup_timeout,
+                               [&] { return all_ready() || a.stop->load(); })) {
     std::string missing;
     if (!ready.count({"decision", -1})) missing += " decision";
     if (!ready.count({"target", 0})) missing += " target";
     if (a.wait_recorder && !ready.count({"recorder", -1})) missing += " recorder";
     for (std::size_t i = 1; i < nv; ++i)
       if (!ready.count({"vehicle", vs[i].id})) missing += " vehicle-" + std::to_string(vs[i].id);
-    log_line(who, "start-up timed out after " + std::to_string(a.startup_timeout.count()) + " s; not ready:" +
+    log_line(who, "start-up timed out after " + std::to_string(a.startup_timeout.count()) +
+                      " s; not ready:" +
                       (missing.empty() ? std::string(" (DDS matching incomplete)") : missing));
     ses.send_finish(-1, kExitFault, "start-up timeout");
     return kExitFault;
@@ -163,7 +174,8 @@ int run_world(const ProcessArgs& a) {
       // Lockstep: at the named tick (default the next); realtime: at once.
       std::int64_t at = r.tick_k() < 0 || !lockstep ? next : r.tick_k();
       if (why.empty() && at < next)
-        why = "tick " + std::to_string(at) + " has already started (the world is at tick " + std::to_string(next) + ")";
+        why = "tick " + std::to_string(at) + " has already started (the world is at tick " +
+              std::to_string(next) + ")";
       if (!why.empty()) {
         log_line(who, "rejected run-time event " + describe(e) + ": " + why);
         r.kind(kEventRejected);
@@ -176,8 +188,8 @@ int run_world(const ProcessArgs& a) {
       r.seq(++event_seq);
       ses.send_control(r);
       injected.add(r, next - 1, true);
-      log_line(who, "run-time event #" + std::to_string(event_seq) + " (" + describe(e) + ") takes effect at tick " +
-                        std::to_string(at));
+      log_line(who, "run-time event #" + std::to_string(event_seq) + " (" + describe(e) +
+                        ") takes effect at tick " + std::to_string(at));
     }
   };
   const fs::path csv_tmp = fs::path(dir) / "trajectory.csv.tmp";
@@ -280,7 +292,8 @@ int run_world(const ProcessArgs& a) {
           if (ce.bound_ms < 0 || half_rt_ms < ce.bound_ms) {
             ce.bound_ms = half_rt_ms;
             ce.offset_ms = (static_cast<double>(m.sent_wall_ns() - m.obs_sent_wall_ns()) -
-                            static_cast<double>(now - m.obs_sent_wall_ns()) * 0.5) * 1e-6;
+                            static_cast<double>(now - m.obs_sent_wall_ns()) * 0.5) *
+                           1e-6;
           }
         }
         pending[i][m.tick_k()] = wc;
@@ -313,7 +326,7 @@ int run_world(const ProcessArgs& a) {
   };
   std::vector<LostRecord> lost_log;
   std::vector<std::pair<int, std::int64_t>> rejoin_log;
-  std::vector<char> fleet_lost(nv, 0);       // declared lost (not by a scenario event)
+  std::vector<char> fleet_lost(nv, 0);        // declared lost (not by a scenario event)
   std::vector<char> ready_since_loss(nv, 0);  // a ready status came after the declaration
   std::vector<StatusMsg> st_run;
   auto send_fleet = [&](int id, int kind, std::int64_t tick, const std::string& why) {
@@ -339,7 +352,8 @@ int run_world(const ProcessArgs& a) {
           continue;
         }
         const int vi = w.index_of(m.vid());
-        if (vi > 0 && fleet_lost[static_cast<std::size_t>(vi)]) ready_since_loss[static_cast<std::size_t>(vi)] = 1;
+        if (vi > 0 && fleet_lost[static_cast<std::size_t>(vi)])
+          ready_since_loss[static_cast<std::size_t>(vi)] = 1;
       }
       ready[{m.role(), m.vid()}] = m;
     }
@@ -354,7 +368,8 @@ int run_world(const ProcessArgs& a) {
     for (std::size_t i = 1; i < nv; ++i) {
       const int id = vs[i].id;
       if (fleet_lost[i]) {
-        if (mid_tick || !ready_since_loss[i] || cmd_r[i]->matched() < 1 || obs_w[i]->matched() < 1) continue;
+        if (mid_tick || !ready_since_loss[i] || cmd_r[i]->matched() < 1 || obs_w[i]->matched() < 1)
+          continue;
         fleet_lost[i] = ready_since_loss[i] = 0;
         seen[i] = 0;
         if (topo.live(id)) continue;  // a scenario revive came first
@@ -401,7 +416,8 @@ int run_world(const ProcessArgs& a) {
       pending[i].clear();
       send_fleet(id, kFleetLost, k, why);
       lost_log.push_back({id, k, detect_ms, why});
-      log_line(who, "hunter " + std::to_string(id) + " lost at tick " + std::to_string(k) + " (" + why + ")");
+      log_line(who, "hunter " + std::to_string(id) + " lost at tick " + std::to_string(k) + " (" +
+                        why + ")");
       changed = true;
     }
     return changed;
@@ -422,8 +438,8 @@ int run_world(const ProcessArgs& a) {
       killed_pid[e.hunter] = st ? st->pid() : -1;
       if (supervisor.kill_vehicle(e.hunter)) {
         restarts.push_back({e.hunter, k, -1});
-        log_line(who, "tick " + std::to_string(k) + ": kill event: vehicle " + std::to_string(e.hunter) +
-                          " stopped by the launcher");
+        log_line(who, "tick " + std::to_string(k) + ": kill event: vehicle " +
+                          std::to_string(e.hunter) + " stopped by the launcher");
       }
     } else if (e.kind == EventKind::revive && killed_pid.count(e.hunter)) {
       if (!supervisor.start_vehicle(e.hunter, k)) return;
@@ -440,8 +456,8 @@ int run_world(const ProcessArgs& a) {
                 cmd_r[static_cast<std::size_t>(vi)]->matched() >= 1) ||
                a.stop->load();
       });
-      log_line(who, "tick " + std::to_string(k) + ": revive event: vehicle " + std::to_string(e.hunter) +
-                        (ok ? " restarted" : " did not come back"));
+      log_line(who, "tick " + std::to_string(k) + ": revive event: vehicle " +
+                        std::to_string(e.hunter) + (ok ? " restarted" : " did not come back"));
     }
   };
 
@@ -458,7 +474,9 @@ int run_world(const ProcessArgs& a) {
       topo.apply(e, k);
       w.apply_event(e);
       log_line(who, "tick " + std::to_string(k) + ": run-time event " + describe(e) + " in force");
-      injected_log.push_back({{"tick", k}, {"time_s", static_cast<double>(k) * s.dt_s}, {"event", describe(e)},
+      injected_log.push_back({{"tick", k},
+                              {"time_s", static_cast<double>(k) * s.dt_s},
+                              {"event", describe(e)},
                               {"kind", to_string(e.kind)}});
     }
     const std::int64_t events_in_force = injected.count_up_to(k);
@@ -541,8 +559,8 @@ int run_world(const ProcessArgs& a) {
             who_missing += i == 0 ? " target" : " vehicle-" + std::to_string(vs[i].id);
         if (k > 0 && !decisions.count(k - 1)) who_missing += " decision";
         fault = true;
-        fault_reason = "no progress at tick " + std::to_string(k) + " for " + std::to_string(a.stall_timeout.count()) +
-                       " s; waiting for:" + who_missing;
+        fault_reason = "no progress at tick " + std::to_string(k) + " for " +
+                       std::to_string(a.stall_timeout.count()) + " s; waiting for:" + who_missing;
         break;
       }
       if (a.stop->load()) {
@@ -554,8 +572,8 @@ int run_world(const ProcessArgs& a) {
     } else {
       // Realtime: the tick lasts dt / rate of wall time whatever arrives; commands are
       // drained as they come so that the loop latency is measured at reception.
-      const auto tick_end =
-          rt0 + duration_cast<steady_clock::duration>(duration<double>(period_s * static_cast<double>(k + 1)));
+      const auto tick_end = rt0 + duration_cast<steady_clock::duration>(
+                                      duration<double>(period_s * static_cast<double>(k + 1)));
       ses.signal().wait_until(tick_end, [&] { return complete() || a.stop->load(); });
       std::this_thread::sleep_until(tick_end);
       drain();
@@ -565,16 +583,21 @@ int run_world(const ProcessArgs& a) {
       const bool m = obs_w[i]->matched() >= 1 && cmd_r[i]->matched() >= 1;
       if (m != static_cast<bool>(linked[i])) {
         linked[i] = m;
-        link_log[i].push_back({{"tick", k}, {"event", m ? "matched again" : "unmatched (lease expired)"}});
-        log_line(who, "tick " + std::to_string(k) + ": " + (i == 0 ? std::string("target") : "vehicle " + std::to_string(vs[i].id)) +
-                          (m ? " is back on DDS" : " lost on DDS (its participant's lease expired)"));
+        link_log[i].push_back(
+            {{"tick", k}, {"event", m ? "matched again" : "unmatched (lease expired)"}});
+        log_line(who,
+                 "tick " + std::to_string(k) + ": " +
+                     (i == 0 ? std::string("target") : "vehicle " + std::to_string(vs[i].id)) +
+                     (m ? " is back on DDS" : " lost on DDS (its participant's lease expired)"));
       }
       if (i > 0 && !topo.live(vs[i].id)) continue;
       const bool has_cmd = pending[i].count(k) > 0;
       if (!has_cmd && gap_from[i] < 0) gap_from[i] = k;
       if (has_cmd && gap_from[i] >= 0) {
         if (k - gap_from[i] > rs.max_missed)
-          link_log[i].push_back({{"tick", gap_from[i]}, {"event", "commands missing"}, {"until_tick", k},
+          link_log[i].push_back({{"tick", gap_from[i]},
+                                 {"event", "commands missing"},
+                                 {"until_tick", k},
                                  {"ticks", k - gap_from[i]}});
         gap_from[i] = -1;
       }
@@ -627,9 +650,10 @@ int run_world(const ProcessArgs& a) {
   // The status this process returns (the outcome is complete: finish() below only adds
   // the lost hunters and path lengths), known from here on, for an abort in Fast DDS
   // while the others leave.
-  const int exit_code = fault ? kExitFault
-                        : interrupted ? kExitSignal
-                        : sim::succeeded(tracker.outcome()) ? kExitOk : kExitNotCaptured;
+  const int exit_code = fault                               ? kExitFault
+                        : interrupted                       ? kExitSignal
+                        : sim::succeeded(tracker.outcome()) ? kExitOk
+                                                            : kExitNotCaptured;
   mark_run_over(who, exit_code);
   if (fault) log_line(who, fault_reason);
 
@@ -649,14 +673,15 @@ int run_world(const ProcessArgs& a) {
   ses.signal().wait_until(steady_clock::now() + seconds(3), [&] {
     ses.report_reader().drain(rin);
     for (const auto& r : rin) {
-      const bool known = (r.role() == "vehicle" && rules.is_hunter(r.vid())) || r.role() == "decision" ||
-                         r.role() == "target";
+      const bool known = (r.role() == "vehicle" && rules.is_hunter(r.vid())) ||
+                         r.role() == "decision" || r.role() == "target";
       json body = json::parse(r.json(), nullptr, false);
       if (!known || !body.is_object()) {
         drops.add(kReportTopic, known ? Drop::malformed : Drop::unknown_id);
         continue;
       }
-      const std::string key = r.role() == "vehicle" ? "vehicle-" + std::to_string(r.vid()) : r.role();
+      const std::string key =
+          r.role() == "vehicle" ? "vehicle-" + std::to_string(r.vid()) : r.role();
       reports[key] = std::move(body);
     }
     rin.clear();
@@ -673,7 +698,8 @@ int run_world(const ProcessArgs& a) {
               {"ticks_per_s", wall_s > 0 ? static_cast<double>(o.ticks()) / wall_s : 0.0},
               {"late_commands", late},
               {"missing_commands", missing},
-              {"missing_commands_by_tick", [&] {
+              {"missing_commands_by_tick",
+               [&] {
                  nlohmann::json j = nlohmann::json::object();
                  for (const auto& [t, n] : missing_at) j[std::to_string(t)] = n;
                  return j;
@@ -685,8 +711,11 @@ int run_world(const ProcessArgs& a) {
   // events, and every bad sample dropped, the world's and those the others reported.
   json lost_j = json::array();
   for (const auto& l : lost_log)
-    lost_j.push_back({{"id", l.id}, {"tick", l.tick}, {"time_s", static_cast<double>(l.tick) * s.dt_s},
-                      {"reason", l.reason}, {"detection_ms", l.detect_ms}});
+    lost_j.push_back({{"id", l.id},
+                      {"tick", l.tick},
+                      {"time_s", static_cast<double>(l.tick) * s.dt_s},
+                      {"reason", l.reason},
+                      {"detection_ms", l.detect_ms}});
   json rejoined_j = json::array();
   for (const auto& [id, t] : rejoin_log)
     rejoined_j.push_back({{"id", id}, {"tick", t}, {"time_s", static_cast<double>(t) * s.dt_s}});
@@ -694,7 +723,8 @@ int run_world(const ProcessArgs& a) {
   run["rejoined"] = rejoined_j;
   if (!restarts.empty()) {
     json rj2 = json::array();
-    for (const auto& r : restarts) rj2.push_back({{"id", r.id}, {"killed_at_tick", r.killed}, {"started_at_tick", r.started}});
+    for (const auto& r : restarts)
+      rj2.push_back({{"id", r.id}, {"killed_at_tick", r.killed}, {"started_at_tick", r.started}});
     run["restarted"] = rj2;
   }
   {
@@ -726,9 +756,12 @@ int run_world(const ProcessArgs& a) {
     json links = json::object();
     for (std::size_t i = 0; i < nv; ++i) {
       if (gap_from[i] >= 0)
-        link_log[i].push_back({{"tick", gap_from[i]}, {"event", "commands missing"}, {"until_tick", nullptr},
+        link_log[i].push_back({{"tick", gap_from[i]},
+                               {"event", "commands missing"},
+                               {"until_tick", nullptr},
                                {"ticks", k - gap_from[i]}});
-      if (!link_log[i].empty()) links[i == 0 ? "target" : "vehicle-" + std::to_string(vs[i].id)] = link_log[i];
+      if (!link_log[i].empty())
+        links[i == 0 ? "target" : "vehicle-" + std::to_string(vs[i].id)] = link_log[i];
     }
     run["links"] = links;
   }
@@ -743,16 +776,21 @@ int run_world(const ProcessArgs& a) {
       const std::string key = i == 0 ? "target" : "vehicle-" + std::to_string(vs[i].id);
       auto r = ready.find({i == 0 ? "target" : "vehicle", vs[i].id});
       const std::string host = r != ready.end() ? r->second.host() : "?";
-      per_vehicle[key] = {{"host", host}, {"offset_ms", ce.offset_ms}, {"uncertainty_ms", ce.bound_ms},
+      per_vehicle[key] = {{"host", host},
+                          {"offset_ms", ce.offset_ms},
+                          {"uncertainty_ms", ce.bound_ms},
                           {"samples", ce.samples}};
       if (!per_host.contains(host) || per_host[host]["uncertainty_ms"].get<double>() > ce.bound_ms)
         per_host[host] = {{"offset_ms", ce.offset_ms}, {"uncertainty_ms", ce.bound_ms}};
     }
-    run["clock_offset_ms"] = {{"world_host", self}, {"hosts", per_host}, {"processes", per_vehicle}};
+    run["clock_offset_ms"] = {
+        {"world_host", self}, {"hosts", per_host}, {"processes", per_vehicle}};
     for (const auto& [host, v] : per_host.items())
       if (std::abs(v["offset_ms"].get<double>()) > 1.0 + v["uncertainty_ms"].get<double>())
-        log_line(who, "host " + host + ": clock offset " + std::to_string(v["offset_ms"].get<double>()) +
-                          " ms against the world's (synchronise the clocks, e.g. chrony: realtime sample ages "
+        log_line(who, "host " + host + ": clock offset " +
+                          std::to_string(v["offset_ms"].get<double>()) +
+                          " ms against the world's (synchronise the clocks, e.g. chrony: realtime "
+                          "sample ages "
                           "across hosts depend on it)");
   }
   res["run"] = run;
@@ -764,12 +802,13 @@ int run_world(const ProcessArgs& a) {
     rm.json(res.dump());
     result_w->write(rm);
   }
-  json rj = {{"corral_version", CORRAL_VERSION_STRING},
-             {"command", a.command_line},
-             {"scenario", scenario::to_json(s)},
-             {"scenario_file", a.scenario.empty() ? "(compiled-in default: paper-5.2)" : a.scenario},
-             {"clock", to_string(rs.clock)},
-             {"rerun", "corral launch " + a.scenario + " --clock " + to_string(rs.clock)}};
+  json rj = {
+      {"corral_version", CORRAL_VERSION_STRING},
+      {"command", a.command_line},
+      {"scenario", scenario::to_json(s)},
+      {"scenario_file", a.scenario.empty() ? "(compiled-in default: paper-5.2)" : a.scenario},
+      {"clock", to_string(rs.clock)},
+      {"rerun", "corral launch " + a.scenario + " --clock " + to_string(rs.clock)}};
   sim::write_atomic(fs::path(dir) / "run.json", rj.dump(2) + "\n");
   if (!a.trace_hash) sim::print_summary(stdout, s, o, dir);
   if (a.json) std::printf("%s\n", res.dump().c_str());
@@ -777,9 +816,11 @@ int run_world(const ProcessArgs& a) {
   // A recorder may lag behind (it runs at a lower priority): the run's samples stay with
   // their writers until it has acknowledged them, or 5 s. A writer deleted earlier takes
   // its unacknowledged samples with it.
-  if (truth_w->matched() > 0) truth_w->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+  if (truth_w->matched() > 0)
+    truth_w->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
   for (auto& w : obs_w)
-    if (w && w->matched() > 0) w->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
+    if (w && w->matched() > 0)
+      w->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
   std::this_thread::sleep_for(milliseconds(200));  // the finish reaches everyone
   return exit_code;
 }

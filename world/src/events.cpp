@@ -5,7 +5,9 @@
 
 namespace corral::world {
 
-std::int64_t EventSchedule::tick_of(const EventSpec& e, double dt_s) { return ticks(e.at_s, dt_s); }
+std::int64_t EventSchedule::tick_of(const EventSpec& e, double dt_s) {
+  return ticks(e.at_s, dt_s);
+}
 
 EventSchedule::EventSchedule(const Scenario& s) : events_(s.events) {
   for (const EventSpec& e : events_) {

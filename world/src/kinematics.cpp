@@ -27,10 +27,16 @@ constexpr double kSmallHalf = 0.125;
 
 inline void small_sinc_cos(double a, double& sinc_a, double& cos_a) {
   const double a2 = a * a;
-  sinc_a = 1.0 + a2 * (-1.0 / 6.0 + a2 * (1.0 / 120.0 + a2 * (-1.0 / 5040.0 +
-           a2 * (1.0 / 362880.0 + a2 * (-1.0 / 39916800.0 + a2 * (1.0 / 6227020800.0))))));
-  cos_a = 1.0 + a2 * (-0.5 + a2 * (1.0 / 24.0 + a2 * (-1.0 / 720.0 + a2 * (1.0 / 40320.0 +
-          a2 * (-1.0 / 3628800.0 + a2 * (1.0 / 479001600.0))))));
+  sinc_a =
+      1.0 +
+      a2 * (-1.0 / 6.0 +
+            a2 * (1.0 / 120.0 +
+                  a2 * (-1.0 / 5040.0 + a2 * (1.0 / 362880.0 + a2 * (-1.0 / 39916800.0 +
+                                                                     a2 * (1.0 / 6227020800.0))))));
+  cos_a = 1.0 + a2 * (-0.5 + a2 * (1.0 / 24.0 +
+                                   a2 * (-1.0 / 720.0 +
+                                         a2 * (1.0 / 40320.0 + a2 * (-1.0 / 3628800.0 +
+                                                                     a2 * (1.0 / 479001600.0))))));
 }
 
 }  // namespace
@@ -43,7 +49,7 @@ Pose integrate_arc(const Pose& p, double v_r_mps, double v_l_mps, double wheel_b
 
 Pose integrate_arc(const Pose& p, CosSin& h, double v_r_mps, double v_l_mps, double wheel_base_m,
                    double dt_s) {
-  const double v = 0.5 * (v_r_mps + v_l_mps);           // Eq 2
+  const double v = 0.5 * (v_r_mps + v_l_mps);               // Eq 2
   const double omega = (v_r_mps - v_l_mps) / wheel_base_m;  // Eq 2
   const double half = 0.5 * omega * dt_s;
   Pose q;

@@ -57,7 +57,8 @@ double consensus_disagreement(const World& w, const Topology& topo,
     const int idx = w.index_of(slot.id);
     if (idx <= 0) continue;
     const Pose& p = w.vehicles()[idx].pose;
-    const CosSin heading = w.vehicles()[idx].heading;  // the carried pair, as the hunter's own step uses it
+    const CosSin heading =
+        w.vehicles()[idx].heading;  // the carried pair, as the hunter's own step uses it
     const Vec2 xi(p.x + b * heading.c, p.y + b * heading.s);
     xhat[idx] = xi - (target + R * slot.dir);
     has[idx] = 1;
@@ -108,7 +109,8 @@ bool OutcomeTracker::evaluate(const World& w) {
   if (contact_sq_.size() != nv * nv) {
     contact_sq_.resize(nv * nv);
     for (std::size_t i = 0; i < nv; ++i)
-      for (std::size_t j = 0; j < nv; ++j) contact_sq_[i * nv + j] = sq_at_least(vs[i].radius_m + vs[j].radius_m);
+      for (std::size_t j = 0; j < nv; ++j)
+        contact_sq_[i * nv + j] = sq_at_least(vs[i].radius_m + vs[j].radius_m);
   }
 
   // Path length: distance moved from the tick before.
@@ -123,7 +125,8 @@ bool OutcomeTracker::evaluate(const World& w) {
   for (std::size_t i = 1; i < nv; ++i) {
     const Vec2 p = vs[i].pose.position();
     const auto pair = [&](std::size_t j) {
-      const bool touch = (vs[j].pose.position() - p).squaredNorm() < contact_sq_[i * nv + j];  // norm < r_i + r_j
+      const bool touch =
+          (vs[j].pose.position() - p).squaredNorm() < contact_sq_[i * nv + j];  // norm < r_i + r_j
       char& c = contact_[i * (nv + no) + j];
       if (touch && !c) {
         ++out_.collisions;
@@ -137,7 +140,8 @@ bool OutcomeTracker::evaluate(const World& w) {
     for (std::size_t o = 0; o < no; ++o) {
       const double d = (centres_[o] - p).norm();
       const double clearance = d - s_.obstacles[o].radius_m - vs[i].radius_m;
-      if (!out_.min_clearance_m || clearance < *out_.min_clearance_m) out_.min_clearance_m = clearance;
+      if (!out_.min_clearance_m || clearance < *out_.min_clearance_m)
+        out_.min_clearance_m = clearance;
       const bool touch = clearance < 0.0;
       char& c = contact_[i * (nv + no) + nv + o];
       if (touch && !c) {

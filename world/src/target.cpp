@@ -10,14 +10,15 @@
 namespace corral::world {
 
 namespace {
-constexpr double kWallGapFloor_m = 0.1;      // evasive: (1 / max(gap, 0.1))^2 from walls
-constexpr double kObstacleGapFloor_m = 0.05; // evasive: 1 / max(gap, 0.05) from obstacles
-constexpr double kObstacleReach_m = 1.0;     // evasive: obstacles within 1 m of the surface
+constexpr double kWallGapFloor_m = 0.1;       // evasive: (1 / max(gap, 0.1))^2 from walls
+constexpr double kObstacleGapFloor_m = 0.05;  // evasive: 1 / max(gap, 0.05) from obstacles
+constexpr double kObstacleReach_m = 1.0;      // evasive: obstacles within 1 m of the surface
 }  // namespace
 
 TargetBehaviour::TargetBehaviour(const Scenario& s) : s_(s) {
   // The same every tick: computed once.
-  constant_velocity_ = s_.target.speed_mps * Vec2(std::cos(s_.target.pose.theta), std::sin(s_.target.pose.theta));
+  constant_velocity_ =
+      s_.target.speed_mps * Vec2(std::cos(s_.target.pose.theta), std::sin(s_.target.pose.theta));
 }
 
 Vec2 TargetBehaviour::desired_velocity(const Observation& obs) {
@@ -67,10 +68,10 @@ Vec2 TargetBehaviour::desired_velocity(const Observation& obs) {
 WheelCommand TargetBehaviour::step(const Observation& obs) {
   const Vec2 u = desired_velocity(obs);
   const CosSin& heading = obs.heading;  // the carried pair (MODEL-CHOICES.md, heading direction)
-  const auto w = agents::planar_to_wheels(u, heading.c, heading.s, s_.controller.lookahead_m,
-                                          s_.vehicle.wheel_base_m, s_.vehicle.max_wheel_speed_mps,
-                                          s_.vehicle.max_turn_rate_radps,
-                                          s_.vehicle.max_wheel_speed_mps);
+  const auto w =
+      agents::planar_to_wheels(u, heading.c, heading.s, s_.controller.lookahead_m,
+                               s_.vehicle.wheel_base_m, s_.vehicle.max_wheel_speed_mps,
+                               s_.vehicle.max_turn_rate_radps, s_.vehicle.max_wheel_speed_mps);
   return WheelCommand{obs.tick, kTargetId, w.v_r_mps, w.v_l_mps, u};
 }
 

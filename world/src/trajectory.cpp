@@ -25,9 +25,13 @@ TrajectoryWriter::TrajectoryWriter(std::ostream& os) : os_(os) {
   buf_ += '\n';
 }
 
-TrajectoryWriter::~TrajectoryWriter() { flush(); }
+TrajectoryWriter::~TrajectoryWriter() {
+  flush();
+}
 
-const char* TrajectoryWriter::header() { return "tick,t,id,x,y,theta,v_r,v_l,u_x,u_y,stage"; }
+const char* TrajectoryWriter::header() {
+  return "tick,t,id,x,y,theta,v_r,v_l,u_x,u_y,stage";
+}
 
 void TrajectoryWriter::row(std::int64_t tick, double t_s, int id, const Pose& pose,
                            const WheelCommand* cmd, const char* stage) {

@@ -20,7 +20,8 @@ World::World(const Scenario& s) : s_(s) {
   t.radius_m = s.vehicle.radius_m;
   vehicles_.push_back(t);
   std::vector<HunterSpec> hs = s.hunters;
-  std::sort(hs.begin(), hs.end(), [](const HunterSpec& a, const HunterSpec& b) { return a.id < b.id; });
+  std::sort(hs.begin(), hs.end(),
+            [](const HunterSpec& a, const HunterSpec& b) { return a.id < b.id; });
   int max_id = 0;
   for (const auto& h : hs) {
     Vehicle v;
@@ -34,7 +35,8 @@ World::World(const Scenario& s) : s_(s) {
     max_id = std::max(max_id, h.id);
   }
   index_of_.assign(static_cast<std::size_t>(max_id) + 1, -1);
-  for (std::size_t i = 0; i < vehicles_.size(); ++i) index_of_[vehicles_[i].id] = static_cast<int>(i);
+  for (std::size_t i = 0; i < vehicles_.size(); ++i)
+    index_of_[vehicles_[i].id] = static_cast<int>(i);
   inv_dt_ = 1.0 / s.dt_s;
   update_centres();
   range_sq_ = sq_at_most(s.vehicle.sensing_range_m);
@@ -61,8 +63,11 @@ void World::apply_event(const EventSpec& e) {
 
 double World::noise(int observer, int subject, int component, double sigma) const {
   if (sigma <= 0.0) return 0.0;
-  return sigma * rng::normal(
-                     rng::Key(s_.seed, rng::kNoise).with(observer).with(subject).with(tick_).with(component));
+  return sigma * rng::normal(rng::Key(s_.seed, rng::kNoise)
+                                 .with(observer)
+                                 .with(subject)
+                                 .with(tick_)
+                                 .with(component));
 }
 
 bool World::line_of_sight(const Vec2& a, const Vec2& b) const {
@@ -98,8 +103,9 @@ enum : int { kNoiseX = 0, kNoiseY = 1, kNoiseTheta = 2, kNoiseSightX = 3, kNoise
     out.pose.theta = wrap_angle(out.pose.theta + noise(id, id, kNoiseTheta, nz.heading_rad));
     out.heading = cos_sin(out.pose.theta);
   }
-  out.velocity_mps = tick_ == 0 ? Vec2(0, 0)
-                                : Vec2((me.pose.x - me.prev.x) * inv_dt, (me.pose.y - me.prev.y) * inv_dt);
+  out.velocity_mps = tick_ == 0
+                         ? Vec2(0, 0)
+                         : Vec2((me.pose.x - me.prev.x) * inv_dt, (me.pose.y - me.prev.y) * inv_dt);
 }
 
 void World::observe_self(int id, Observation& out) const {
@@ -132,8 +138,9 @@ void World::observe(int id, Observation& out) const {
       if (v.id == kTargetId) {
         Sighting sg;
         sg.position = Vec2(q.x() + 0.0, q.y() + 0.0);
-        sg.velocity_mps = tick_ == 0 ? Vec2(0, 0)
-                                     : Vec2((v.pose.x - v.prev.x) * inv_dt, (v.pose.y - v.prev.y) * inv_dt);
+        sg.velocity_mps =
+            tick_ == 0 ? Vec2(0, 0)
+                       : Vec2((v.pose.x - v.prev.x) * inv_dt, (v.pose.y - v.prev.y) * inv_dt);
         out.target = sg;
       }
       // Written in place: a temporary copied in would be read back before its stores land.
@@ -167,8 +174,9 @@ void World::observe_vehicles_noisy(const Vehicle& me, Observation& out) const {
       Sighting sg;
       sg.position = Vec2(q.x() + noise(id, 0, kNoiseSightX, nz.sighting_m),
                          q.y() + noise(id, 0, kNoiseSightY, nz.sighting_m));
-      sg.velocity_mps = tick_ == 0 ? Vec2(0, 0)
-                                   : Vec2((v.pose.x - v.prev.x) * inv_dt, (v.pose.y - v.prev.y) * inv_dt);
+      sg.velocity_mps = tick_ == 0
+                            ? Vec2(0, 0)
+                            : Vec2((v.pose.x - v.prev.x) * inv_dt, (v.pose.y - v.prev.y) * inv_dt);
       out.target = sg;
     }
     SensedVehicle& sv = out.vehicles.emplace_back();
@@ -176,7 +184,8 @@ void World::observe_vehicles_noisy(const Vehicle& me, Observation& out) const {
     sv.pose = v.pose;
     sv.pose.x += noise(id, v.id, kNoiseX, nz.position_m);
     sv.pose.y += noise(id, v.id, kNoiseY, nz.position_m);
-    if (nz.heading_rad > 0.0) sv.pose.theta = wrap_angle(sv.pose.theta + noise(id, v.id, kNoiseTheta, nz.heading_rad));
+    if (nz.heading_rad > 0.0)
+      sv.pose.theta = wrap_angle(sv.pose.theta + noise(id, v.id, kNoiseTheta, nz.heading_rad));
     sv.radius_m = v.radius_m;
   }
 }

@@ -11,9 +11,11 @@ constexpr C I = C::integer, R = C::real, T = C::text;
 // stamp (absent on topics without one), rx_wall_ns the recorder's when it took the sample.
 std::vector<Table> make_schema() {
   return {
-      {"meta", "key / value facts about the recording (schema_version, corral_version, domain, ...)",
+      {"meta",
+       "key / value facts about the recording (schema_version, corral_version, domain, ...)",
        {{"key", T, "name"}, {"value", T, "value"}}},
-      {"scenario", "corral/scenario: the run's settings as the world resolved them",
+      {"scenario",
+       "corral/scenario: the run's settings as the world resolved them",
        {{"run_id", T, "the world's run id"},
         {"name", T, "scenario name"},
         {"source_name", T, "the file the world loaded"},
@@ -25,7 +27,8 @@ std::vector<Table> make_schema() {
         {"yaml", T, "the resolved scenario (every default filled in), YAML"},
         {"json", T, "the same as JSON (run.json's scenario object)"},
         {"rx_wall_ns", I, "ns"}}},
-      {"truth", "corral/truth: ground truth, a row per tick and vehicle (= trajectory.csv)",
+      {"truth",
+       "corral/truth: ground truth, a row per tick and vehicle (= trajectory.csv)",
        {{"tick", I, "k"},
         {"t", R, "s, sim time k dt"},
         {"vid", I, "vehicle id (0: the target)"},
@@ -37,19 +40,26 @@ std::vector<Table> make_schema() {
         {"v_l", R, "m/s, commanded left wheel"},
         {"u_x", R, "m/s, planar command after the final clip"},
         {"u_y", R, "m/s"},
-        {"stage", T, "search | approach | hunt: the stage that steered the tick (NULL: the target)"},
+        {"stage", T,
+         "search | approach | hunt: the stage that steered the tick (NULL: the target)"},
         {"src_wall_ns", I, "ns"},
         {"rx_wall_ns", I, "ns"}}},
-      {"run_end", "the last corral/truth sample: how the run ended",
-       {{"tick", I, "k_end"}, {"captured", I, "0 / 1"}, {"interrupted", I, "0 / 1"}, {"rx_wall_ns", I, "ns"}}},
-      {"observation", "corral/obs/<id>: what the world sent each vehicle",
+      {"run_end",
+       "the last corral/truth sample: how the run ended",
+       {{"tick", I, "k_end"},
+        {"captured", I, "0 / 1"},
+        {"interrupted", I, "0 / 1"},
+        {"rx_wall_ns", I, "ns"}}},
+      {"observation",
+       "corral/obs/<id>: what the world sent each vehicle",
        {{"tick", I, "k"},
         {"t", R, "s"},
         {"vid", I, "the observing vehicle"},
         {"x", R, "m, own position as sensed"},
         {"y", R, "m"},
         {"theta", R, "rad"},
-        {"heading_c", R, "cos of theta as the world carries it (docs/MODEL-CHOICES.md, heading direction)"},
+        {"heading_c", R,
+         "cos of theta as the world carries it (docs/MODEL-CHOICES.md, heading direction)"},
         {"heading_s", R, "sin of theta, likewise"},
         {"vx", R, "m/s, own velocity over the last tick"},
         {"vy", R, "m/s"},
@@ -62,7 +72,8 @@ std::vector<Table> make_schema() {
         {"n_vehicles", I, "rows in observation_vehicle"},
         {"src_wall_ns", I, "ns"},
         {"rx_wall_ns", I, "ns"}}},
-      {"observation_obstacle", "obstacles in an observation",
+      {"observation_obstacle",
+       "obstacles in an observation",
        {{"tick", I, "k"},
         {"vid", I, "the observing vehicle"},
         {"obstacle", I, "scenario index"},
@@ -71,7 +82,8 @@ std::vector<Table> make_schema() {
         {"radius", R, "m"},
         {"vx", R, "m/s"},
         {"vy", R, "m/s"}}},
-      {"observation_vehicle", "other vehicles in an observation",
+      {"observation_vehicle",
+       "other vehicles in an observation",
        {{"tick", I, "k"},
         {"vid", I, "the observing vehicle"},
         {"other", I, "the sensed vehicle's id"},
@@ -79,7 +91,8 @@ std::vector<Table> make_schema() {
         {"y", R, "m"},
         {"theta", R, "rad"},
         {"radius", R, "m"}}},
-      {"command", "corral/cmd/<id>: wheel commands",
+      {"command",
+       "corral/cmd/<id>: wheel commands",
        {{"tick", I, "k"},
         {"t", R, "s"},
         {"vid", I, "vehicle"},
@@ -90,7 +103,8 @@ std::vector<Table> make_schema() {
         {"obs_src_wall_ns", I, "ns, the observation's stamp it answers"},
         {"src_wall_ns", I, "ns"},
         {"rx_wall_ns", I, "ns"}}},
-      {"shared_state", "corral/state/<id>: what each hunter shares",
+      {"shared_state",
+       "corral/state/<id>: what each hunter shares",
        {{"tick", I, "k"},
         {"t", R, "s"},
         {"vid", I, "hunter"},
@@ -109,7 +123,8 @@ std::vector<Table> make_schema() {
         {"xhat_y", R, "m"},
         {"src_wall_ns", I, "ns"},
         {"rx_wall_ns", I, "ns"}}},
-      {"decision", "corral/decision: stage and fuzzy strengths of tick k (steer k+1)",
+      {"decision",
+       "corral/decision: stage and fuzzy strengths of tick k (steer k+1)",
        {{"tick", I, "k"},
         {"t", R, "s"},
         {"stage", T, "search | approach | hunt"},
@@ -118,24 +133,29 @@ std::vector<Table> make_schema() {
         {"strength_hunt", R, "[0, 1]"},
         {"src_wall_ns", I, "ns"},
         {"rx_wall_ns", I, "ns"}}},
-      {"decision_hunter", "per live hunter of a decision: L_im and its memberships",
+      {"decision_hunter",
+       "per live hunter of a decision: L_im and its memberships",
        {{"tick", I, "k"},
         {"vid", I, "hunter"},
         {"distance", R, "m, L_im (NULL: no estimate, infinity)"},
         {"mu_s", R, "membership of S"},
         {"mu_m", R, "membership of M"},
         {"mu_l", R, "membership of L"}}},
-      {"decision_slot", "slots of a decision (hunt)",
+      {"decision_slot",
+       "slots of a decision (hunt)",
        {{"tick", I, "k"}, {"vid", I, "hunter"}, {"phi", R, "rad, slot angle around the target"}}},
-      {"clock", "corral/clock (realtime runs)",
+      {"clock",
+       "corral/clock (realtime runs)",
        {{"tick", I, "k"}, {"src_wall_ns", I, "ns"}, {"rx_wall_ns", I, "ns"}}},
-      {"control", "corral/control",
+      {"control",
+       "corral/control",
        {{"kind", T, "finish | abort"},
         {"tick", I, "the world's last tick"},
         {"code", I, "the world's exit status"},
         {"reason", T, "text"},
         {"rx_wall_ns", I, "ns"}}},
-      {"status", "corral/status",
+      {"status",
+       "corral/status",
        {{"role", T, "world, decision, target, vehicle, recorder"},
         {"vid", I, "vehicle id (-1: none)"},
         {"state", T, "ready | finished | failed"},
@@ -143,9 +163,14 @@ std::vector<Table> make_schema() {
         {"host", T, "host name"},
         {"detail", T, "text"},
         {"rx_wall_ns", I, "ns"}}},
-      {"report", "corral/report: each process's counters at the end",
-       {{"role", T, "role"}, {"vid", I, "vehicle id (-1: none)"}, {"json", T, "counters"}, {"rx_wall_ns", I, "ns"}}},
-      {"result", "the run's result.json (from the world, role \"result\" on corral/report)",
+      {"report",
+       "corral/report: each process's counters at the end",
+       {{"role", T, "role"},
+        {"vid", I, "vehicle id (-1: none)"},
+        {"json", T, "counters"},
+        {"rx_wall_ns", I, "ns"}}},
+      {"result",
+       "the run's result.json (from the world, role \"result\" on corral/report)",
        {{"captured", I, "0 / 1"},
         {"capture_time", R, "s (NULL: not captured)"},
         {"cycles", I, "k_c (NULL: not captured)"},
@@ -159,7 +184,9 @@ std::vector<Table> make_schema() {
   };
 }
 
-const char* type_name(Col c) { return c == Col::integer ? "INTEGER" : c == Col::real ? "REAL" : "TEXT"; }
+const char* type_name(Col c) {
+  return c == Col::integer ? "INTEGER" : c == Col::real ? "REAL" : "TEXT";
+}
 }  // namespace
 
 const std::vector<Table>& schema() {
@@ -215,7 +242,8 @@ void Stmt::exec() {
   sqlite3_reset(s_);
   sqlite3_clear_bindings(s_);
   i_ = 0;
-  if (rc != SQLITE_DONE && rc != SQLITE_ROW) throw DbError(std::string("SQLite: ") + sqlite3_errmsg(db_));
+  if (rc != SQLITE_DONE && rc != SQLITE_ROW)
+    throw DbError(std::string("SQLite: ") + sqlite3_errmsg(db_));
 }
 
 bool Stmt::row() {
@@ -225,16 +253,27 @@ bool Stmt::row() {
   throw DbError(std::string("SQLite: ") + sqlite3_errmsg(db_));
 }
 
-int Stmt::columns() const { return sqlite3_column_count(s_); }
-int Stmt::type(int c) const { return sqlite3_column_type(s_, c); }
-std::int64_t Stmt::col_i(int c) const { return sqlite3_column_int64(s_, c); }
-double Stmt::col_d(int c) const { return sqlite3_column_double(s_, c); }
+int Stmt::columns() const {
+  return sqlite3_column_count(s_);
+}
+int Stmt::type(int c) const {
+  return sqlite3_column_type(s_, c);
+}
+std::int64_t Stmt::col_i(int c) const {
+  return sqlite3_column_int64(s_, c);
+}
+double Stmt::col_d(int c) const {
+  return sqlite3_column_double(s_, c);
+}
 std::string Stmt::col_t(int c) const {
   const unsigned char* p = sqlite3_column_text(s_, c);
-  return p ? std::string(reinterpret_cast<const char*>(p), static_cast<std::size_t>(sqlite3_column_bytes(s_, c)))
+  return p ? std::string(reinterpret_cast<const char*>(p),
+                         static_cast<std::size_t>(sqlite3_column_bytes(s_, c)))
            : std::string();
 }
-std::string Stmt::name(int c) const { return sqlite3_column_name(s_, c); }
+std::string Stmt::name(int c) const {
+  return sqlite3_column_name(s_, c);
+}
 
 Db::Db(const std::string& path, bool readonly) {
   const int flags = readonly ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);

@@ -31,7 +31,8 @@ std::string slurp(const fs::path& p) {
 
 json read_json(const fs::path& p) {
   const auto j = json::parse(slurp(p), nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw std::runtime_error(p.string() + ": not a JSON object");
+  if (j.is_discarded() || !j.is_object())
+    throw std::runtime_error(p.string() + ": not a JSON object");
   return j;
 }
 
@@ -110,7 +111,8 @@ std::vector<std::string> split(const std::string& line) {
 double to_double(const std::string& s, const std::string& where) {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size()) throw std::runtime_error(where + ": not a number: '" + s + "'");
+  if (s.empty() || end != s.c_str() + s.size())
+    throw std::runtime_error(where + ": not a number: '" + s + "'");
   return v;
 }
 
@@ -121,7 +123,8 @@ void import_folder(const std::string& folder, const std::string& db_path) {
   const fs::path traj = dir / "trajectory.csv";
   for (const char* f : {"trajectory.csv", "result.json", "run.json"})
     if (!fs::exists(dir / f))
-      throw std::runtime_error(folder + ": no " + f + " (not a corral sim or launch output folder)");
+      throw std::runtime_error(folder + ": no " + f +
+                               " (not a corral sim or launch output folder)");
   const json run = read_json(dir / "run.json");
   const json res = read_json(dir / "result.json");
   if (!run.contains("scenario") || !run["scenario"].is_object())
@@ -136,8 +139,12 @@ void import_folder(const std::string& folder, const std::string& db_path) {
   db.set_meta("complete", "1");
   {
     Stmt q = db.insert(*find_table("scenario"));
-    const std::string clock = run.contains("clock") ? run["clock"].get<std::string>() : std::string("oracle");
-    q.t(folder).t(sj.value("name", std::string("?"))).t(run.value("scenario_file", std::string("?"))).null();
+    const std::string clock =
+        run.contains("clock") ? run["clock"].get<std::string>() : std::string("oracle");
+    q.t(folder)
+        .t(sj.value("name", std::string("?")))
+        .t(run.value("scenario_file", std::string("?")))
+        .null();
     q.t(clock).null().null().d(sj.value("dt", 0.0)).null().t(sj.dump()).null().exec();
   }
   {
@@ -157,9 +164,15 @@ void import_folder(const std::string& folder, const std::string& db_path) {
       q.i(std::stoll(v[0])).d(to_double(v[1], where)).i(std::stoll(v[2]));
       q.d(to_double(v[3], where)).d(to_double(v[4], where)).d(to_double(v[5], where)).null();
       for (int c = 6; c < 10; ++c) {
-        if (v[c].empty()) q.null(); else q.d(to_double(v[c], where));
+        if (v[c].empty())
+          q.null();
+        else
+          q.d(to_double(v[c], where));
       }
-      if (v[10].empty()) q.null(); else q.t(v[10]);
+      if (v[10].empty())
+        q.null();
+      else
+        q.t(v[10]);
       q.null().null().exec();
     }
   }
@@ -170,12 +183,21 @@ void import_folder(const std::string& folder, const std::string& db_path) {
       return std::nullopt;
     };
     q.i(res.value("captured", false) ? 1 : 0).opt(num("capture_time"));
-    if (auto c = num("cycles")) q.i(static_cast<std::int64_t>(*c)); else q.null();
-    q.i(res.value("ticks", 0)).i(res.value("collisions", 0)).opt(num("min_clearance")).opt(num("control_effort"));
+    if (auto c = num("cycles"))
+      q.i(static_cast<std::int64_t>(*c));
+    else
+      q.null();
+    q.i(res.value("ticks", 0))
+        .i(res.value("collisions", 0))
+        .opt(num("min_clearance"))
+        .opt(num("control_effort"));
     q.i(res.value("interrupted", false) ? 1 : 0).t(res.dump()).null().exec();
     Stmt e = db.insert(*find_table("run_end"));
-    e.i(res.value("ticks", 1) - 1).i(res.value("captured", false) ? 1 : 0).i(res.value("interrupted", false) ? 1 : 0)
-        .null().exec();
+    e.i(res.value("ticks", 1) - 1)
+        .i(res.value("captured", false) ? 1 : 0)
+        .i(res.value("interrupted", false) ? 1 : 0)
+        .null()
+        .exec();
   }
   // A sim folder may also hold decision.csv (tick,stage,strength_search,...): the decision
   // layer's output per tick.
@@ -191,8 +213,15 @@ void import_folder(const std::string& folder, const std::string& db_path) {
       const auto v = split(line);
       const std::string where = (dir / "decision.csv").string() + ":" + std::to_string(n);
       if (v.size() < 6) throw std::runtime_error(where + ": expected 6 fields");
-      q.i(std::stoll(v[0])).d(to_double(v[1], where)).t(v[2]).d(to_double(v[3], where)).d(to_double(v[4], where))
-          .d(to_double(v[5], where)).null().null().exec();
+      q.i(std::stoll(v[0]))
+          .d(to_double(v[1], where))
+          .t(v[2])
+          .d(to_double(v[3], where))
+          .d(to_double(v[4], where))
+          .d(to_double(v[5], where))
+          .null()
+          .null()
+          .exec();
     }
   }
   db.commit();
@@ -226,8 +255,10 @@ int export_csv(const std::string& run, const std::string& out_dir) {
     ++written;
   }
   write_atomic(fs::path(out_dir) / "trajectory.csv",
-               table_csv(*db, "SELECT tick, t, vid AS id, x, y, theta, v_r, v_l, u_x, u_y, coalesce(stage, '') AS stage "
-                              "FROM truth ORDER BY tick, rowid"));
+               table_csv(*db,
+                         "SELECT tick, t, vid AS id, x, y, theta, v_r, v_l, u_x, u_y, "
+                         "coalesce(stage, '') AS stage "
+                         "FROM truth ORDER BY tick, rowid"));
   db.reset();
   if (!tmp_db.empty()) fs::remove(tmp_db);
   return written + 1;

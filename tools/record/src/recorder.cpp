@@ -18,7 +18,6 @@
 #include <nlohmann/json.hpp>
 
 #include "corral.h"
-#include "corralPubSubTypes.h"
 #include "corral/bus/fleet.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
@@ -26,6 +25,7 @@
 #include "corral/record/record.h"
 #include "corral/scenario/json.h"
 #include "corral/scenario/loader.h"
+#include "corralPubSubTypes.h"
 
 namespace corral::record {
 
@@ -76,19 +76,23 @@ struct Inserts {
         status(db.insert(*find_table("status"))),
         report(db.insert(*find_table("report"))),
         result(db.insert(*find_table("result"))) {}
-  Stmt truth, run_end, obs, obs_obst, obs_veh, cmd, state, decision, dec_h, dec_slot, clock, control, status,
-      report, result;
+  Stmt truth, run_end, obs, obs_obst, obs_veh, cmd, state, decision, dec_h, dec_slot, clock,
+      control, status, report, result;
 };
 
 const char* state_name(int s) {
-  return s == bus::kReady ? "ready" : s == bus::kFinished ? "finished" : s == bus::kFailed ? "failed" : "other";
+  return s == bus::kReady      ? "ready"
+         : s == bus::kFinished ? "finished"
+         : s == bus::kFailed   ? "failed"
+                               : "other";
 }
 
 }  // namespace
 
 int run_record(const RecordArgs& a) {
   const std::string who = "recorder";
-  if (fs::exists(a.out)) throw bus::BusError(a.out + ": already exists (choose another --out)", true);
+  if (fs::exists(a.out))
+    throw bus::BusError(a.out + ": already exists (choose another --out)", true);
   {
     const fs::path parent = fs::path(a.out).parent_path();
     if (!parent.empty() && !fs::is_directory(parent))
@@ -112,8 +116,10 @@ int run_record(const RecordArgs& a) {
   r.control = p.reader<ControlMsg, ControlMsgPubSubType>(bus::kControlTopic, {true, 1});
   r.status = p.reader<StatusMsg, StatusMsgPubSubType>(bus::kStatusTopic, {true, 256});
   r.report = p.reader<ReportMsg, ReportMsgPubSubType>(bus::kReportTopic, {true, 256});
-  r.truth = p.reader<TruthMsg, TruthMsgPubSubType>(bus::kTruthTopic, bus::observer_qos(bus::kTickTopicDepth));
-  r.decision = p.reader<DecisionMsg, DecisionMsgPubSubType>(bus::kDecisionTopic, bus::observer_qos(bus::kTickTopicDepth));
+  r.truth = p.reader<TruthMsg, TruthMsgPubSubType>(bus::kTruthTopic,
+                                                   bus::observer_qos(bus::kTickTopicDepth));
+  r.decision = p.reader<DecisionMsg, DecisionMsgPubSubType>(
+      bus::kDecisionTopic, bus::observer_qos(bus::kTickTopicDepth));
   r.clock = p.reader<ClockMsg, ClockMsgPubSubType>(bus::kClockTopic, {false, 64, 0.0, false});
   bus::CloseGuard guard{p};
   r.control->set_stamped(true);
@@ -132,18 +138,24 @@ int run_record(const RecordArgs& a) {
     scen_r->drain(scen);
     if (a.stop->load()) return bus::kExitSignal;  // nothing written yet
     if (scen.empty() && steady_clock::now() >= deadline)
-      throw bus::BusError("no world on domain " + std::to_string(a.bus.domain) + ": no scenario within " +
-                          std::to_string(a.startup_timeout.count()) + " s");
+      throw bus::BusError("no world on domain " + std::to_string(a.bus.domain) +
+                          ": no scenario within " + std::to_string(a.startup_timeout.count()) +
+                          " s");
   }
   const ScenarioMsg sm = scen.back();
-  const Scenario s = scenario::load_string(sm.yaml(), "(scenario from the world: " + sm.source_name() + ")");
+  const Scenario s =
+      scenario::load_string(sm.yaml(), "(scenario from the world: " + sm.source_name() + ")");
   const double dt = s.dt_s;
   std::vector<int> ids{0};
   for (int id : s.hunter_ids()) ids.push_back(id);
   for (int id : ids) {
-    r.obs.push_back(p.reader<ObservationMsg, ObservationMsgPubSubType>(bus::obs_topic(id), bus::observer_qos(bus::kTickTopicDepth)));
-    r.cmd.push_back(p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(bus::cmd_topic(id), bus::observer_qos(bus::kTickTopicDepth)));
-    if (id != 0) r.state.push_back(p.reader<SharedStateMsg, SharedStateMsgPubSubType>(bus::state_topic(id), bus::observer_qos(bus::kTickTopicDepth)));
+    r.obs.push_back(p.reader<ObservationMsg, ObservationMsgPubSubType>(
+        bus::obs_topic(id), bus::observer_qos(bus::kTickTopicDepth)));
+    r.cmd.push_back(p.reader<WheelCommandMsg, WheelCommandMsgPubSubType>(
+        bus::cmd_topic(id), bus::observer_qos(bus::kTickTopicDepth)));
+    if (id != 0)
+      r.state.push_back(p.reader<SharedStateMsg, SharedStateMsgPubSubType>(
+          bus::state_topic(id), bus::observer_qos(bus::kTickTopicDepth)));
   }
   for (auto& x : r.obs) x->set_stamped(true);
   for (auto& x : r.cmd) x->set_stamped(true);
@@ -179,10 +191,12 @@ int run_record(const RecordArgs& a) {
       if (x->matched() < 1) return false;
     return true;
   };
-  if (!ses.signal().wait_until(steady_clock::now() + seconds(10), [&] { return matched() || a.stop->load(); }))
+  if (!ses.signal().wait_until(steady_clock::now() + seconds(10),
+                               [&] { return matched() || a.stop->load(); }))
     bus::log_line(who, "not every topic is matched after 10 s; recording what arrives");
   ses.status(bus::kReady);
-  bus::log_line(who, "recording '" + s.name + "' (" + std::to_string(ids.size() - 1) + " hunters) to " + a.out);
+  bus::log_line(who, "recording '" + s.name + "' (" + std::to_string(ids.size() - 1) +
+                         " hunters) to " + a.out);
 
   std::vector<TruthMsg> truth;
   std::vector<ObservationMsg> obs;
@@ -227,8 +241,8 @@ int run_record(const RecordArgs& a) {
     rep.clear();
     rx_rep.clear();
     r.report->drain(rep, rx_rep);
-    if (truth.empty() && obs.empty() && cmd.empty() && st.empty() && dec.empty() && clk.empty() && ctl.empty() &&
-        sts.empty() && rep.empty())
+    if (truth.empty() && obs.empty() && cmd.empty() && st.empty() && dec.empty() && clk.empty() &&
+        ctl.empty() && sts.empty() && rep.empty())
       return;
     db.begin();
     for (std::size_t n = 0; n < truth.size(); ++n) {
@@ -236,12 +250,21 @@ int run_record(const RecordArgs& a) {
       const std::int64_t rx = rx_truth[n];
       for (const auto& v : m.vehicles()) {
         Stmt& q = ins.truth;
-        q.i(m.tick_k()).d(m.t()).i(v.vid()).d(v.pose().x()).d(v.pose().y()).d(v.pose().theta()).i(v.live() ? 1 : 0);
+        q.i(m.tick_k())
+            .d(m.t())
+            .i(v.vid())
+            .d(v.pose().x())
+            .d(v.pose().y())
+            .d(v.pose().theta())
+            .i(v.live() ? 1 : 0);
         if (v.has_cmd())
           q.d(v.v_r()).d(v.v_l()).d(v.u().x()).d(v.u().y());
         else
           q.null().null().null().null();
-        if (v.vid() == 0) q.null(); else q.t(stage_name(m.stage()));
+        if (v.vid() == 0)
+          q.null();
+        else
+          q.t(stage_name(m.stage()));
         q.i(m.sent_wall_ns()).i(rx).exec();
         ++rows;
       }
@@ -256,70 +279,131 @@ int run_record(const RecordArgs& a) {
       const std::int64_t rx = rx_obs[n];
       Stmt& q = ins.obs;
       q.i(m.tick_k()).d(static_cast<double>(m.tick_k()) * dt).i(m.vid());
-      q.d(m.pose().x()).d(m.pose().y()).d(m.pose().theta()).d(m.heading_dir().x()).d(m.heading_dir().y());
+      q.d(m.pose().x())
+          .d(m.pose().y())
+          .d(m.pose().theta())
+          .d(m.heading_dir().x())
+          .d(m.heading_dir().y());
       q.d(m.velocity().x()).d(m.velocity().y());
       q.i(m.target_seen() ? 1 : 0);
       if (m.target_seen())
-        q.d(m.target_position().x()).d(m.target_position().y()).d(m.target_velocity().x()).d(m.target_velocity().y());
+        q.d(m.target_position().x())
+            .d(m.target_position().y())
+            .d(m.target_velocity().x())
+            .d(m.target_velocity().y());
       else
         q.null().null().null().null();
-      q.i(static_cast<std::int64_t>(m.obstacles().size())).i(static_cast<std::int64_t>(m.vehicles().size()));
+      q.i(static_cast<std::int64_t>(m.obstacles().size()))
+          .i(static_cast<std::int64_t>(m.vehicles().size()));
       q.i(m.sent_wall_ns()).i(rx).exec();
       for (const auto& o : m.obstacles())
-        ins.obs_obst.i(m.tick_k()).i(m.vid()).i(o.index()).d(o.center().x()).d(o.center().y()).d(o.radius())
-            .d(o.velocity().x()).d(o.velocity().y()).exec();
+        ins.obs_obst.i(m.tick_k())
+            .i(m.vid())
+            .i(o.index())
+            .d(o.center().x())
+            .d(o.center().y())
+            .d(o.radius())
+            .d(o.velocity().x())
+            .d(o.velocity().y())
+            .exec();
       for (const auto& v : m.vehicles())
-        ins.obs_veh.i(m.tick_k()).i(m.vid()).i(v.vid()).d(v.pose().x()).d(v.pose().y()).d(v.pose().theta())
-            .d(v.radius()).exec();
+        ins.obs_veh.i(m.tick_k())
+            .i(m.vid())
+            .i(v.vid())
+            .d(v.pose().x())
+            .d(v.pose().y())
+            .d(v.pose().theta())
+            .d(v.radius())
+            .exec();
       ++rows;
     }
     for (std::size_t n = 0; n < cmd.size(); ++n) {
       const auto& m = cmd[n];
       const std::int64_t rx = rx_cmd[n];
-      ins.cmd.i(m.tick_k()).d(static_cast<double>(m.tick_k()) * dt).i(m.vid()).d(m.v_r()).d(m.v_l()).d(m.u().x())
-          .d(m.u().y()).i(m.obs_sent_wall_ns()).i(m.sent_wall_ns()).i(rx).exec();
+      ins.cmd.i(m.tick_k())
+          .d(static_cast<double>(m.tick_k()) * dt)
+          .i(m.vid())
+          .d(m.v_r())
+          .d(m.v_l())
+          .d(m.u().x())
+          .d(m.u().y())
+          .i(m.obs_sent_wall_ns())
+          .i(m.sent_wall_ns())
+          .i(rx)
+          .exec();
       ++rows;
     }
     for (std::size_t n = 0; n < st.size(); ++n) {
       const auto& m = st[n];
       const std::int64_t rx = rx_st[n];
       Stmt& q = ins.state;
-      q.i(m.tick_k()).d(static_cast<double>(m.tick_k()) * dt).i(m.vid()).d(m.pose().x()).d(m.pose().y())
-          .d(m.pose().theta()).i(m.has_estimate() ? 1 : 0);
+      q.i(m.tick_k())
+          .d(static_cast<double>(m.tick_k()) * dt)
+          .i(m.vid())
+          .d(m.pose().x())
+          .d(m.pose().y())
+          .d(m.pose().theta())
+          .i(m.has_estimate() ? 1 : 0);
       if (m.has_estimate())
-        q.d(m.est_position().x()).d(m.est_position().y()).d(m.est_velocity().x()).d(m.est_velocity().y())
-            .i(m.est_source_tick()).i(m.est_origin());
+        q.d(m.est_position().x())
+            .d(m.est_position().y())
+            .d(m.est_velocity().x())
+            .d(m.est_velocity().y())
+            .i(m.est_source_tick())
+            .i(m.est_origin());
       else
         q.null().null().null().null().null().null();
       q.i(m.has_xhat() ? 1 : 0);
-      if (m.has_xhat()) q.d(m.xhat().x()).d(m.xhat().y()); else q.null().null();
+      if (m.has_xhat())
+        q.d(m.xhat().x()).d(m.xhat().y());
+      else
+        q.null().null();
       q.i(m.sent_wall_ns()).i(rx).exec();
       ++rows;
     }
     for (std::size_t n = 0; n < dec.size(); ++n) {
       const auto& m = dec[n];
       const std::int64_t rx = rx_dec[n];
-      ins.decision.i(m.tick_k()).d(static_cast<double>(m.tick_k()) * dt).t(stage_name(m.stage()))
-          .d(m.strength_search()).d(m.strength_approach()).d(m.strength_hunt()).i(m.sent_wall_ns()).i(rx).exec();
+      ins.decision.i(m.tick_k())
+          .d(static_cast<double>(m.tick_k()) * dt)
+          .t(stage_name(m.stage()))
+          .d(m.strength_search())
+          .d(m.strength_approach())
+          .d(m.strength_hunt())
+          .i(m.sent_wall_ns())
+          .i(rx)
+          .exec();
       for (std::size_t h = 0; h < m.ids().size(); ++h) {
         Stmt& q = ins.dec_h;
         q.i(m.tick_k()).i(m.ids()[h]);
         const double d = h < m.distance().size() ? m.distance()[h] : INFINITY;
-        if (std::isfinite(d)) q.d(d); else q.null();
+        if (std::isfinite(d))
+          q.d(d);
+        else
+          q.null();
         for (std::size_t j = 0; j < 3; ++j) {
           const std::size_t at = 3 * h + j;
-          if (at < m.mu().size()) q.d(m.mu()[at]); else q.null();
+          if (at < m.mu().size())
+            q.d(m.mu()[at]);
+          else
+            q.null();
         }
         q.exec();
       }
       for (const auto& sl : m.slots()) ins.dec_slot.i(m.tick_k()).i(sl.vid()).d(sl.phi()).exec();
       ++rows;
     }
-    for (std::size_t n = 0; n < clk.size(); ++n) ins.clock.i(clk[n].tick_k()).i(clk[n].sent_wall_ns()).i(rx_clk[n]).exec();
+    for (std::size_t n = 0; n < clk.size(); ++n)
+      ins.clock.i(clk[n].tick_k()).i(clk[n].sent_wall_ns()).i(rx_clk[n]).exec();
     for (std::size_t n = 0; n < ctl.size(); ++n) {
       const auto& m = ctl[n];
       const std::int64_t rx = rx_ctl[n];
-      ins.control.t(m.kind() == bus::kFinish ? "finish" : "abort").i(m.tick_k()).i(m.code()).t(m.reason()).i(rx).exec();
+      ins.control.t(m.kind() == bus::kFinish ? "finish" : "abort")
+          .i(m.tick_k())
+          .i(m.code())
+          .t(m.reason())
+          .i(rx)
+          .exec();
       if (!finished) {
         finished = true;
         finish_at = steady_clock::now();
@@ -327,7 +411,14 @@ int run_record(const RecordArgs& a) {
     }
     for (std::size_t n = 0; n < sts.size(); ++n) {
       const auto& m = sts[n];
-      ins.status.t(m.role()).i(m.vid()).t(state_name(m.state())).i(m.pid()).t(m.host()).t(m.detail()).i(rx_sts[n]).exec();
+      ins.status.t(m.role())
+          .i(m.vid())
+          .t(state_name(m.state()))
+          .i(m.pid())
+          .t(m.host())
+          .t(m.detail())
+          .i(rx_sts[n])
+          .exec();
     }
     for (std::size_t n = 0; n < rep.size(); ++n) {
       const auto& m = rep[n];
@@ -342,8 +433,14 @@ int run_record(const RecordArgs& a) {
         };
         Stmt& q = ins.result;
         q.i(j.value("captured", false) ? 1 : 0).opt(num("capture_time"));
-        if (auto c = num("cycles")) q.i(static_cast<std::int64_t>(*c)); else q.null();
-        q.i(j.value("ticks", 0)).i(j.value("collisions", 0)).opt(num("min_clearance")).opt(num("control_effort"));
+        if (auto c = num("cycles"))
+          q.i(static_cast<std::int64_t>(*c));
+        else
+          q.null();
+        q.i(j.value("ticks", 0))
+            .i(j.value("collisions", 0))
+            .opt(num("min_clearance"))
+            .opt(num("control_effort"));
         q.i(j.value("interrupted", false) ? 1 : 0).t(m.json()).i(rx).exec();
         have_result = true;
       } else {
@@ -363,8 +460,9 @@ int run_record(const RecordArgs& a) {
     ses.signal().wait_until(next, [&] { return a.stop->load(); });
     flush();
     if (tty) {
-      std::fprintf(stderr, "\rrecording: tick %" PRId64 " (t = %.2f s), %lld rows, %lld commits   ", last_tick,
-                   static_cast<double>(std::max<std::int64_t>(last_tick, 0)) * dt, rows, commits);
+      std::fprintf(stderr, "\rrecording: tick %" PRId64 " (t = %.2f s), %lld rows, %lld commits   ",
+                   last_tick, static_cast<double>(std::max<std::int64_t>(last_tick, 0)) * dt, rows,
+                   commits);
       std::fflush(stderr);
     }
     if (a.stop->load()) {
@@ -381,8 +479,9 @@ int run_record(const RecordArgs& a) {
       rows_seen = rows;
       last_new = steady_clock::now();
     }
-    if (finished && ((have_result && have_last_truth && steady_clock::now() - last_new > milliseconds(500)) ||
-                     steady_clock::now() - finish_at > seconds(8)))
+    if (finished &&
+        ((have_result && have_last_truth && steady_clock::now() - last_new > milliseconds(500)) ||
+         steady_clock::now() - finish_at > seconds(8)))
       break;
   }
   flush();
@@ -397,9 +496,11 @@ int run_record(const RecordArgs& a) {
   // recorder with its status and leaves run.db complete on its own.
   db.exec("PRAGMA wal_checkpoint(TRUNCATE)");
   bus::mark_run_over(who, rc);
-  if (!have_result && rc == bus::kExitOk) bus::log_line(who, "the world's result did not arrive; recording incomplete");
-  bus::log_line(who, "recorded " + std::to_string(rows) + " samples up to tick " + std::to_string(last_tick) +
-                         " in " + std::to_string(commits) + " commits: " + a.out);
+  if (!have_result && rc == bus::kExitOk)
+    bus::log_line(who, "the world's result did not arrive; recording incomplete");
+  bus::log_line(who, "recorded " + std::to_string(rows) + " samples up to tick " +
+                         std::to_string(last_tick) + " in " + std::to_string(commits) +
+                         " commits: " + a.out);
   ses.status(bus::kFinished);
   return rc;
 }

@@ -8,13 +8,13 @@
 #include <thread>
 
 #include "corral.h"
-#include "corralPubSubTypes.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
 #include "corral/common/heading.h"
 #include "corral/record/db.h"
 #include "corral/record/record.h"
 #include "corral/scenario/loader.h"
+#include "corralPubSubTypes.h"
 
 namespace corral::record {
 
@@ -35,14 +35,18 @@ struct Cursor {
   double d(int c, double none = 0.0) const { return q.is_null(c) ? none : q.col_d(c); }
 };
 
-std::uint8_t stage_code(const std::string& s) { return s == "hunt" ? 2 : s == "approach" ? 1 : 0; }
+std::uint8_t stage_code(const std::string& s) {
+  return s == "hunt" ? 2 : s == "approach" ? 1 : 0;
+}
 
 }  // namespace
 
 int run_replay(const ReplayArgs& a) {
   const std::string who = "replay";
   if (fs::is_directory(a.db))
-    throw bus::BusError(a.db + ": a folder; replay needs a recording (corral record / corral launch --record)", true);
+    throw bus::BusError(
+        a.db + ": a folder; replay needs a recording (corral record / corral launch --record)",
+        true);
   if (!fs::exists(a.db)) throw bus::BusError(a.db + ": no such file", true);
   std::unique_ptr<Db> dbp;
   try {
@@ -56,7 +60,9 @@ int run_replay(const ReplayArgs& a) {
   ScenarioMsg sm;
   double dt = 0;
   {
-    Stmt q = db.prepare("SELECT run_id, source_name, source_digest, clock, rate, max_missed, dt, yaml FROM scenario LIMIT 1");
+    Stmt q = db.prepare(
+        "SELECT run_id, source_name, source_digest, clock, rate, max_missed, dt, yaml FROM "
+        "scenario LIMIT 1");
     if (!q.row() || q.is_null(7)) throw bus::BusError(a.db + ": no scenario YAML recorded", true);
     sm.run_id("replay-" + q.col_t(0));
     sm.source_name(q.col_t(1));
@@ -92,40 +98,64 @@ int run_replay(const ReplayArgs& a) {
   bo.name = "corral replay";
   bus::Participant p(bo);
   auto scen_w = p.writer<ScenarioMsg, ScenarioMsgPubSubType>(bus::kScenarioTopic, {true, 1});
-  auto truth_w = p.writer<TruthMsg, TruthMsgPubSubType>(bus::kTruthTopic, {true, bus::kTickTopicDepth});
-  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(bus::kDecisionTopic, {true, bus::kTickTopicDepth});
+  auto truth_w =
+      p.writer<TruthMsg, TruthMsgPubSubType>(bus::kTruthTopic, {true, bus::kTickTopicDepth});
+  auto dec_w = p.writer<DecisionMsg, DecisionMsgPubSubType>(bus::kDecisionTopic,
+                                                            {true, bus::kTickTopicDepth});
   auto ctl_w = p.writer<ControlMsg, ControlMsgPubSubType>(bus::kControlTopic, {true, 1});
   auto rep_w = p.writer<ReportMsg, ReportMsgPubSubType>(bus::kReportTopic, {true, 256});
   std::map<int, std::unique_ptr<bus::Writer<ObservationMsg>>> obs_w;
   std::map<int, std::unique_ptr<bus::Writer<WheelCommandMsg>>> cmd_w;
   std::map<int, std::unique_ptr<bus::Writer<SharedStateMsg>>> st_w;
   for (int id : ids) {
-    obs_w[id] = p.writer<ObservationMsg, ObservationMsgPubSubType>(bus::obs_topic(id), {true, bus::kTickTopicDepth});
-    cmd_w[id] = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(bus::cmd_topic(id), {true, bus::kTickTopicDepth});
-    if (id) st_w[id] = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(bus::state_topic(id), {true, bus::kTickTopicDepth});
+    obs_w[id] = p.writer<ObservationMsg, ObservationMsgPubSubType>(bus::obs_topic(id),
+                                                                   {true, bus::kTickTopicDepth});
+    cmd_w[id] = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(bus::cmd_topic(id),
+                                                                     {true, bus::kTickTopicDepth});
+    if (id)
+      st_w[id] = p.writer<SharedStateMsg, SharedStateMsgPubSubType>(bus::state_topic(id),
+                                                                    {true, bus::kTickTopicDepth});
   }
   bus::CloseGuard guard{p};
   scen_w->write(sm);
   // A viewer already running sees the run from its first tick.
-  p.signal().wait_until(steady_clock::now() + seconds(2), [&] { return truth_w->matched() > 0 || a.stop->load(); });
-  bus::log_line(who, "replaying '" + s.name + "' ticks " + std::to_string(first) + "-" + std::to_string(last) +
-                         " on domain " + std::to_string(a.bus.domain) +
-                         (a.rate > 0 ? ", " + std::to_string(a.rate) + "x" : ", as fast as possible"));
+  p.signal().wait_until(steady_clock::now() + seconds(2),
+                        [&] { return truth_w->matched() > 0 || a.stop->load(); });
+  bus::log_line(who,
+                "replaying '" + s.name + "' ticks " + std::to_string(first) + "-" +
+                    std::to_string(last) + " on domain " + std::to_string(a.bus.domain) +
+                    (a.rate > 0 ? ", " + std::to_string(a.rate) + "x" : ", as fast as possible"));
 
-  Cursor truth(db, "SELECT tick, t, vid, x, y, theta, live, v_r, v_l, u_x, u_y, stage, src_wall_ns FROM truth ORDER BY tick, rowid");
+  Cursor truth(db,
+               "SELECT tick, t, vid, x, y, theta, live, v_r, v_l, u_x, u_y, stage, src_wall_ns "
+               "FROM truth ORDER BY tick, rowid");
   // Schema 1 has no heading pair: its runs took libm's cos and sin of theta (NULL below).
   const bool has_heading = db.meta("schema_version").value_or("1") != "1";
-  Cursor obs(db, std::string("SELECT tick, vid, x, y, theta, vx, vy, target_seen, target_x, target_y, target_vx, "
-                             "target_vy, src_wall_ns, ") +
-                     (has_heading ? "heading_c, heading_s" : "NULL, NULL") + " FROM observation ORDER BY tick, vid, rowid");
-  Cursor oo(db, "SELECT tick, vid, obstacle, cx, cy, radius, vx, vy FROM observation_obstacle ORDER BY tick, vid, rowid");
-  Cursor ov(db, "SELECT tick, vid, other, x, y, theta, radius FROM observation_vehicle ORDER BY tick, vid, rowid");
-  Cursor cmd(db, "SELECT tick, vid, v_r, v_l, u_x, u_y, obs_src_wall_ns, src_wall_ns FROM command ORDER BY tick, rowid");
-  Cursor st(db, "SELECT tick, vid, x, y, theta, has_estimate, est_x, est_y, est_vx, est_vy, est_source_tick, est_origin, "
-                "has_xhat, xhat_x, xhat_y, src_wall_ns FROM shared_state ORDER BY tick, rowid");
-  Cursor dec(db, "SELECT tick, stage, strength_search, strength_approach, strength_hunt, src_wall_ns FROM decision "
-                 "ORDER BY tick, rowid");
-  Cursor dh(db, "SELECT tick, vid, distance, mu_s, mu_m, mu_l FROM decision_hunter ORDER BY tick, rowid");
+  Cursor obs(
+      db, std::string(
+              "SELECT tick, vid, x, y, theta, vx, vy, target_seen, target_x, target_y, target_vx, "
+              "target_vy, src_wall_ns, ") +
+              (has_heading ? "heading_c, heading_s" : "NULL, NULL") +
+              " FROM observation ORDER BY tick, vid, rowid");
+  Cursor oo(db,
+            "SELECT tick, vid, obstacle, cx, cy, radius, vx, vy FROM observation_obstacle ORDER BY "
+            "tick, vid, rowid");
+  Cursor ov(db,
+            "SELECT tick, vid, other, x, y, theta, radius FROM observation_vehicle ORDER BY tick, "
+            "vid, rowid");
+  Cursor cmd(db,
+             "SELECT tick, vid, v_r, v_l, u_x, u_y, obs_src_wall_ns, src_wall_ns FROM command "
+             "ORDER BY tick, rowid");
+  Cursor st(db,
+            "SELECT tick, vid, x, y, theta, has_estimate, est_x, est_y, est_vx, est_vy, "
+            "est_source_tick, est_origin, "
+            "has_xhat, xhat_x, xhat_y, src_wall_ns FROM shared_state ORDER BY tick, rowid");
+  Cursor dec(db,
+             "SELECT tick, stage, strength_search, strength_approach, strength_hunt, src_wall_ns "
+             "FROM decision "
+             "ORDER BY tick, rowid");
+  Cursor dh(
+      db, "SELECT tick, vid, distance, mu_s, mu_m, mu_l FROM decision_hunter ORDER BY tick, rowid");
   Cursor ds(db, "SELECT tick, vid, phi FROM decision_slot ORDER BY tick, rowid");
 
   const auto t0 = steady_clock::now();
@@ -136,7 +166,8 @@ int run_replay(const ReplayArgs& a) {
   for (; k <= last && !a.stop->load(); ++k) {
     if (a.rate > 0) {
       const double wall_s = static_cast<double>(k - first) * dt / a.rate;
-      std::this_thread::sleep_until(t0 + duration_cast<steady_clock::duration>(duration<double>(wall_s)));
+      std::this_thread::sleep_until(
+          t0 + duration_cast<steady_clock::duration>(duration<double>(wall_s)));
     }
     for (Cursor* c : {&obs, &oo, &ov, &cmd, &st, &dec, &dh, &ds}) skip_before(*c, k);
     while (obs.at(k)) {
@@ -276,9 +307,11 @@ int run_replay(const ReplayArgs& a) {
     }
     if (a.progress) {
       const int width = 30;
-      const int fill = last > first ? static_cast<int>((k - first) * width / (last - first)) : width;
-      std::fprintf(stderr, "\r[%.*s%*s] t = %.2f / %.2f s", fill, "==============================", width - fill, "",
-                   static_cast<double>(k) * dt, static_cast<double>(last) * dt);
+      const int fill =
+          last > first ? static_cast<int>((k - first) * width / (last - first)) : width;
+      std::fprintf(stderr, "\r[%.*s%*s] t = %.2f / %.2f s", fill,
+                   "==============================", width - fill, "", static_cast<double>(k) * dt,
+                   static_cast<double>(last) * dt);
       std::fflush(stderr);
     }
   }
@@ -304,7 +337,8 @@ int run_replay(const ReplayArgs& a) {
   // history): wait, bounded, until every reader has acknowledged every writer's samples.
   {
     const eprosima::fastrtps::Duration_t limit(5, 0);
-    std::vector<bus::dds::DataWriter*> ws = {truth_w->raw(), dec_w->raw(), ctl_w->raw(), rep_w->raw()};
+    std::vector<bus::dds::DataWriter*> ws = {truth_w->raw(), dec_w->raw(), ctl_w->raw(),
+                                             rep_w->raw()};
     for (auto& [id, w] : obs_w) ws.push_back(w->raw());
     for (auto& [id, w] : cmd_w) ws.push_back(w->raw());
     for (auto& [id, w] : st_w) ws.push_back(w->raw());

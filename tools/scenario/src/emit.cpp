@@ -29,7 +29,9 @@ std::string num(double v) {
   return s;
 }
 
-std::string vec(const Vec2& v) { return "[" + num(v.x()) + ", " + num(v.y()) + "]"; }
+std::string vec(const Vec2& v) {
+  return "[" + num(v.x()) + ", " + num(v.y()) + "]";
+}
 
 std::string pose(const Pose& p) {
   return "[" + num(p.x) + ", " + num(p.y) + ", " + num(p.theta) + "]";
@@ -108,10 +110,14 @@ std::string edge_params_yaml(const EdgeParamsSpec& p) {
   return s;
 }
 
-std::string b(bool v) { return v ? "true" : "false"; }
+std::string b(bool v) {
+  return v ? "true" : "false";
+}
 
 /// The rule table is written as `rules: default` when it is the built-in one.
-bool default_rules(const DecisionSpec& d) { return d.rules_text == decision::default_rules_text(); }
+bool default_rules(const DecisionSpec& d) {
+  return d.rules_text == decision::default_rules_text();
+}
 
 }  // namespace
 
@@ -262,7 +268,9 @@ nlohmann::json jnum(double v) {
   return v;
 }
 
-nlohmann::json jvec(const Vec2& v) { return nlohmann::json::array({jnum(v.x()), jnum(v.y())}); }
+nlohmann::json jvec(const Vec2& v) {
+  return nlohmann::json::array({jnum(v.x()), jnum(v.y())});
+}
 
 nlohmann::json jpose(const Pose& p) {
   return nlohmann::json::array({jnum(p.x), jnum(p.y), jnum(p.theta)});

@@ -127,7 +127,9 @@ std::string id_list(const std::vector<int>& ids) {
 }
 
 /// A plain (unquoted, untagged) scalar: only those can be numbers or booleans.
-bool is_plain(const YAML::Node& n) { return n.IsScalar() && n.Tag() == "?"; }
+bool is_plain(const YAML::Node& n) {
+  return n.IsScalar() && n.Tag() == "?";
+}
 
 /// What a node is, for "must be X, got Y".
 std::string describe(const YAML::Node& n) {
@@ -230,11 +232,21 @@ struct Range {
   }
 };
 
-Range closed(double lo, double hi) { return {lo, hi, false, false}; }
-Range open_closed(double lo, double hi) { return {lo, hi, true, false}; }
-Range closed_open(double lo, double hi) { return {lo, hi, false, true}; }
-Range open_open(double lo, double hi) { return {lo, hi, true, true}; }
-Range at_least(double lo) { return {lo, kInf, false, false}; }
+Range closed(double lo, double hi) {
+  return {lo, hi, false, false};
+}
+Range open_closed(double lo, double hi) {
+  return {lo, hi, true, false};
+}
+Range closed_open(double lo, double hi) {
+  return {lo, hi, false, true};
+}
+Range open_open(double lo, double hi) {
+  return {lo, hi, true, true};
+}
+Range at_least(double lo) {
+  return {lo, kInf, false, false};
+}
 
 // ---------------------------------------------------------------------------------------
 // Documents

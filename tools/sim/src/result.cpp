@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "corral/sim/result.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace corral::sim {
 
@@ -17,7 +18,8 @@ json outcome_json(const Scenario& s, const world::Outcome& o) {
   j["scenario"] = s.name;
   j["strategy"] = to_string(s.strategy);
   j["captured"] = o.captured;
-  j["capture_time"] = o.capture_tick ? json(static_cast<double>(*o.capture_tick) * s.dt_s) : json(nullptr);
+  j["capture_time"] =
+      o.capture_tick ? json(static_cast<double>(*o.capture_tick) * s.dt_s) : json(nullptr);
   j["cycles"] = o.capture_tick ? json(*o.capture_tick) : json(nullptr);
   j["ticks"] = o.ticks();
   j["collisions"] = o.collisions;
@@ -26,7 +28,8 @@ json outcome_json(const Scenario& s, const world::Outcome& o) {
   for (const auto& [id, m] : o.path_length_m) pl[std::to_string(id)] = m;
   j["path_length"] = pl;
   j["control_effort"] = o.control_effort;
-  j["stage_time"] = {{"search", o.stage_time_s[0]}, {"approach", o.stage_time_s[1]}, {"hunt", o.stage_time_s[2]}};
+  j["stage_time"] = {
+      {"search", o.stage_time_s[0]}, {"approach", o.stage_time_s[1]}, {"hunt", o.stage_time_s[2]}};
   j["consensus_disagreement"] = o.consensus_disagreement;
   j["lost"] = o.lost;
   j["interrupted"] = o.interrupted;
@@ -58,17 +61,20 @@ json batch_summary(const std::vector<world::Outcome>& trials, double dt_s) {
   j["trials"] = trials.size();
   j["successes"] = successes;
   j["collisions"] = collisions;
-  j["mean_capture_time"] = successes ? json(sum_time / static_cast<double>(successes)) : json(nullptr);
+  j["mean_capture_time"] =
+      successes ? json(sum_time / static_cast<double>(successes)) : json(nullptr);
   j["mean_cycles"] = successes ? json(sum_cycles / static_cast<double>(successes)) : json(nullptr);
   const auto [lo, hi] = wilson_interval(successes, static_cast<long>(trials.size()));
-  j["success_rate"] = trials.empty() ? 0.0 : static_cast<double>(successes) / static_cast<double>(trials.size());
+  j["success_rate"] =
+      trials.empty() ? 0.0 : static_cast<double>(successes) / static_cast<double>(trials.size());
   j["success_rate_wilson95"] = {lo, hi};
   return j;
 }
 
 std::string batch_table(const Scenario& s, const std::vector<world::Outcome>& trials) {
   const json j = batch_summary(trials, s.dt_s);
-  const auto [lo, hi] = wilson_interval(j["successes"].get<long>(), static_cast<long>(trials.size()));
+  const auto [lo, hi] =
+      wilson_interval(j["successes"].get<long>(), static_cast<long>(trials.size()));
   std::ostringstream os;
   char line[512];
   std::snprintf(line, sizeof line, "%-28s | %-22s | %-14s | %-14s | %s\n", "Hunting strategy",
@@ -77,15 +83,15 @@ std::string batch_table(const Scenario& s, const std::vector<world::Outcome>& tr
   os << std::string(28, '-') << "-+-" << std::string(22, '-') << "-+-" << std::string(14, '-')
      << "-+-" << std::string(14, '-') << "-+-" << std::string(10, '-') << "\n";
   char succ[64];
-  std::snprintf(succ, sizeof succ, "%ld/%zu [%.1f-%.1f %%]", j["successes"].get<long>(), trials.size(),
-                100 * lo, 100 * hi);
+  std::snprintf(succ, sizeof succ, "%ld/%zu [%.1f-%.1f %%]", j["successes"].get<long>(),
+                trials.size(), 100 * lo, 100 * hi);
   char cyc[32] = "-", tim[32] = "-";
   if (!j["mean_cycles"].is_null()) {
     std::snprintf(cyc, sizeof cyc, "%.2f", j["mean_cycles"].get<double>());
     std::snprintf(tim, sizeof tim, "%.2f", j["mean_capture_time"].get<double>());
   }
-  std::snprintf(line, sizeof line, "%-28s | %-22s | %-14s | %-14s | %ld\n", to_string(s.strategy), succ,
-                cyc, tim, j["collisions"].get<long>());
+  std::snprintf(line, sizeof line, "%-28s | %-22s | %-14s | %-14s | %ld\n", to_string(s.strategy),
+                succ, cyc, tim, j["collisions"].get<long>());
   os << line;
   os << "(success = captured with no collision; the interval is the 95 % Wilson interval)\n";
   return os.str();
@@ -104,23 +110,29 @@ void write_atomic(const std::filesystem::path& path, const std::string& text) {
   std::filesystem::rename(tmp, path);
 }
 
-std::string dump_line(const json& j) { return j.dump(); }
+std::string dump_line(const json& j) {
+  return j.dump();
+}
 
 }  // namespace corral::sim
 
 namespace corral::sim {
 
-void print_summary(std::FILE* f, const Scenario& s, const world::Outcome& o, const std::string& dir) {
+void print_summary(std::FILE* f, const Scenario& s, const world::Outcome& o,
+                   const std::string& dir) {
   std::fprintf(f, "%s (%s, seed %llu): %s", s.name.c_str(), to_string(s.strategy),
                static_cast<unsigned long long>(s.seed),
-               o.interrupted ? "INTERRUPTED" : o.captured ? "CAPTURED" : "NOT CAPTURED");
+               o.interrupted ? "INTERRUPTED"
+               : o.captured  ? "CAPTURED"
+                             : "NOT CAPTURED");
   if (o.captured)
     std::fprintf(f, " at t = %.2f s (%lld cycles)", static_cast<double>(*o.capture_tick) * s.dt_s,
                  static_cast<long long>(*o.capture_tick));
   std::fprintf(f, ", %lld collision%s, %lld ticks", static_cast<long long>(o.collisions),
                o.collisions == 1 ? "" : "s", static_cast<long long>(o.ticks()));
   if (o.min_clearance_m) std::fprintf(f, ", min clearance %.3f m", *o.min_clearance_m);
-  std::fprintf(f, "\n  stage time: search %.2f s, approach %.2f s, hunt %.2f s; control effort %.3f\n",
+  std::fprintf(f,
+               "\n  stage time: search %.2f s, approach %.2f s, hunt %.2f s; control effort %.3f\n",
                o.stage_time_s[0], o.stage_time_s[1], o.stage_time_s[2], o.control_effort);
   if (!o.lost.empty()) {
     std::fprintf(f, "  lost hunters:");

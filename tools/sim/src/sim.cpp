@@ -50,7 +50,9 @@ void TickHasher::add(std::int64_t v) {
   }
 }
 
-const char* decision_csv_header() { return "tick,t,stage,strength_search,strength_approach,strength_hunt"; }
+const char* decision_csv_header() {
+  return "tick,t,stage,strength_search,strength_approach,strength_hunt";
+}
 
 SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -73,7 +75,8 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
   // contract_net: each hunter's contract packets in flight, posted with its shared state
   // of the same tick (same edge, same due tick); the receiver orders them itself.
   const bool contract = s.strategy == StrategyKind::contract_net;
-  std::vector<std::vector<std::pair<std::int64_t, agents::ContractPacket>>> cinbox(contract ? nv : 0);
+  std::vector<std::vector<std::pair<std::int64_t, agents::ContractPacket>>> cinbox(contract ? nv
+                                                                                            : 0);
   for (std::size_t i = 1; i < nv; ++i) hunters[i].emplace(s, vs[i].id);
 
   std::vector<Observation> obs(nv);
@@ -106,7 +109,9 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
           if (hunters[j]) hunters[j]->forget(e->hunter);
           if (contract) {
             auto& q = cinbox[j];
-            q.erase(std::remove_if(q.begin(), q.end(), [&](const auto& x) { return x.second.from == e->hunter; }), q.end());
+            q.erase(std::remove_if(q.begin(), q.end(),
+                                   [&](const auto& x) { return x.second.from == e->hunter; }),
+                    q.end());
           }
         }
         dec.forget(e->hunter);
@@ -146,9 +151,11 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
         auto& q = cinbox[i];
         auto keep = q.begin();
         for (auto& x : q) {
-          if (x.first <= k) h.receive_contract(x.second);
+          if (x.first <= k)
+            h.receive_contract(x.second);
           else {
-            if (&*keep != &x) *keep = std::move(x);  // never a self-move (it would empty the packet)
+            if (&*keep != &x)
+              *keep = std::move(x);  // never a self-move (it would empty the packet)
             ++keep;
           }
         }

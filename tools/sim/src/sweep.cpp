@@ -36,7 +36,8 @@ SweepParam parse_sweep_param(const std::string& arg) {
   if (rhs.find(':') != std::string::npos) {
     std::vector<std::string> parts;
     std::size_t b = 0;
-    for (std::size_t e; (e = rhs.find(':', b)) != std::string::npos; b = e + 1) parts.push_back(rhs.substr(b, e - b));
+    for (std::size_t e; (e = rhs.find(':', b)) != std::string::npos; b = e + 1)
+      parts.push_back(rhs.substr(b, e - b));
     parts.push_back(rhs.substr(b));
     double start = 0, stop = 0, step = 0;
     if (parts.size() != 3 || !parse_double(parts[0], start) || !parse_double(parts[1], stop) ||
@@ -56,12 +57,14 @@ SweepParam parse_sweep_param(const std::string& arg) {
     }
   } else {
     std::size_t b = 0;
-    for (std::size_t e; (e = rhs.find(',', b)) != std::string::npos; b = e + 1) p.values.push_back(rhs.substr(b, e - b));
+    for (std::size_t e; (e = rhs.find(',', b)) != std::string::npos; b = e + 1)
+      p.values.push_back(rhs.substr(b, e - b));
     p.values.push_back(rhs.substr(b));
     for (const auto& v : p.values)
       if (v.empty()) throw std::invalid_argument("--param " + arg + ": an empty value");
     double d;
-    p.numeric = std::all_of(p.values.begin(), p.values.end(), [&](const std::string& v) { return parse_double(v, d); });
+    p.numeric = std::all_of(p.values.begin(), p.values.end(),
+                            [&](const std::string& v) { return parse_double(v, d); });
   }
   return p;
 }
@@ -93,10 +96,12 @@ PointStats point_stats(const std::vector<json>& outcomes) {
     if (cap) ++st.captured;
     if (cap && col == 0) {
       ++st.successes;
-      if (o.contains("capture_time") && o["capture_time"].is_number()) times.push_back(o["capture_time"].get<double>());
+      if (o.contains("capture_time") && o["capture_time"].is_number())
+        times.push_back(o["capture_time"].get<double>());
     }
   }
-  st.success_rate = st.trials ? static_cast<double>(st.successes) / static_cast<double>(st.trials) : 0.0;
+  st.success_rate =
+      st.trials ? static_cast<double>(st.successes) / static_cast<double>(st.trials) : 0.0;
   std::tie(st.wilson_lo, st.wilson_hi) = wilson_interval(st.successes, st.trials);
   if (!times.empty()) {
     double sum = 0;
@@ -105,7 +110,8 @@ PointStats point_stats(const std::vector<json>& outcomes) {
     double ss = 0;
     for (double t : times) ss += (t - mean) * (t - mean);
     st.mean_capture_time_s = mean;
-    st.sd_capture_time_s = times.size() > 1 ? std::sqrt(ss / static_cast<double>(times.size() - 1)) : 0.0;
+    st.sd_capture_time_s =
+        times.size() > 1 ? std::sqrt(ss / static_cast<double>(times.size() - 1)) : 0.0;
     st.min_capture_time_s = *std::min_element(times.begin(), times.end());
     st.max_capture_time_s = *std::max_element(times.begin(), times.end());
   }
@@ -125,10 +131,12 @@ DelayPrediction delay_prediction(const Scenario& s) {
   const Eigen::MatrixXd sym = 0.5 * (a + a.transpose());
   Eigen::MatrixXd m = -sym;
   for (int i = 0; i < n; ++i) m(i, i) = sym.row(i).sum() + 1.0;  // L + B, B = I
-  p.lambda_max = n ? Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m).eigenvalues().maxCoeff() : 0.0;
+  p.lambda_max =
+      n ? Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(m).eigenvalues().maxCoeff() : 0.0;
   const double k = s.controller.kappa * s.controller.w_p / s.controller.w_c;
   p.critical_delay_s = p.lambda_max > 0 ? M_PI / (2.0 * k * p.lambda_max) : INFINITY;
-  p.target_speed_mps = s.target.behavior == TargetBehavior::static_target ? 0.0 : s.target.speed_mps;
+  p.target_speed_mps =
+      s.target.behavior == TargetBehavior::static_target ? 0.0 : s.target.speed_mps;
   p.lag_m = p.target_speed_mps * p.realised_delay_s;
   p.tolerance_m = s.capture.tolerance_m;
   return p;

@@ -19,8 +19,8 @@ Vec2 attraction(const Vec2& xi, const Vec2& goal, double phi, double d_goal_m, b
 /// Eq 4, variable safety distance. `v_rel` is the hunter's velocity relative to the
 /// obstacle, `to_obstacle` the unit vector from hunter to obstacle. With `variable`
 /// false (classic APF) the fixed R_o + R_u + delta.
-double safety_distance(double R_o, double R_u, double delta, double k_v, double k_eta,
-                       double v_max, const Vec2& v_rel, const Vec2& to_obstacle, bool variable);
+double safety_distance(double R_o, double R_u, double delta, double k_v, double k_eta, double v_max,
+                       const Vec2& v_rel, const Vec2& to_obstacle, bool variable);
 
 /// f(d) of section 4.4: the magnitude of the gradient of Eq 5's potential,
 /// (mu / c) e^{-d/c} / (1 - e^{-(d - d_min)/c})^2, in a form that cannot overflow.

@@ -65,8 +65,9 @@ class ContractNet {
   /// writes the packet this hunter sends at k into `out`. `sighting` is the target's
   /// position when its own observation of tick k sees it; `position` its own.
   /// Returns its slot angle, when it holds one.
-  std::optional<double> step(std::int64_t k, const Vec2& position, const std::optional<Vec2>& sighting,
-                             const Topology& topo, ContractPacket& out);
+  std::optional<double> step(std::int64_t k, const Vec2& position,
+                             const std::optional<Vec2>& sighting, const Topology& topo,
+                             ContractPacket& out);
 
  private:
   using Key = std::pair<std::int64_t, int>;  // (auction_tick, announcer); larger is newer
@@ -82,13 +83,13 @@ class ContractNet {
   std::int64_t period_ticks_;
   std::int64_t window_ticks_;
   std::vector<ContractPacket> pending_;
-  std::optional<ContractItem> best_;             // the newest auction known (an announce)
-  bool bid_sent_ = false;                        // on best_
-  bool awarded_ = false;                         // best_ is this hunter's and was awarded
+  std::optional<ContractItem> best_;                       // the newest auction known (an announce)
+  bool bid_sent_ = false;                                  // on best_
+  bool awarded_ = false;                                   // best_ is this hunter's and was awarded
   std::vector<std::pair<int, std::vector<double>>> bids_;  // this hunter's auction: bidder, costs
-  std::optional<Key> award_key_;                 // the award this hunter follows
+  std::optional<Key> award_key_;                           // the award this hunter follows
   std::optional<double> slot_rad_;
-  std::vector<int> last_members_;                // live, uncut hunters at the last step
+  std::vector<int> last_members_;                           // live, uncut hunters at the last step
   std::set<std::tuple<int, std::int64_t, int, int>> seen_;  // (kind, auction, announcer, bidder)
 };
 

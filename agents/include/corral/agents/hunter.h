@@ -86,7 +86,8 @@ class Hunter {
   /// Index into neighbours_ of a neighbour's newest sample, or -1. Looked up once per
   /// delivery and once per consensus term: a table instead of a search.
   int neighbour_index(int id) const {
-    if (id >= 0 && id < static_cast<int>(neighbour_index_.size())) return neighbour_index_[static_cast<std::size_t>(id)];
+    if (id >= 0 && id < static_cast<int>(neighbour_index_.size()))
+      return neighbour_index_[static_cast<std::size_t>(id)];
     return id >= 0 ? -1 : search_neighbour(id);
   }
   int search_neighbour(int id) const;

@@ -10,14 +10,6 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
-#include <functional>
-#include <map>
-#include <memory>
-#include <mutex>
-#include <stdexcept>
-#include <string>
-#include <vector>
-
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -29,6 +21,13 @@
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "corral/bus/security.h"
 
@@ -49,8 +48,8 @@ struct BusOptions {
   std::string profile;           ///< Fast DDS XML profiles file; its default participant profile
   std::string discovery_server;  ///< HOST:PORT, a Fast DDS discovery server (client mode)
   std::string name;              ///< participant name, e.g. "corral vehicle 3"
-  std::string security;          ///< --security DIR: a key store of `corral security init` ("" : off)
-  std::string security_identity; ///< the identity in it: world, decision, target, vehicle-N
+  std::string security;  ///< --security DIR: a key store of `corral security init` ("" : off)
+  std::string security_identity;  ///< the identity in it: world, decision, target, vehicle-N
   /// Readers this participant may have at most (Participant::reserve_liveliness_readers).
   int reserve_readers = 16;
   /// The participant's own lease (s) and announcement period (s): the lease that tells
@@ -85,7 +84,8 @@ struct TopicQos {
 
 /// Steady clock in ns (for detection times within one process).
 inline std::int64_t steady_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -118,7 +118,8 @@ class Signal {
   /// a writer matched), instead of once per sample: a fan-in of n samples costs one
   /// wake-up, not n. A reader that received something else is looked at again.
   template <class Missing>
-  bool wait_all(std::chrono::steady_clock::time_point deadline, Missing missing, std::uint64_t any = 0) {
+  bool wait_all(std::chrono::steady_clock::time_point deadline, Missing missing,
+                std::uint64_t any = 0) {
     struct Restore {
       Signal& s;
       ~Restore() {
@@ -140,7 +141,8 @@ class Signal {
       all_mode_ = true;
       // In slices of 100 ms, so that a flag set by a signal handler is seen by missing().
       while ((seen_ & need_) != need_ && (seen_ & any_) == 0) {
-        const auto slice = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
+        const auto slice =
+            std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
         cv_.wait_until(l, slice);
         if (std::chrono::steady_clock::now() >= deadline) {
           all_mode_ = false;
@@ -177,7 +179,8 @@ class Signal {
       std::unique_lock<std::mutex> l(mu_);
       if (gen_ != g) continue;
       // In slices of 100 ms, so that a flag set by a signal handler is seen by pred().
-      const auto slice = std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
+      const auto slice =
+          std::min(deadline, std::chrono::steady_clock::now() + std::chrono::milliseconds(100));
       cv_.wait_until(l, slice);
       if (std::chrono::steady_clock::now() >= deadline) {
         l.unlock();
@@ -232,8 +235,7 @@ template <class T>
 class Writer : public dds::DataWriterListener {
  public:
   void write(T& sample) {
-    if (writer_->write(&sample) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
-      ++failed_;
+    if (writer_->write(&sample) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) ++failed_;
   }
   int matched() const { return matched_.load(); }
   long failed() const { return failed_.load(); }
@@ -241,7 +243,8 @@ class Writer : public dds::DataWriterListener {
     matched_.store(s.current_count);
     if (signal_) signal_->notify();
   }
-  void on_offered_deadline_missed(dds::DataWriter*, const dds::OfferedDeadlineMissedStatus& s) override {
+  void on_offered_deadline_missed(dds::DataWriter*,
+                                  const dds::OfferedDeadlineMissedStatus& s) override {
     deadline_missed_.store(s.total_count);
   }
   /// Deadlines this writer missed (it wrote nothing for a deadline period).
@@ -265,7 +268,8 @@ class Reader : public dds::DataReaderListener {
     T sample;
     dds::SampleInfo info;
     bool any = false;
-    while (r->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    while (r->take_next_sample(&sample, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       if (monitor_) monitor_->count_sample(info.publication_handle);
       std::lock_guard<std::mutex> l(mu_);
@@ -295,7 +299,8 @@ class Reader : public dds::DataReaderListener {
     if (s.alive_count_change > 0) ++liveliness_gained_;
     if (signal_) signal_->notify();
   }
-  void on_requested_deadline_missed(dds::DataReader*, const dds::RequestedDeadlineMissedStatus& s) override {
+  void on_requested_deadline_missed(dds::DataReader*,
+                                    const dds::RequestedDeadlineMissedStatus& s) override {
     deadline_at_ns_.store(steady_ns());
     deadline_missed_.store(s.total_count);
     if (signal_) signal_->notify();
@@ -356,7 +361,8 @@ class Reader : public dds::DataReaderListener {
   friend class Participant;
   static std::int64_t rx_wall_ns() {
     return std::chrono::duration_cast<std::chrono::nanoseconds>(
-               std::chrono::system_clock::now().time_since_epoch()).count();
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
   }
   mutable std::mutex mu_;
   std::deque<T> q_;
@@ -425,9 +431,9 @@ class Participant {
     register_type<P>();
     auto w = std::make_unique<Writer<T>>();
     w->signal_ = &signal_;
-    w->writer_ = publisher_->create_datawriter(
-        get_topic<P>(topic), writer_qos(q), w.get(),
-        dds::StatusMask::publication_matched() << dds::StatusMask::offered_deadline_missed());
+    w->writer_ = publisher_->create_datawriter(get_topic<P>(topic), writer_qos(q), w.get(),
+                                               dds::StatusMask::publication_matched()
+                                                   << dds::StatusMask::offered_deadline_missed());
     if (!w->writer_) throw BusError("cannot create a writer on " + topic);
     return w;
   }
@@ -446,15 +452,15 @@ class Participant {
     dds::TopicDescription* desc = get_topic<P>(topic);
     if (!filter.empty()) {
       const std::string name = topic + "|filtered|" + std::to_string(++filtered_count_);
-      desc = participant_->create_contentfilteredtopic(name, static_cast<dds::Topic*>(desc), filter, params,
-                                                       "CORRAL_TICK");
+      desc = participant_->create_contentfilteredtopic(name, static_cast<dds::Topic*>(desc), filter,
+                                                       params, "CORRAL_TICK");
       if (!desc) throw BusError("cannot create a content filter on " + topic + ": " + filter);
     }
     dds::DataReader* dr = subscriber_->create_datareader(
         desc, reader_qos(q), r.get(),
-        dds::StatusMask::data_available() << dds::StatusMask::subscription_matched()
-                                          << dds::StatusMask::liveliness_changed()
-                                          << dds::StatusMask::requested_deadline_missed());
+        dds::StatusMask::data_available()
+            << dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed()
+            << dds::StatusMask::requested_deadline_missed());
     if (!dr) throw BusError("cannot create a reader on " + topic);
     readers_.push_back(dr);
     return r;

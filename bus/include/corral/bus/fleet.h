@@ -27,7 +27,8 @@ EventSpec fleet_event(const msg::FleetMsg& m);
 /// Moves the FleetMsgs that `r` has received into `out` (cleared first), dropping and
 /// counting in `drops` those SampleRules::fleet refuses (unknown hunter, unknown kind, a
 /// tick that goes back).
-void take_fleet(Reader<msg::FleetMsg>& r, const SampleRules& rules, DropCounts& drops, std::vector<msg::FleetMsg>& out);
+void take_fleet(Reader<msg::FleetMsg>& r, const SampleRules& rules, DropCounts& drops,
+                std::vector<msg::FleetMsg>& out);
 
 /// The deadline (s) of the periodic topics (observations, commands, states, decisions),
 /// the same on every writer and reader: 5 wall-clock ticks, at least 0.25 s; 0 (none) in
@@ -44,7 +45,9 @@ TopicQos tick_topic_qos(const RunSettings& rs, int depth);
 
 /// The QoS of an observer's reader (recorder, viewer) of a per-tick topic: no deadline,
 /// no liveliness asked for, so that it matches the writers of either clock mode.
-inline TopicQos observer_qos(int depth) { return {true, depth, 0.0, false}; }
+inline TopicQos observer_qos(int depth) {
+  return {true, depth, 0.0, false};
+}
 
 /// True when process `pid` no longer runs (gone or a zombie). On another host than this
 /// one it cannot be told: false.
@@ -81,8 +84,7 @@ class SilenceLog {
   template <class R>
   void watch(int sender, const R& reader, const std::string& who, const std::string& name) {
     double ms = 0;
-    if (update(sender, reader.gone(), reader.gone_at_ns(), &ms))
-      log_silent(who, name, ms);
+    if (update(sender, reader.gone(), reader.gone_at_ns(), &ms)) log_silent(who, name, ms);
   }
   bool empty() const { return at_wall_ms_.empty(); }
   /// {"ID": [wall ms, ...], ...} as JSON text.

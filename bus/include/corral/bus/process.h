@@ -18,28 +18,35 @@
 namespace corral::bus {
 
 /// Exit status (scenario-format.md).
-enum ProcessExit : int { kExitOk = 0, kExitNotCaptured = 1, kExitBadInput = 2, kExitFault = 3, kExitSignal = 130 };
+enum ProcessExit : int {
+  kExitOk = 0,
+  kExitNotCaptured = 1,
+  kExitBadInput = 2,
+  kExitFault = 3,
+  kExitSignal = 130
+};
 
 struct ProcessArgs {
   BusOptions bus;
-  std::string scenario;               ///< --scenario FILE ("" : the world's / the default)
-  std::vector<std::string> sets;      ///< world: --set overrides
-  std::optional<ClockMode> clock;     ///< world: --clock
-  double rate = 1.0;                  ///< world: --rate
-  int max_missed = 5;                 ///< world: realtime ticks before wheels are zeroed
-  std::string out;                    ///< world: output folder
-  bool json = false;                  ///< world: print result.json last
-  bool trace_hash = false;            ///< world: per-tick state hash
-  bool wait_recorder = false;         ///< world: tick 0 waits for a `corral record` too
-  int id = 0;                         ///< vehicle: hunter id
+  std::string scenario;            ///< --scenario FILE ("" : the world's / the default)
+  std::vector<std::string> sets;   ///< world: --set overrides
+  std::optional<ClockMode> clock;  ///< world: --clock
+  double rate = 1.0;               ///< world: --rate
+  int max_missed = 5;              ///< world: realtime ticks before wheels are zeroed
+  std::string out;                 ///< world: output folder
+  bool json = false;               ///< world: print result.json last
+  bool trace_hash = false;         ///< world: per-tick state hash
+  bool wait_recorder = false;      ///< world: tick 0 waits for a `corral record` too
+  int id = 0;                      ///< vehicle: hunter id
   std::chrono::seconds startup_timeout{60};
   std::chrono::seconds stall_timeout{30};  ///< lockstep: no progress for this long is a fault
   std::string command_line;
   const std::atomic<bool>* stop = nullptr;
   // Faults (docs/FAULTS.md).
-  int supervisor_fd = -1;             ///< world: pipe to `corral launch` (kill / start requests)
-  std::vector<std::pair<int, std::int64_t>> cut_obs;  ///< world, test hook: stop observing ID from TICK
-  std::int64_t rejoin_tick = -1;      ///< vehicle: a restart at a revive event; ignores older ticks
+  int supervisor_fd = -1;  ///< world: pipe to `corral launch` (kill / start requests)
+  std::vector<std::pair<int, std::int64_t>>
+      cut_obs;                    ///< world, test hook: stop observing ID from TICK
+  std::int64_t rejoin_tick = -1;  ///< vehicle: a restart at a revive event; ignores older ticks
 };
 
 int run_world(const ProcessArgs& a);

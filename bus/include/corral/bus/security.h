@@ -23,14 +23,13 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <map>
 #include <mutex>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
-#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
 namespace corral::bus {
 
@@ -104,14 +103,21 @@ class Monitor : public eprosima::fastdds::dds::DomainParticipantListener {
   void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
 #if HAVE_SECURITY
-  void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant*,
-                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
+  void onParticipantAuthentication(
+      eprosima::fastdds::dds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
 #endif
-  int authorized() const { return authorized_.load(); }
-  int unauthorized() const { return unauthorized_.load(); }
+  int authorized() const {
+    return authorized_.load();
+  }
+  int unauthorized() const {
+    return unauthorized_.load();
+  }
   /// Participant prefix -> name (as discovered; names are self-declared).
   std::map<std::string, std::string> names() const;
-  void set_log(bool log) { log_ = log; }
+  void set_log(bool log) {
+    log_ = log;
+  }
 
  private:
   std::string who_;

@@ -8,15 +8,15 @@
 #include <atomic>
 #include <chrono>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "corral.h"
-#include "corralPubSubTypes.h"
 #include "corral/bus/bus.h"
 #include "corral/common/scenario.h"
-#include <nlohmann/json.hpp>
+#include "corralPubSubTypes.h"
 
 namespace corral::bus {
 

@@ -18,12 +18,14 @@ inline constexpr const char* kTickFilterExpression = "tick_k >= %0";
 
 class TickFilterFactory final : public eprosima::fastdds::dds::IContentFilterFactory {
  public:
-  ReturnCode_t create_content_filter(const char* filter_class_name, const char* type_name,
-                                     const eprosima::fastdds::dds::TopicDataType* data_type,
-                                     const char* filter_expression, const ParameterSeq& filter_parameters,
-                                     eprosima::fastdds::dds::IContentFilter*& filter_instance) override;
-  ReturnCode_t delete_content_filter(const char* filter_class_name,
-                                     eprosima::fastdds::dds::IContentFilter* filter_instance) override;
+  ReturnCode_t create_content_filter(
+      const char* filter_class_name, const char* type_name,
+      const eprosima::fastdds::dds::TopicDataType* data_type, const char* filter_expression,
+      const ParameterSeq& filter_parameters,
+      eprosima::fastdds::dds::IContentFilter*& filter_instance) override;
+  ReturnCode_t delete_content_filter(
+      const char* filter_class_name,
+      eprosima::fastdds::dds::IContentFilter* filter_instance) override;
 };
 
 /// The first tick_k of a serialized corral message, or false when it is too short.

@@ -22,13 +22,13 @@ namespace corral::bus {
 /// Why a sample was dropped.
 enum class Drop : int {
   ok = 0,
-  non_finite,     ///< a NaN or an infinity where a number must be finite
-  unknown_id,     ///< an id that is not in the scenario
-  wrong_sender,   ///< the sender field is not the hunter of the topic's key
-  bad_tick,       ///< a tick outside [0, ticks(duration) + 1]
-  old_tick,       ///< not newer than the last sample accepted from that sender
-  out_of_range,   ///< a number beyond what any run of this scenario can produce
-  malformed,      ///< inconsistent lengths, duplicate ids, an unknown stage
+  non_finite,    ///< a NaN or an infinity where a number must be finite
+  unknown_id,    ///< an id that is not in the scenario
+  wrong_sender,  ///< the sender field is not the hunter of the topic's key
+  bad_tick,      ///< a tick outside [0, ticks(duration) + 1]
+  old_tick,      ///< not newer than the last sample accepted from that sender
+  out_of_range,  ///< a number beyond what any run of this scenario can produce
+  malformed,     ///< inconsistent lengths, duplicate ids, an unknown stage
 };
 inline constexpr int kDropKinds = 8;
 const char* to_string(Drop d);
@@ -68,7 +68,7 @@ class SampleRules {
   std::vector<int> hunters_;  // sorted
   std::int64_t max_tick_ = 0;
   double max_coord_ = 0;
-  double max_speed_ = 0;      // any speed a sample may carry (m/s), generous
+  double max_speed_ = 0;  // any speed a sample may carry (m/s), generous
   double max_radius_ = 0;
   int obstacles_ = 0;
 };

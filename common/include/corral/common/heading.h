@@ -18,6 +18,8 @@ struct CosSin {
 };
 
 /// {std::cos(a), std::sin(a)} (one sincos call: both from the same argument).
-inline CosSin cos_sin(double a) { return CosSin{std::cos(a), std::sin(a)}; }
+inline CosSin cos_sin(double a) {
+  return CosSin{std::cos(a), std::sin(a)};
+}
 
 }  // namespace corral

@@ -55,7 +55,8 @@ double first_holding(Holds holds, double guess) {
       hi = b;
     }
   }
-  if (hi == kInfBits && !holds(from_bits(kInfBits))) return std::numeric_limits<double>::quiet_NaN();
+  if (hi == kInfBits && !holds(from_bits(kInfBits)))
+    return std::numeric_limits<double>::quiet_NaN();
   while (lo < hi) {
     const std::uint64_t mid = lo + (hi - lo) / 2;
     if (holds(from_bits(mid)))
@@ -77,7 +78,7 @@ inline double sq_at_most_uncached(double m) {
   if (std::isnan(m)) return m;  // sqrt(q) > NaN is never true, nor is q > NaN
   const double first_above = first_holding([m](double q) { return std::sqrt(q) > m; }, m * m);
   if (std::isnan(first_above)) return std::numeric_limits<double>::infinity();  // never above
-  if (first_above == 0.0) return -std::numeric_limits<double>::infinity();     // always above
+  if (first_above == 0.0) return -std::numeric_limits<double>::infinity();      // always above
   return from_bits(to_bits(first_above) - 1);
 }
 

@@ -40,14 +40,15 @@ struct Sighting {
 struct Observation {
   std::int64_t tick = 0;
   int id = 0;
-  Pose pose;                      ///< own pose (with noise when set)
+  Pose pose;  ///< own pose (with noise when set)
   /// cos and sin of pose.theta: the pair the world carries (docs/MODEL-CHOICES.md, heading
   /// direction), or libm's of the heading as sensed when heading noise is set. The
   /// control point and the wheel conversion use this pair, never cos(pose.theta) again. NaN
   /// until set, so an observation built without it cannot steer anything.
-  CosSin heading{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
-  Vec2 velocity_mps{0, 0};        ///< own velocity over the last tick, zero at tick 0
-  std::optional<Sighting> target; ///< when within sensing range (and line of sight)
+  CosSin heading{std::numeric_limits<double>::quiet_NaN(),
+                 std::numeric_limits<double>::quiet_NaN()};
+  Vec2 velocity_mps{0, 0};         ///< own velocity over the last tick, zero at tick 0
+  std::optional<Sighting> target;  ///< when within sensing range (and line of sight)
   std::vector<SensedObstacle> obstacles;
   std::vector<SensedVehicle> vehicles;
 

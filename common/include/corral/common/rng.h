@@ -40,10 +40,14 @@ struct Key {
 };
 
 /// 64 random bits of a key.
-inline std::uint64_t bits(Key k) { return mix(k.h); }
+inline std::uint64_t bits(Key k) {
+  return mix(k.h);
+}
 
 /// Uniform in [0, 1) with 53 bits.
-inline double uniform(Key k) { return static_cast<double>(bits(k) >> 11) * 0x1.0p-53; }
+inline double uniform(Key k) {
+  return static_cast<double>(bits(k) >> 11) * 0x1.0p-53;
+}
 
 /// Standard normal by Box-Muller from two uniforms of the key (components 0 and 1).
 double normal(Key k);

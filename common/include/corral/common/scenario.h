@@ -35,17 +35,17 @@ struct HunterSpec {
 };
 
 struct TargetSpec {
-  Pose pose;                                              ///< start pose; the target has id 0
+  Pose pose;  ///< start pose; the target has id 0
   TargetBehavior behavior = TargetBehavior::static_target;
-  double speed_mps = 0.0;                                 ///< [0, max_wheel_speed]
-  std::vector<Vec2> waypoints;                            ///< m, for behavior waypoints
+  double speed_mps = 0.0;       ///< [0, max_wheel_speed]
+  std::vector<Vec2> waypoints;  ///< m, for behavior waypoints
 };
 
 struct ObstacleSpec {
-  Vec2 center{0.0, 0.0};        ///< m, at t = 0
-  double radius_m = 0.5;        ///< (0, 10]
+  Vec2 center{0.0, 0.0};            ///< m, at t = 0
+  double radius_m = 0.5;            ///< (0, 10]
   double detection_radius_m = 2.5;  ///< >= radius
-  Vec2 velocity_mps{0.0, 0.0};  ///< a moving obstacle: centre(k) = center + k dt velocity
+  Vec2 velocity_mps{0.0, 0.0};      ///< a moving obstacle: centre(k) = center + k dt velocity
 };
 
 /// Parameters of one directed edge; unset fields mean "unchanged" in events and
@@ -73,9 +73,9 @@ struct TopologySpec {
 };
 
 struct CaptureSpec {
-  double radius_m = 0.8;     ///< R_c, (0, 50]
-  double tolerance_m = 0.15; ///< (0, radius)
-  double hold_s = 0.5;       ///< [0, 60]
+  double radius_m = 0.8;      ///< R_c, (0, 50]
+  double tolerance_m = 0.15;  ///< (0, radius)
+  double hold_s = 0.5;        ///< [0, 60]
 };
 
 struct RandomizeSpec {
@@ -98,8 +98,8 @@ const char* to_string(EventKind k);
 struct EventSpec {
   double at_s = 0.0;
   EventKind kind = EventKind::kill;
-  int hunter = 0;         ///< kill / revive / cut / restore
-  EdgeSpec edge;          ///< edge: from, to and params; all_edges: params only
+  int hunter = 0;  ///< kill / revive / cut / restore
+  EdgeSpec edge;   ///< edge: from, to and params; all_edges: params only
 };
 
 struct VehicleSpec {
@@ -114,9 +114,9 @@ struct VehicleSpec {
 struct ControllerSpec {
   double w_p = 0.8;
   double w_c = 4.0;
-  double kappa = 4.0;        ///< 1/s
-  double phi = 0.5;          ///< 1/s
-  double d_goal_m = 1.4;     ///< d_G*
+  double kappa = 4.0;     ///< 1/s
+  double phi = 0.5;       ///< 1/s
+  double d_goal_m = 1.4;  ///< d_G*
   double mu = 0.5;
   double c_m = 0.5;
   double delta_m = 0.1;
@@ -138,9 +138,9 @@ struct DecisionSpec {
   FuzzySet S{0, 0, 2, 3};
   FuzzySet M{2, 3, 8, 10};
   FuzzySet L{8, 10, kInf, kInf};
-  double hunt_hold = 0.2;        ///< hysteresis threshold, [0, 1]
-  std::string rules = "default"; ///< as written in the file: "default" or a path
-  std::string rules_text;        ///< resolved text of the rule table (always filled)
+  double hunt_hold = 0.2;         ///< hysteresis threshold, [0, 1]
+  std::string rules = "default";  ///< as written in the file: "default" or a path
+  std::string rules_text;         ///< resolved text of the rule table (always filled)
 };
 
 struct ArenaSpec {

@@ -54,7 +54,9 @@ inline Vec2 clip_norm(const Vec2& v, double max_norm) {
 }
 
 /// 2-D cross product a x b.
-inline double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+inline double cross2(const Vec2& a, const Vec2& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 }  // namespace corral
 

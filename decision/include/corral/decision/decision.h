@@ -23,10 +23,10 @@ struct DecisionOutput {
   Stage stage = Stage::search;
   std::array<double, kStageCount> strength{0, 0, 0};
   std::array<int, kStageCount> strongest_rule{-1, -1, -1};
-  std::vector<int> ids;               ///< live hunters, id order
-  std::vector<double> distance_m;     ///< L_im per hunter (inf: no estimate)
-  std::vector<Memberships> mu;        ///< memberships per hunter
-  std::vector<Slot> slots;            ///< in hunt: one per live hunter, by id
+  std::vector<int> ids;            ///< live hunters, id order
+  std::vector<double> distance_m;  ///< L_im per hunter (inf: no estimate)
+  std::vector<Memberships> mu;     ///< memberships per hunter
+  std::vector<Slot> slots;         ///< in hunt: one per live hunter, by id
   std::optional<TargetEstimate> team_estimate;
 
   /// The slot angle of a hunter, if it has one.
@@ -65,8 +65,8 @@ class Decision {
   Scenario s_;
   RuleTable table_;
   std::int64_t d_dec_;
-  std::vector<int> ids_;                             // all hunter ids, id order
-  std::vector<int> index_of_;                        // id -> slot in ids_, -1 when none
+  std::vector<int> ids_;       // all hunter ids, id order
+  std::vector<int> index_of_;  // id -> slot in ids_, -1 when none
   /// What the decision reads of a shared state (section 3: the reported position and
   /// target estimate), held without std::optional so that queueing and taking it are
   /// plain copies (they run for every hunter and tick).
@@ -94,8 +94,8 @@ class Decision {
     std::vector<Reported> buf_;  // size 0 or a power of two
     std::size_t head_ = 0, size_ = 0;
   };
-  std::vector<Pending> pending_;                     // by hunter slot
-  std::vector<Reported> current_;                    // newest usable (valid: one is)
+  std::vector<Pending> pending_;   // by hunter slot
+  std::vector<Reported> current_;  // newest usable (valid: one is)
   SlotPlanner planner_;
   DecisionOutput out_;
   std::vector<SlotHunter> hunters_scratch_;

@@ -56,15 +56,19 @@ struct Term {
 struct Rule {
   std::vector<Term> terms;  ///< conjunction ("and")
   Stage output = Stage::search;
-  int line = 0;             ///< where it was written (for explanations)
+  int line = 0;  ///< where it was written (for explanations)
 };
 
 /// Equality of meaning as written: kinds, labels, hunter ids (for Kind::hunter only) and
 /// outputs. `Rule::line` is where a rule was written, not what it says, so it is ignored.
 bool operator==(const Term& a, const Term& b);
 bool operator==(const Rule& a, const Rule& b);
-inline bool operator!=(const Term& a, const Term& b) { return !(a == b); }
-inline bool operator!=(const Rule& a, const Rule& b) { return !(a == b); }
+inline bool operator!=(const Term& a, const Term& b) {
+  return !(a == b);
+}
+inline bool operator!=(const Rule& a, const Rule& b) {
+  return !(a == b);
+}
 
 /// Strengths of the three outputs and, for each, the index of the rule that gave it
 /// (-1 when no rule has that output).

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "corral/common/types.h"
 #include "corral/common/scenario.h"
+#include "corral/common/types.h"
 
 namespace corral::decision {
 
@@ -20,7 +20,9 @@ struct Slot {
 
 /// [cos phi, sin phi] of a slot angle: the one place it is computed, so that every
 /// process that receives phi gets the same bits.
-inline Vec2 slot_direction(double phi_rad) { return Vec2(std::cos(phi_rad), std::sin(phi_rad)); }
+inline Vec2 slot_direction(double phi_rad) {
+  return Vec2(std::cos(phi_rad), std::sin(phi_rad));
+}
 
 /// One hunter's place in the assignment: its id and its reported position.
 struct SlotHunter {
@@ -83,16 +85,16 @@ class SlotPlanner {
   std::vector<int> members_;  // the same ids, sorted
   double best_fit_ = 0.0;
   double offset_ = 0.0;
-  std::vector<Slot> slots_;  // for offset_, by id
+  std::vector<Slot> slots_;   // for offset_, by id
   bool slots_valid_ = false;  // slots_ were made for offset_ and the current order_
 
   // The offset search tries the same candidates tick after tick (best_fit_ and order_ only
   // change on assign), so their slot directions are computed once per assignment.
-  std::vector<Vec2> cand_dir_;       // per candidate, n directions
-  std::vector<char> cand_ready_;     // per candidate: cand_dir_ filled
-  std::vector<double> keep_m_;       // per obstacle: R_o + R_u + delta + k_eta
-  std::vector<double> keep_sq_;      // per obstacle: sq_at_least(keep_m_), length_bound.h
-  std::vector<Vec2> centre_;         // per obstacle, at centre_tick_
+  std::vector<Vec2> cand_dir_;    // per candidate, n directions
+  std::vector<char> cand_ready_;  // per candidate: cand_dir_ filled
+  std::vector<double> keep_m_;    // per obstacle: R_o + R_u + delta + k_eta
+  std::vector<double> keep_sq_;   // per obstacle: sq_at_least(keep_m_), length_bound.h
+  std::vector<Vec2> centre_;      // per obstacle, at centre_tick_
   std::int64_t centre_tick_ = -1;
 };
 

@@ -20,7 +20,6 @@ double sinc(double a);
 Pose integrate_arc(const Pose& p, CosSin& h, double v_r_mps, double v_l_mps, double wheel_base_m,
                    double dt_s);
 /// The same step from libm's cos and sin of p.theta.
-Pose integrate_arc(const Pose& p, double v_r_mps, double v_l_mps, double wheel_base_m,
-                   double dt_s);
+Pose integrate_arc(const Pose& p, double v_r_mps, double v_l_mps, double wheel_base_m, double dt_s);
 
 }  // namespace corral::world

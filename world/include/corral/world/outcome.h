@@ -35,8 +35,8 @@ double consensus_disagreement(const World& w, const Topology& topo,
 
 struct CollisionEvent {
   std::int64_t tick = 0;
-  int hunter = 0;     ///< the hunter involved
-  int other = 0;      ///< another vehicle id (0: the target) or, with obstacle, its index
+  int hunter = 0;  ///< the hunter involved
+  int other = 0;   ///< another vehicle id (0: the target) or, with obstacle, its index
   bool obstacle = false;
 };
 
@@ -48,7 +48,7 @@ struct Outcome {
   std::vector<CollisionEvent> collision_events;
   std::optional<double> min_clearance_m;
   std::map<int, double> path_length_m;
-  double control_effort = 0.0;        ///< sum |u|^2 dt over hunters and ticks
+  double control_effort = 0.0;                  ///< sum |u|^2 dt over hunters and ticks
   std::array<double, 3> stage_time_s{0, 0, 0};  ///< search, approach, hunt
   double consensus_disagreement = 0.0;          ///< Eq 13 integrand summed dt
   std::vector<int> lost;                        ///< killed or cut off at the end
@@ -94,13 +94,13 @@ class OutcomeTracker {
   std::array<std::int64_t, 3> stage_ticks_{0, 0, 0};
   std::vector<char> contact_;  // pair contact at the previous tick
   std::vector<Vec2> scratch_;
-  std::vector<Vec2> centres_;   // obstacle centres at the evaluated tick
+  std::vector<Vec2> centres_;  // obstacle centres at the evaluated tick
   // Squared-length forms of the distance tests (length_bound.h): the same answers
   // without a square root.
-  double capture_lo_sq_ = 0.0;  // d < R_c - tolerance  <=>  squared < this
-  double capture_hi_sq_ = 0.0;  // d > R_c + tolerance  <=>  squared > this
+  double capture_lo_sq_ = 0.0;      // d < R_c - tolerance  <=>  squared < this
+  double capture_hi_sq_ = 0.0;      // d > R_c + tolerance  <=>  squared > this
   std::vector<double> contact_sq_;  // per vehicle pair: d < r_i + r_j  <=>  squared < this
-  std::vector<double> path_m_;  // by vehicle index
+  std::vector<double> path_m_;      // by vehicle index
 };
 
 }  // namespace corral::world

@@ -77,7 +77,7 @@ class World {
   std::vector<Vec2> centres_;  // obstacle_center(i, tick_), once per tick for every observer
   // Squared-length forms of the observation's range tests (length_bound.h): the same
   // answers without a square root.
-  double range_sq_ = 0.0;         // |q - p| > sensing_range  <=>  squared > range_sq_
+  double range_sq_ = 0.0;          // |q - p| > sensing_range  <=>  squared > range_sq_
   std::vector<double> detect_sq_;  // per obstacle, likewise for detection_radius
 };
 

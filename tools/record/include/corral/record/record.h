@@ -14,11 +14,11 @@ namespace corral::record {
 
 struct RecordArgs {
   bus::BusOptions bus;
-  std::string out;                              ///< the database file (must not exist)
-  std::chrono::seconds startup_timeout{60};     ///< for the world's scenario
-  std::chrono::milliseconds commit_period{100}; ///< one transaction per period
-  bool progress = false;                        ///< a status line on stderr (a terminal)
-  int nice = 0;                                 ///< raise the recorder's nice value by this
+  std::string out;                               ///< the database file (must not exist)
+  std::chrono::seconds startup_timeout{60};      ///< for the world's scenario
+  std::chrono::milliseconds commit_period{100};  ///< one transaction per period
+  bool progress = false;                         ///< a status line on stderr (a terminal)
+  int nice = 0;                                  ///< raise the recorder's nice value by this
   const std::atomic<bool>* stop = nullptr;
 };
 
@@ -31,7 +31,7 @@ int run_record(const RecordArgs& a);
 struct ReplayArgs {
   bus::BusOptions bus;
   std::string db;
-  double rate = 1.0;     ///< times the recorded sim time; <= 0: as fast as possible
+  double rate = 1.0;  ///< times the recorded sim time; <= 0: as fast as possible
   bool progress = false;
   const std::atomic<bool>* stop = nullptr;
 };

@@ -20,7 +20,9 @@ namespace corral::sim {
 nlohmann::json outcome_json(const Scenario& s, const world::Outcome& o);
 
 /// True when a run succeeded: captured with no collision event.
-inline bool succeeded(const world::Outcome& o) { return o.captured && o.collisions == 0; }
+inline bool succeeded(const world::Outcome& o) {
+  return o.captured && o.collisions == 0;
+}
 
 /// 95 % Wilson score interval of a proportion.
 std::pair<double, double> wilson_interval(long successes, long n, double z = 1.959963984540054);
@@ -36,7 +38,8 @@ std::string batch_table(const Scenario& s, const std::vector<world::Outcome>& tr
 void write_atomic(const std::filesystem::path& path, const std::string& text);
 
 /// The short human summary of one run (corral sim and corral world print the same).
-void print_summary(std::FILE* f, const Scenario& s, const world::Outcome& o, const std::string& dir);
+void print_summary(std::FILE* f, const Scenario& s, const world::Outcome& o,
+                   const std::string& dir);
 
 /// A JSON line in the form of the contract (round-trip numbers, one line).
 std::string dump_line(const nlohmann::json& j);

@@ -18,12 +18,12 @@
 namespace corral::sim {
 
 struct SimOptions {
-  std::ostream* csv = nullptr;                 ///< trajectory CSV, when wanted
+  std::ostream* csv = nullptr;  ///< trajectory CSV, when wanted
   /// decision.csv, when wanted: a row per decision output, header decision_csv_header()
   /// (the decision's stage and fuzzy strengths, as a recording's decision table has them).
   std::ostream* decision_csv = nullptr;
   std::function<void(std::int64_t, std::uint64_t)> on_tick_hash;  ///< --trace-hash
-  const std::atomic<bool>* stop = nullptr;     ///< set by a signal: stop, interrupted
+  const std::atomic<bool>* stop = nullptr;  ///< set by a signal: stop, interrupted
 };
 
 struct SimStats {

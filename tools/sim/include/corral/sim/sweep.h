@@ -33,12 +33,13 @@ std::vector<std::vector<std::string>> sweep_grid(const std::vector<SweepParam>& 
 /// Statistics of one grid point over its trials' outcome objects.
 struct PointStats {
   long trials = 0;
-  long successes = 0;           ///< captured, no collision event
+  long successes = 0;  ///< captured, no collision event
   long captured = 0;
   double success_rate = 0;
   double wilson_lo = 0, wilson_hi = 1;  ///< 95 % Wilson interval
-  std::optional<double> mean_capture_time_s, sd_capture_time_s, min_capture_time_s, max_capture_time_s;  ///< successes
-  long collisions = 0;          ///< collision events, all trials
+  std::optional<double> mean_capture_time_s, sd_capture_time_s, min_capture_time_s,
+      max_capture_time_s;  ///< successes
+  long collisions = 0;     ///< collision events, all trials
   long trials_with_collision = 0;
 };
 PointStats point_stats(const std::vector<nlohmann::json>& outcomes);
