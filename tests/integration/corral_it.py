@@ -34,6 +34,28 @@ def run(cmd, timeout):
     return p.returncode, p.stdout
 
 
+_claims = []
+
+
+def claim_domain(preferred):
+    """A DDS domain id for this test alone: the first from `preferred` on whose lock file
+    (/tmp/corral-domain-D.lock, bus::domain_lock_path) this process gets an exclusive
+    lock, held until it exits. `corral launch` never auto-picks a domain so held and no
+    other test takes it, so nothing else on the host can meet this test's processes."""
+    import fcntl
+    for n in range(231):
+        d = 1 + (preferred - 1 + n) % 231
+        fd = os.open("/tmp/corral-domain-%d.lock" % d, os.O_CREAT | os.O_RDWR, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            continue
+        _claims.append(fd)
+        return d
+    fail("no free DDS domain id")
+
+
 def leftovers(domain):
     """corral processes of this test's domain still alive."""
     out = subprocess.run(["pgrep", "-af", "corral .*--domain %d( |$)" % domain], stdout=subprocess.PIPE, text=True).stdout
@@ -559,7 +581,8 @@ def test_wheels_stop(corral, domain):
 
 
 def main():
-    corral, test, domain = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    corral, test = sys.argv[1], sys.argv[2]
+    domain = claim_domain(int(sys.argv[3]))
     args = sys.argv[4:]
     shm0 = shm_entries()
     try:

@@ -15,7 +15,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from corral_it import fail, outcome, run  # noqa: E402
+from corral_it import claim_domain, fail, outcome, run  # noqa: E402
 
 
 def effective_tick(text):
@@ -217,7 +217,7 @@ def test_sweep_distributed(corral, domain, src):
 
 
 def main():
-    corral, test, domain, src = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+    corral, test, domain, src = sys.argv[1], sys.argv[2], claim_domain(int(sys.argv[3])), sys.argv[4]
     {"inject_lockstep": test_inject_lockstep, "inject_realtime": test_inject_realtime, "inject_bad": test_inject_bad,
      "sweep": test_sweep, "sweep_distributed": test_sweep_distributed}[test](corral, domain, src)
 

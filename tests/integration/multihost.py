@@ -27,6 +27,9 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from corral_it import claim_domain  # noqa: E402
+
 SKIP = 77
 OUTCOME_SKIP = {"run"}
 
@@ -175,7 +178,7 @@ def wait_for(pred, timeout, step=0.1):
 
 
 def main():
-    corral, mode, domain, src = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+    corral, mode, domain, src = sys.argv[1], sys.argv[2], claim_domain(int(sys.argv[3])), sys.argv[4]
     if os.geteuid() != 0:
         print("SKIP: needs root (network namespaces, veth, a bridge); run as root to test several hosts")
         sys.exit(SKIP)

@@ -19,7 +19,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from corral_it import fail, leftovers, outcome, run, shm_entries  # noqa: E402
+from corral_it import claim_domain, fail, leftovers, outcome, run, shm_entries  # noqa: E402
 
 # The query of docs/RECORDING.md, verbatim: each hunter's final distance to the target.
 FINAL_DISTANCE_SQL = """
@@ -344,7 +344,7 @@ def main():
     if len(sys.argv) < 4:
         print(__doc__)
         return 2
-    corral, test, domain = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    corral, test, domain = sys.argv[1], sys.argv[2], claim_domain(int(sys.argv[3]))
     fn = globals().get("test_" + test)
     if fn is None:
         print("unknown test %s" % test)

@@ -453,7 +453,7 @@ def test_bench(corral, domain, repeats=1):
 
 
 def main():
-    corral, test, domain = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    corral, test, domain = sys.argv[1], sys.argv[2], corral_it.claim_domain(int(sys.argv[3]))
     args = sys.argv[4:]
     shm0 = corral_it.shm_entries()
     try:
