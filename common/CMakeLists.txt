@@ -1,5 +1,7 @@
 # Pure core: standard library + Eigen only (style.md).
 add_library(corral_common_core
+  src/events.cpp
+  src/wheels.cpp
   src/rng.cpp
   src/scenario.cpp
   src/topology.cpp)

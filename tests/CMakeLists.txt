@@ -20,6 +20,8 @@ corral_unit_test(outcome_test corral_world_core)
 corral_unit_test(world_test corral_world_core)
 corral_unit_test(hunter_test corral_agents_core)
 corral_unit_test(contract_test corral_agents_core)
+corral_unit_test(receiver_test corral_agents_core)
+corral_unit_test(link_test corral_decision_core)
 corral_unit_test(syscall_shim_test corral_syscall_shim)
 
 # Multi-process integration tests: each on its own DDS domain (so ctest -j is safe),

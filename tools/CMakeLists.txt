@@ -14,10 +14,11 @@ add_library(corral_sim
   sim/src/sim.cpp
   sim/src/result.cpp
   sim/src/batch.cpp
-  sim/src/sweep.cpp)
+  sim/src/sweep.cpp
+  sim/src/run_report.cpp)
 target_include_directories(corral_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/sim/include>)
-target_link_libraries(corral_sim PUBLIC corral_world_core corral_agents_core
+target_link_libraries(corral_sim PUBLIC corral_eval_core corral_world_core corral_agents_core
   corral_decision_core corral_scenario nlohmann_json::nlohmann_json Threads::Threads)
 
 # gettid and SO_SNDTIMEO answered without the kernel (cli/syscall_shim.cpp): an object
@@ -45,13 +46,8 @@ target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}"
   CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS corral RUNTIME DESTINATION bin)
 
-# The process shells (thin: DDS entities and the loop over the core calls).
-add_library(corral_processes
-  ${PROJECT_SOURCE_DIR}/world/process/world_process.cpp
-  ${PROJECT_SOURCE_DIR}/decision/process/decision_process.cpp
-  ${PROJECT_SOURCE_DIR}/agents/process/vehicle_process.cpp)
-target_link_libraries(corral_processes PUBLIC corral_bus corral_sim corral_scenario)
-target_link_libraries(corral PRIVATE corral_processes)
+# The process shells, each built by its component (world/, agents/, decision/).
+target_link_libraries(corral PRIVATE corral_world_node corral_vehicle_node corral_decision_node)
 
 # corral sweep writes its plot script into the output folder and runs it there.
 corral_embed(corral ${PROJECT_SOURCE_DIR}/tools/plot/sweep_plot.py sweep_plot_script corral::scenario)

@@ -80,6 +80,16 @@ int Hunter::search_neighbour(int id) const {
                                                    : -1;
 }
 
+Steering Steering::of(const decision::DecisionOutput& d, int id) {
+  Steering steer;
+  steer.stage = static_cast<int>(d.stage);
+  if (const decision::Slot* slot = d.find_slot(id)) {
+    steer.slot_rad = slot->phi_rad;
+    steer.slot_dir = slot->dir;
+  }
+  return steer;
+}
+
 void Hunter::receive(const SharedState& st) {
   if (const int n = neighbour_index(st.id); n >= 0) {
     SharedState& newest = neighbours_[static_cast<std::size_t>(n)];

@@ -145,4 +145,15 @@ decision::DecisionOutput from_msg(const msg::DecisionMsg& m) {
   return d;
 }
 
+agents::Steering to_steering(const msg::DecisionMsg& m, int id) {
+  agents::Steering steer;
+  steer.stage = m.stage() <= 2 ? m.stage() : 0;
+  for (const auto& sl : m.slots())
+    if (sl.vid() == id) {
+      steer.slot_rad = sl.phi();
+      steer.slot_dir = decision::slot_direction(sl.phi());
+    }
+  return steer;
+}
+
 }  // namespace corral::bus

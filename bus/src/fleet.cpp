@@ -15,13 +15,6 @@
 
 namespace corral::bus {
 
-EventSpec fleet_event(const msg::FleetMsg& m) {
-  EventSpec e;
-  e.kind = m.kind() == kFleetRejoined ? EventKind::revive : EventKind::kill;
-  e.hunter = m.vid();
-  return e;
-}
-
 double topic_deadline_s(const RunSettings& rs) {
   if (rs.clock == ClockMode::lockstep) return 0.0;
   const double period = rs.scenario.dt_s / (rs.rate > 0 ? rs.rate : 1.0);
@@ -74,21 +67,6 @@ bool SilenceLog::update(int sender, long gone, std::int64_t gone_at_steady_ns, d
 void SilenceLog::log_silent(const std::string& who, const std::string& name, double noticed_ms) {
   log_line(who, name + " went silent (liveliness lost or lease expired, noticed " +
                     std::to_string(static_cast<int>(noticed_ms)) + " ms ago)");
-}
-
-void take_fleet(Reader<msg::FleetMsg>& r, const SampleRules& rules, DropCounts& drops,
-                std::vector<msg::FleetMsg>& out) {
-  out.clear();
-  r.drain(out);
-  out.erase(std::remove_if(out.begin(), out.end(),
-                           [&](const msg::FleetMsg& m) {
-                             const Drop why = rules.fleet(
-                                 m.vid(), m.kind() == kFleetLost || m.kind() == kFleetRejoined,
-                                 m.tick_k());
-                             if (why != Drop::ok) drops.add(kFleetTopic, why);
-                             return why != Drop::ok;
-                           }),
-            out.end());
 }
 
 std::string SilenceLog::json() const {

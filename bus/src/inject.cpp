@@ -69,7 +69,7 @@ std::string describe(const EventSpec& e) {
   char buf[64];
   if (e.kind == EventKind::edge)
     out += " " + std::to_string(e.edge.from) + "->" + std::to_string(e.edge.to);
-  if (e.kind == EventKind::cut || e.kind == EventKind::restore)
+  if (e.kind != EventKind::edge && e.kind != EventKind::all_edges)
     out += " " + std::to_string(e.hunter);
   const auto& p = e.edge.params;
   if (p.delay_s) std::snprintf(buf, sizeof buf, " delay=%g s", *p.delay_s), out += buf;
@@ -78,30 +78,24 @@ std::string describe(const EventSpec& e) {
   return out;
 }
 
-void RuntimeEvents::add(const msg::ControlMsg& m, std::int64_t applied, bool lockstep) {
-  if (seen_.count(m.seq())) return;
+bool add_event_in_force(EventTimeline& events, const msg::ControlMsg& m, std::int64_t applied,
+                        bool lockstep) {
+  const int kind = m.event_kind();  // an event kind this build does not know: dropped
+  if (kind < static_cast<int>(EventKind::kill) || kind > static_cast<int>(EventKind::miss) ||
+      m.seq() <= 0 || m.tick_k() < 0)
+    return false;
   std::int64_t k = m.tick_k();
   if (!lockstep && k <= applied) k = applied + 1;
-  seen_[m.seq()] = k;
-  // Sequence order within a tick: the world numbers events in the order it applies them.
-  auto& v = by_tick_[k];
-  std::size_t pos = 0;
-  for (const auto& [seq, tick] : seen_)
-    if (tick == k && seq < m.seq()) ++pos;
-  v.insert(v.begin() + static_cast<std::ptrdiff_t>(std::min(pos, v.size())), event_from_msg(m));
+  return events.add(m.seq(), k, event_from_msg(m));
 }
 
-const std::vector<EventSpec>& RuntimeEvents::at(std::int64_t k) const {
-  static const std::vector<EventSpec> none;
-  auto it = by_tick_.find(k);
-  return it == by_tick_.end() ? none : it->second;
-}
-
-std::int64_t RuntimeEvents::count_up_to(std::int64_t k) const {
-  std::int64_t n = 0;
-  for (const auto& [seq, tick] : seen_)
-    if (tick <= k) ++n;
-  return n;
+msg::ControlMsg event_in_force(const EventSpec& e, std::int64_t tick, std::int64_t seq) {
+  msg::ControlMsg m;
+  m.kind(kEventInForce);
+  m.tick_k(tick);
+  m.seq(seq);
+  event_to_msg(e, m);
+  return m;
 }
 
 }  // namespace corral::bus

@@ -9,8 +9,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "corral/common/events.h"
 #include "corral/common/topology.h"
-#include "corral/world/events.h"
 
 namespace corral::bus {
 
@@ -24,7 +24,7 @@ std::map<int, std::int64_t> potential(const Scenario& s, int id, bool incoming) 
   }
   for (const auto& ev : s.events) {
     if (ev.kind != EventKind::edge) continue;
-    const std::int64_t k = world::EventSchedule::tick_of(ev, s.dt_s);
+    const std::int64_t k = EventSchedule::tick_of(ev, s.dt_s);
     const int other = incoming ? ev.edge.from : ev.edge.to;
     if ((incoming ? ev.edge.to : ev.edge.from) != id) continue;
     auto it = out.find(other);

@@ -53,14 +53,16 @@ ReturnCode_t TickFilterFactory::create_content_filter(
     return ReturnCode_t::RETCODE_BAD_PARAMETER;
   }
   // Parameters may change (set_expression_parameters): a new instance replaces the old.
-  delete filter_instance;
+  // Every instance this factory hands out is a TickFilter (IContentFilter has no virtual
+  // destructor: deleting through it would be undefined).
+  delete static_cast<TickFilter*>(filter_instance);
   filter_instance = new TickFilter(from);
   return ReturnCode_t::RETCODE_OK;
 }
 
 ReturnCode_t TickFilterFactory::delete_content_filter(const char*,
                                                       eprosima::fastdds::dds::IContentFilter* f) {
-  delete f;
+  delete static_cast<TickFilter*>(f);
   return ReturnCode_t::RETCODE_OK;
 }
 

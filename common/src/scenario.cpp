@@ -43,6 +43,7 @@ const char* to_string(EventKind k) {
     case EventKind::all_edges: return "all_edges";
     case EventKind::cut: return "cut";
     case EventKind::restore: return "restore";
+    case EventKind::miss: return "miss";
   }
   return "?";
 }

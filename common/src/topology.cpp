@@ -158,6 +158,7 @@ void Topology::apply(const EventSpec& e, std::int64_t tick) {
     case EventKind::restore: restore(e.hunter); break;
     case EventKind::kill: kill(e.hunter, tick); break;
     case EventKind::revive: revive(e.hunter, tick); break;
+    case EventKind::miss: break;  // the hunter stays in the graph for this tick
   }
 }
 

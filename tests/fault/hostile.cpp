@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   auto cmd2 = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(2));
   auto cmd4 = p.writer<WheelCommandMsg, WheelCommandMsgPubSubType>(cmd_topic(4));
   auto dec = p.writer<DecisionMsg, DecisionMsgPubSubType>(kDecisionTopic, {true, 256});
-  auto fleet = p.writer<FleetMsg, FleetMsgPubSubType>(kFleetTopic);
+  auto ctl = p.writer<ControlMsg, ControlMsgPubSubType>(kControlTopic, {true, 256});
   CloseGuard guard{p};
   std::printf("hostile: publishing on domain %d\n", o.domain);
   std::fflush(stdout);
@@ -95,11 +95,16 @@ int main(int argc, char** argv) {
     sl.phi(0.5);
     dm.slots({sl});
     dec->write(dm);
-    FleetMsg fm;  // "hunter 77 is lost"
-    fm.vid(77);
-    fm.kind(1);
-    fm.tick_k(tick);
-    fleet->write(fm);
+    ControlMsg em;  // run-time events: "hunter 77 is killed", and a kind nobody knows
+    em.kind(3);
+    em.tick_k(tick);
+    em.seq(1000000 + k);
+    em.event_kind(0);
+    em.hunter_id(77);
+    ctl->write(em);
+    em.seq(2000000 + k);
+    em.event_kind(99);
+    ctl->write(em);
     sent += 10;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }

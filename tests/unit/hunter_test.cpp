@@ -3,7 +3,8 @@
 /// One hunter's brain (hunting-model.md sections 2, 4 and 8 step 2): the target estimate
 /// (own sighting, neighbours', relayed; newest source tick wins, ties by lower origin id),
 /// forgetting a neighbour, the error state xhat, the mode table in use, the consensus
-/// bracket over in-neighbours, the inbox of samples in flight, and the search grid.
+/// bracket over in-neighbours, and the search grid (the
+/// delivery rule is receiver_test.cpp's).
 ///
 /// Tolerances: commands are a few multiplications of decimal inputs of order 1, checked
 /// to 1e-12 (several orders above the ~1e-16 rounding).
@@ -14,7 +15,6 @@
 #include <cmath>
 #include <vector>
 
-#include "corral/agents/inbox.h"
 #include "corral/common/topology.h"
 
 namespace corral::agents {
@@ -299,55 +299,6 @@ TEST(Hunter, KilledNeighbourIsLeftOutOfTheSum) {
   EXPECT_NEAR(h.step(o, steer(2, 0.0), topo).command.u.x(), -0.36, 1e-12);
   topo.kill(2, 10);
   EXPECT_NEAR(h.step(o, steer(2, 0.0), topo).command.u.x(), -0.2, 1e-12);
-}
-
-// ---------------------------------------------------------------------------------
-// Inbox
-// ---------------------------------------------------------------------------------
-
-TEST(Inbox, DeliversOnlyDueSamplesInPostingOrder) {
-  Inbox in;
-  in.post(5, shared(2, 3));
-  in.post(3, shared(4, 2));
-  in.post(4, shared(2, 2));
-  in.post(9, shared(4, 7));
-  EXPECT_EQ(in.size(), 4u);
-  std::vector<std::pair<int, std::int64_t>> got;
-  auto sink = [&](const SharedState& s) { got.emplace_back(s.id, s.tick); };
-  // At tick 2 nothing is due.
-  in.deliver(2, sink);
-  EXPECT_TRUE(got.empty());
-  // At tick 4: the samples due at 3 and 4, in posting order (4's, then 2's).
-  in.deliver(4, sink);
-  ASSERT_EQ(got.size(), 2u);
-  EXPECT_EQ(got[0], std::make_pair(4, std::int64_t{2}));
-  EXPECT_EQ(got[1], std::make_pair(2, std::int64_t{2}));
-  EXPECT_EQ(in.size(), 2u);
-  // Delivered samples are not delivered again.
-  got.clear();
-  in.deliver(4, sink);
-  EXPECT_TRUE(got.empty());
-  // At tick 100 the rest.
-  in.deliver(100, sink);
-  ASSERT_EQ(got.size(), 2u);
-  EXPECT_EQ(got[0].first, 2);
-  EXPECT_EQ(got[1].first, 4);
-  EXPECT_EQ(in.size(), 0u);
-}
-
-TEST(Inbox, ForgetDropsASender) {
-  Inbox in;
-  in.post(5, shared(2, 3));
-  in.post(5, shared(4, 3));
-  in.post(6, shared(2, 4));
-  in.forget(2);
-  EXPECT_EQ(in.size(), 1u);
-  std::vector<int> ids;
-  in.deliver(10, [&](const SharedState& s) { ids.push_back(s.id); });
-  EXPECT_EQ(ids, (std::vector<int>{4}));
-  in.post(1, shared(3, 0));
-  in.clear();
-  EXPECT_EQ(in.size(), 0u);
 }
 
 // ---------------------------------------------------------------------------------

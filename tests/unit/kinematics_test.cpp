@@ -29,10 +29,10 @@
 #include <limits>
 #include <vector>
 
-#include "corral/agents/apf.h"
 #include "corral/common/heading.h"
 #include "corral/common/rng.h"
 #include "corral/common/types.h"
+#include "corral/common/wheels.h"
 
 namespace corral::world {
 namespace {
@@ -401,8 +401,8 @@ TEST(LimitWheels, ScalesTogetherKeepingCurvature) {
 
 // Defaults of section 1 / 4.5: b = 0.05, l = 0.23, v_max = 0.7, omega_max = pi,
 // wheel limit 0.7.
-agents::Wheels to_wheels(const Vec2& u, double theta) {
-  return agents::planar_to_wheels(u, theta, 0.05, kWheelBase, 0.7, kPi, 0.7);
+Wheels to_wheels(const Vec2& u, double theta) {
+  return planar_to_wheels(u, theta, 0.05, kWheelBase, 0.7, kPi, 0.7);
 }
 
 TEST(PlanarToWheels, HandValues) {

@@ -3,7 +3,7 @@
 /// The delayed communication graph and the delivery rule (hunting-model.md section 2):
 /// the default ring, links and directed edge overrides, delay, loss and jitter, the
 /// scenario events (edge, all_edges, cut/restore, kill/revive) through Topology::apply,
-/// the decision link's delay, and world::EventSchedule (events by tick, file order).
+/// the decision link's delay, and EventSchedule (events by tick, file order).
 ///
 /// Everything here is integer ticks (section 0), so expectations are exact. The one
 /// statistical check (loss rate) uses a 5-sigma binomial bound: with N = 20000 draws
@@ -19,7 +19,7 @@
 #include <set>
 #include <vector>
 
-#include "corral/world/events.h"
+#include "corral/common/events.h"
 
 namespace corral {
 namespace {
@@ -438,7 +438,7 @@ TEST(Topology, ParametersInForceAtTheSendTickGovern) {
 }
 
 // ---------------------------------------------------------------------------------
-// world::EventSchedule
+// EventSchedule
 // ---------------------------------------------------------------------------------
 
 TEST(EventSchedule, EventsApplyAtTicksOfAtInFileOrder) {
@@ -460,7 +460,7 @@ TEST(EventSchedule, EventsApplyAtTicksOfAtInFileOrder) {
   s.events = {ev(0.5, EventKind::kill, 2),     ev(0.1, EventKind::cut, 3),
               ev(0.09, EventKind::restore, 3), ev(0.0, EventKind::all_edges, 0),
               ev(0.1, EventKind::revive, 2),   ev(0.12, EventKind::edge, 0)};
-  const world::EventSchedule sched(s);
+  const EventSchedule sched(s);
   // Then tick 0 holds event 3; tick 2 holds 1, 2, 4 in file order; tick 3 holds 5;
   // tick 10 holds 0; other ticks are empty.
   ASSERT_EQ(sched.at(0).size(), 1u);
@@ -479,12 +479,12 @@ TEST(EventSchedule, EventsApplyAtTicksOfAtInFileOrder) {
   EXPECT_EQ(sched.at(10)[0]->hunter, 2);
   EXPECT_TRUE(sched.at(11).empty());
   EXPECT_TRUE(sched.at(-1).empty());
-  EXPECT_EQ(world::EventSchedule::tick_of(s.events[2], s.dt_s), 2);
+  EXPECT_EQ(EventSchedule::tick_of(s.events[2], s.dt_s), 2);
   // Exactly representable boundary: at 0.3 s with dt 0.1 -> tick 3 (not 4), despite
   // 0.3 / 0.1 = 2.9999999999999996.
   EventSpec e;
   e.at_s = 0.3;
-  EXPECT_EQ(world::EventSchedule::tick_of(e, 0.1), 3);
+  EXPECT_EQ(EventSchedule::tick_of(e, 0.1), 3);
 }
 
 TEST(EventSchedule, AppliedThroughTopologyInOrderWithinATick) {
@@ -499,14 +499,14 @@ TEST(EventSchedule, AppliedThroughTopologyInOrderWithinATick) {
   s.events = {cut, restore};
   {
     Topology t(s);
-    const world::EventSchedule sched(s);
+    const EventSchedule sched(s);
     for (const EventSpec* e : sched.at(2)) t.apply(*e, 2);
     EXPECT_FALSE(t.is_cut(3));
   }
   s.events = {restore, cut};
   {
     Topology t(s);
-    const world::EventSchedule sched(s);
+    const EventSchedule sched(s);
     for (const EventSpec* e : sched.at(2)) t.apply(*e, 2);
     EXPECT_TRUE(t.is_cut(3));
   }

@@ -19,7 +19,7 @@
 #include <cmath>
 #include <vector>
 
-#include "corral/agents/apf.h"
+#include "corral/common/wheels.h"
 #include "corral/world/kinematics.h"
 #include "corral/world/target.h"
 
@@ -473,8 +473,8 @@ TEST(TargetBehaviour, ConstantVelocityAlongTheStartHeading) {
   EXPECT_NEAR(c.v_r_mps, 0.3, 1e-15);
   EXPECT_NEAR(c.v_l_mps, 0.3, 1e-15);
   EXPECT_NEAR(c.u.x(), 0.3, 1e-15);
-  const auto w = agents::planar_to_wheels(Vec2(0.3 * std::cos(0.5), 0.3 * std::sin(0.5)), 2.0, 0.05,
-                                          0.23, 0.7, kPi, 0.7);
+  const auto w = planar_to_wheels(Vec2(0.3 * std::cos(0.5), 0.3 * std::sin(0.5)), 2.0, 0.05, 0.23,
+                                  0.7, kPi, 0.7);
   const WheelCommand d = t.step(target_obs(Vec2(4, -2), 2.0));
   EXPECT_NEAR(d.v_r_mps, w.v_r_mps, 1e-15);
   EXPECT_NEAR(d.v_l_mps, w.v_l_mps, 1e-15);

@@ -26,10 +26,10 @@
 #include "corral/bus/fleet.h"
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
+#include "corral/common/events.h"
 #include "corral/common/topology.h"
 #include "corral/scenario/json.h"
 #include "corral/scenario/loader.h"
-#include "corral/world/events.h"
 #include "corralPubSubTypes.h"
 
 namespace corral::view {
@@ -225,7 +225,7 @@ class Model {
     s_ = scenario::load_string(m.yaml(), "(scenario from the world: " + m.source_name() + ")");
     run_id_ = m.run_id();
     topo_ = std::make_unique<Topology>(s_);
-    sched_ = std::make_unique<world::EventSchedule>(s_);
+    sched_ = std::make_unique<EventSchedule>(s_);
     applied_ = -1;
     prev_.clear();
     vel_.clear();
@@ -338,7 +338,7 @@ class Model {
   Scenario s_;
   std::string run_id_;
   std::unique_ptr<Topology> topo_;
-  std::unique_ptr<world::EventSchedule> sched_;
+  std::unique_ptr<EventSchedule> sched_;
   std::int64_t applied_ = -1;
   std::map<int, Vec2> prev_, vel_;
   std::optional<msg::TruthMsg> last_truth_;

@@ -30,53 +30,6 @@ bool capture_condition(const Vec2& target, const std::vector<Vec2>& hunters, dou
   return largest_angular_gap(target, hunters) < kPi;
 }
 
-double consensus_disagreement(const World& w, const Topology& topo,
-                              const decision::DecisionOutput& steering, const Scenario& s) {
-  const auto& live = topo.live_ids();
-  if (steering.slots.size() != live.size() || live.empty()) return 0.0;
-  const Vec2 target = w.vehicles()[0].pose.position();
-  const double b = s.controller.lookahead_m, R = s.capture.radius_m;
-  // True error state of every vehicle with a slot, by vehicle index: on the stack for a
-  // usual team (xhat is read only where `has` is set, so only `has` is reset).
-  const std::size_t nv = w.vehicles().size();
-  constexpr std::size_t kOnStack = 16;
-  Vec2 xhat_stack[kOnStack];
-  char has_stack[kOnStack];
-  std::vector<Vec2> xhat_heap;
-  std::vector<char> has_heap;
-  Vec2* xhat = xhat_stack;
-  char* has = has_stack;
-  if (nv > kOnStack) {
-    xhat_heap.resize(nv);
-    has_heap.resize(nv);
-    xhat = xhat_heap.data();
-    has = has_heap.data();
-  }
-  std::fill(has, has + nv, 0);
-  for (const auto& slot : steering.slots) {
-    const int idx = w.index_of(slot.id);
-    if (idx <= 0) continue;
-    const Pose& p = w.vehicles()[idx].pose;
-    const CosSin heading =
-        w.vehicles()[idx].heading;  // the carried pair, as the hunter's own step uses it
-    const Vec2 xi(p.x + b * heading.c, p.y + b * heading.s);
-    xhat[idx] = xi - (target + R * slot.dir);
-    has[idx] = 1;
-  }
-  double sum = 0.0;
-  for (int i : live) {
-    const int ii = w.index_of(i);
-    if (!has[ii]) return 0.0;
-    Vec2 acc(0, 0);
-    for (const Topology::Edge* e : topo.in_edges(i)) {
-      const int jj = w.index_of(e->from);
-      if (topo.live(e->from) && has[jj]) acc += xhat[ii] - xhat[jj];
-    }
-    sum += acc.squaredNorm();
-  }
-  return s.controller.w_p * s.controller.w_p * sum * s.dt_s;
-}
-
 OutcomeTracker::OutcomeTracker(const Scenario& s)
     : s_(s),
       hold_ticks_(std::max<std::int64_t>(1, ticks(s.capture.hold_s, s.dt_s))),

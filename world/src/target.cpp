@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "corral/agents/apf.h"
 #include "corral/common/heading.h"
+#include "corral/common/wheels.h"
 
 namespace corral::world {
 
@@ -68,10 +68,9 @@ Vec2 TargetBehaviour::desired_velocity(const Observation& obs) {
 WheelCommand TargetBehaviour::step(const Observation& obs) {
   const Vec2 u = desired_velocity(obs);
   const CosSin& heading = obs.heading;  // the carried pair (MODEL-CHOICES.md, heading direction)
-  const auto w =
-      agents::planar_to_wheels(u, heading.c, heading.s, s_.controller.lookahead_m,
-                               s_.vehicle.wheel_base_m, s_.vehicle.max_wheel_speed_mps,
-                               s_.vehicle.max_turn_rate_radps, s_.vehicle.max_wheel_speed_mps);
+  const auto w = planar_to_wheels(u, heading.c, heading.s, s_.controller.lookahead_m,
+                                  s_.vehicle.wheel_base_m, s_.vehicle.max_wheel_speed_mps,
+                                  s_.vehicle.max_turn_rate_radps, s_.vehicle.max_wheel_speed_mps);
   return WheelCommand{obs.tick, kTargetId, w.v_r_mps, w.v_l_mps, u};
 }
 

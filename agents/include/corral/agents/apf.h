@@ -5,6 +5,7 @@
 #pragma once
 
 #include "corral/common/types.h"
+#include "corral/common/wheels.h"
 
 namespace corral::agents {
 
@@ -34,19 +35,8 @@ double obstacle_repulsion(double d, double d_min, double R_safe, double mu, doub
 /// min(F_max, k (1/g - 1/g_safe)^2 / g^2) for 0 < g < g_safe, 0 beyond.
 double vehicle_repulsion(double gap_m, double gap_safe_m, double k);
 
-/// Section 4.5: planar velocity u of the control point (b ahead of the axle centre) to
-/// wheel speeds: v = cos(theta) u_x + sin(theta) u_y, omega = (-sin u_x + cos u_y) / b,
-/// v and omega clipped, then v_r = v + omega l / 2, v_l = v - omega l / 2 scaled together
-/// into the wheel limit.
-struct Wheels {
-  double v_r_mps = 0;
-  double v_l_mps = 0;
-};
-Wheels planar_to_wheels(const Vec2& u, double theta, double b_m, double wheel_base_m,
-                        double v_max_mps, double omega_max_radps, double wheel_max_mps);
-/// The same with cos(theta) and sin(theta) already at hand.
-Wheels planar_to_wheels(const Vec2& u, double cos_theta, double sin_theta, double b_m,
-                        double wheel_base_m, double v_max_mps, double omega_max_radps,
-                        double wheel_max_mps);
+/// Section 4.5, in common (the plant's target uses it too): planar command to wheels.
+using corral::planar_to_wheels;
+using corral::Wheels;
 
 }  // namespace corral::agents

@@ -16,6 +16,7 @@
 #include "corral/common/messages.h"
 #include "corral/common/scenario.h"
 #include "corral/common/topology.h"
+#include "corral/decision/decision.h"
 
 namespace corral::agents {
 
@@ -24,6 +25,9 @@ struct Steering {
   int stage = 0;                   ///< 0 search, 1 approach, 2 hunt
   std::optional<double> slot_rad;  ///< its slot angle, if assigned
   Vec2 slot_dir{1, 0};             ///< decision::slot_direction(*slot_rad)
+
+  /// What hunter `id` takes of the decision's output `d`.
+  static Steering of(const decision::DecisionOutput& d, int id);
 };
 
 struct HunterStep {

@@ -518,7 +518,6 @@ inline const char* kClockTopic = "corral/clock";
 inline const char* kStatusTopic = "corral/status";
 inline const char* kReportTopic = "corral/report";
 inline const char* kTruthTopic = "corral/truth";
-inline const char* kFleetTopic = "corral/fleet";
 
 /// Wall clock in ns (system clock: comparable across synchronised hosts).
 std::int64_t wall_ns();

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "corral.h"
+#include "corral/agents/hunter.h"
 #include "corral/common/messages.h"
 #include "corral/decision/decision.h"
 
@@ -23,5 +24,8 @@ void to_msg(const decision::DecisionOutput& d, msg::DecisionMsg& m);
 /// The decision output as hunters and the world use it: stage, strengths, memberships,
 /// slots (each slot's direction recomputed by decision::slot_direction).
 decision::DecisionOutput from_msg(const msg::DecisionMsg& m);
+/// What hunter `id` takes of a decision output: its stage and its own slot (the
+/// direction from decision::slot_direction, as the decision computed it).
+agents::Steering to_steering(const msg::DecisionMsg& m, int id);
 
 }  // namespace corral::bus

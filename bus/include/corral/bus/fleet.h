@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file fleet.h
-/// Graceful degradation (docs/FAULTS.md): the world's word on which hunters are lost or
-/// have rejoined (corral/fleet), the deadline every periodic topic carries, whether a
-/// process is gone, and the channel through which the world asks `corral launch` to kill
-/// or start a process at a scenario event's tick.
+/// Graceful degradation (docs/FAULTS.md): the deadline every periodic topic carries,
+/// whether a process is gone, which writers went silent, and the channel through which the
+/// world asks `corral launch` to kill or start a process at a scenario event's tick. (The
+/// world's word on hunters lost or rejoined travels as run-time events: inject.h.)
 #pragma once
 
 #include <cstdint>
@@ -17,18 +17,6 @@
 #include "corral/common/scenario.h"
 
 namespace corral::bus {
-
-enum FleetKind : int { kFleetLost = 1, kFleetRejoined = 2 };
-
-/// A FleetMsg as the event every process applies at its tick: lost -> kill, rejoined ->
-/// revive (hunting-model.md section 2: a revived hunter starts with empty memory).
-EventSpec fleet_event(const msg::FleetMsg& m);
-
-/// Moves the FleetMsgs that `r` has received into `out` (cleared first), dropping and
-/// counting in `drops` those SampleRules::fleet refuses (unknown hunter, unknown kind, a
-/// tick that goes back).
-void take_fleet(Reader<msg::FleetMsg>& r, const SampleRules& rules, DropCounts& drops,
-                std::vector<msg::FleetMsg>& out);
 
 /// The deadline (s) of the periodic topics (observations, commands, states, decisions),
 /// the same on every writer and reader: 5 wall-clock ticks, at least 0.25 s; 0 (none) in

@@ -1,14 +1,15 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file inject.h
-/// Topology events at run time (`corral inject`): the same EventSpec as a scenario's
-/// `events:` entry, carried by ControlMsg. An operator asks on `corral/inject`; the world
-/// alone decides the tick the change takes effect and broadcasts it on `corral/control`
-/// (kind 3, with a sequence number); every process applies it with Topology::apply at
-/// that tick, after the scenario's own events of the tick, in sequence order. Each
-/// observation carries how many such events are in force by its tick, so in lockstep a
-/// hunter waits until it holds them all: every receiver changes its copy of the topology
-/// at the same tick, and the run equals the oracle run of the scenario with the
-/// equivalent `events:` entry appended.
+/// Run-time events: the same EventSpec as a scenario's `events:` entry, carried by
+/// ControlMsg. An operator asks on `corral/inject` (edge, all_edges, cut, restore); the
+/// world declares hunters lost or rejoined (miss, kill, revive: docs/FAULTS.md). The world
+/// alone decides the tick an event takes effect and broadcasts it on `corral/control`
+/// (kind 3, with a sequence number); every process adds it to its EventTimeline and applies
+/// it at that tick, after the scenario's own events of the tick, in sequence order. Each
+/// observation and each tick of the world's clock carries how many such events are in
+/// force by its tick, so in lockstep a process waits until it holds them all: every copy
+/// of the topology changes at the same tick, and the run equals the oracle run of the
+/// scenario with the equivalent `events:` entries appended.
 #pragma once
 
 #include <cstdint>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "corral.h"
+#include "corral/common/events.h"
 #include "corral/common/scenario.h"
 
 namespace corral::bus {
@@ -35,20 +37,12 @@ std::string check_event(const EventSpec& e, const Scenario& s);
 /// One line, e.g. "edge 1->2 delay=0.5 s", "cut 3".
 std::string describe(const EventSpec& e);
 
-/// The run-time events a process knows of, by the tick they take effect.
-class RuntimeEvents {
- public:
-  /// Adds a kind 3 message (duplicates by seq are ignored). In realtime a process that
-  /// has already applied tick `applied` puts a late event at applied + 1 (at once).
-  void add(const msg::ControlMsg& m, std::int64_t applied, bool lockstep);
-  /// Events of tick k, in sequence order.
-  const std::vector<EventSpec>& at(std::int64_t k) const;
-  /// How many known events take effect at or before tick k.
-  std::int64_t count_up_to(std::int64_t k) const;
-
- private:
-  std::map<std::int64_t, std::vector<EventSpec>> by_tick_;
-  std::map<std::int64_t, std::int64_t> seen_;  // seq -> tick
-};
+/// Adds the event of a kind 3 ControlMsg to `events` at its tick. In realtime a process
+/// that has already applied tick `applied` takes a late event at applied + 1 (at once).
+/// False for a sequence number already known.
+bool add_event_in_force(EventTimeline& events, const msg::ControlMsg& m, std::int64_t applied,
+                        bool lockstep);
+/// The kind 3 ControlMsg the world sends for event `e`, in force from `tick`, number `seq`.
+msg::ControlMsg event_in_force(const EventSpec& e, std::int64_t tick, std::int64_t seq);
 
 }  // namespace corral::bus

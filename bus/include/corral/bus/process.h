@@ -26,6 +26,8 @@ enum ProcessExit : int {
   kExitSignal = 130
 };
 
+inline constexpr std::int64_t kRejoinAfterLoss = -2;
+
 struct ProcessArgs {
   BusOptions bus;
   std::string scenario;            ///< --scenario FILE ("" : the world's / the default)
@@ -45,8 +47,11 @@ struct ProcessArgs {
   // Faults (docs/FAULTS.md).
   int supervisor_fd = -1;  ///< world: pipe to `corral launch` (kill / start requests)
   std::vector<std::pair<int, std::int64_t>>
-      cut_obs;                    ///< world, test hook: stop observing ID from TICK
-  std::int64_t rejoin_tick = -1;  ///< vehicle: a restart at a revive event; ignores older ticks
+      cut_obs;  ///< world, test hook: stop observing ID from TICK
+  /// vehicle: -1 the original process; >= 0 a restart at a scenario revive of that tick
+  /// (observations before it are its predecessor's); kRejoinAfterLoss a restart after the
+  /// world declared it lost (it takes observations from the revive the world declares).
+  std::int64_t rejoin_tick = -1;
 };
 
 int run_world(const ProcessArgs& a);

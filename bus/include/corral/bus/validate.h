@@ -52,12 +52,6 @@ class SampleRules {
   Drop state(const SharedState& st, int topic_id) const;
   /// A decision output (raw_stage: the stage octet as sent, before conversion).
   Drop decision(const decision::DecisionOutput& d, int raw_stage) const;
-  /// The world's word on a hunter lost / rejoined (corral/fleet): a known hunter, a known
-  /// kind, a tick of the run.
-  Drop fleet(int vid, bool known_kind, std::int64_t tick) const {
-    if (!is_hunter(vid)) return Drop::unknown_id;
-    return known_kind && tick >= 0 && tick <= max_tick() ? Drop::ok : Drop::malformed;
-  }
 
  private:
   bool pose_ok(const Pose& p) const;

@@ -92,7 +92,10 @@ struct NoiseSpec {
   bool any() const { return position_m > 0 || heading_rad > 0 || sighting_m > 0 || wheel_mps > 0; }
 };
 
-enum class EventKind { kill, revive, edge, all_edges, cut, restore };
+/// `miss`: the hunter misses this tick (it does not step: its wheels stop for the tick and
+/// it sends nothing). `corral launch` declares a hunter whose process died as `miss` at
+/// the tick whose command never came, then `kill` at the next (docs/FAULTS.md).
+enum class EventKind { kill, revive, edge, all_edges, cut, restore, miss };
 const char* to_string(EventKind k);
 
 struct EventSpec {

@@ -13,7 +13,6 @@
 #include "corral/common/messages.h"
 #include "corral/common/scenario.h"
 #include "corral/common/topology.h"
-#include "corral/decision/decision.h"
 #include "corral/world/world.h"
 
 namespace corral::world {
@@ -26,12 +25,6 @@ bool capture_condition(const Vec2& target, const std::vector<Vec2>& hunters, dou
 
 /// Largest angular gap (rad) between consecutive bearings of `points` around `centre`.
 double largest_angular_gap(const Vec2& centre, const std::vector<Vec2>& points);
-
-/// The Eq 13 integrand of one tick from ground truth, times dt:
-/// w_p^2 sum_i |sum_j a_ij (xhat_i - xhat_j)|^2 dt over live hunters, with xhat_i the true
-/// control point minus (true target + r_i). Zero unless every live hunter has a slot.
-double consensus_disagreement(const World& w, const Topology& topo,
-                              const decision::DecisionOutput& steering, const Scenario& s);
 
 struct CollisionEvent {
   std::int64_t tick = 0;

@@ -2,7 +2,7 @@
 /// @file sim.h
 /// The in-process reference simulator, the oracle: every vehicle, the decision and the
 /// world in one loop, following the tick order of hunting-model.md section 8 with the
-/// same core functions the distributed processes call.
+/// same units the distributed processes call (docs/ARCHITECTURE.md).
 #pragma once
 
 #include <atomic>
@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "corral/common/scenario.h"
+#include "corral/decision/decision.h"
+#include "corral/eval/referee.h"
 #include "corral/world/outcome.h"
 #include "corral/world/world.h"
 
@@ -41,21 +43,10 @@ const char* decision_csv_header();
 
 SimResult run_oracle(const Scenario& s, const SimOptions& opt = {});
 
-/// Hash of the state of one tick: every vehicle's pose bits and every command's bits,
-/// FNV-1a; what --trace-hash prints so that a divergence names its first tick.
-class TickHasher {
- public:
-  void add(double v);
-  void add(std::int64_t v);
-  std::uint64_t value() const { return h_; }
-  void reset() { h_ = 0xcbf29ce484222325ULL; }
-  /// The hash of one tick: k, every vehicle's pose, and each command there is. The one
-  /// definition `corral sim --trace-hash` and `corral world --trace-hash` both print.
-  static std::uint64_t of_tick(std::int64_t k, const std::vector<world::Vehicle>& vs,
-                               const std::vector<const WheelCommand*>& cmds);
+/// `corral sim --trace-hash` prints the same per-tick hash as `corral world`.
+using TickHasher = eval::TickHasher;
 
- private:
-  std::uint64_t h_ = 0xcbf29ce484222325ULL;
-};
+/// One row of decision.csv (decision_csv_header()) for output `o`.
+void write_decision_row(std::ostream& os, const decision::DecisionOutput& o, double dt_s);
 
 }  // namespace corral::sim

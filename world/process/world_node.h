@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file world_node.h
+/// `corral world`: ground truth and the sim clock as their own process. A thin shell: it
+/// owns the DDS entities and the loop, and calls the units every run shares.
+///
+///   eval::Referee (World::observe)  --> obs/<id> writers, corral/clock --> every process
+///   cmd/<id> readers --> world::CommandInbox --> eval::Referee::commit, step
+///   decision reader (the output that steered tick k) ------/
+///   corral/inject --> EventTimeline (run-time events, numbered) --> corral/control
+///   world::FleetMonitor (DDS matching, liveliness, pids) --> miss / kill / revive events
+///
+/// The tick order is docs/MODEL.md §8, through the same eval::Referee as the oracle
+/// (tools/sim/src/sim.cpp), so a lockstep run writes the oracle's trajectory byte for byte.
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "corral.h"
+#include "corral/bus/fleet.h"
+#include "corral/bus/process.h"
+#include "corral/bus/session.h"
+#include "corral/bus/validate.h"
+#include "corral/common/events.h"
+#include "corral/eval/referee.h"
+#include "corral/sim/run_report.h"
+#include "corral/world/command_inbox.h"
+#include "corral/world/fleet_monitor.h"
+
+namespace corral::bus {
+
+class WorldNode {
+ public:
+  /// Loads the scenario (bad input throws before anything is written or announced),
+  /// creates the output folder and every DDS entity, and publishes the run's settings.
+  explicit WorldNode(const ProcessArgs& a);
+  /// Start-up, the ticks, the end; the process's exit status.
+  int run();
+
+ private:
+  struct Outputs;
+  // Start-up.
+  bool await_ready();
+  std::string not_ready() const;
+  void drain_status();
+  // One tick.
+  void take_requests(std::int64_t next);
+  void announce(const EventSpec& e, std::int64_t tick, const std::string& why);
+  void apply_events(std::int64_t k);
+  void supervise(const EventSpec& e, std::int64_t k);
+  void wait_for_restart(int id);
+  void publish_observations(std::int64_t k);
+  void drain();
+  void take_command(std::size_t i, const msg::WheelCommandMsg& m, std::int64_t now_ns);
+  std::uint64_t missing_bits(std::int64_t k);
+  bool wait_lockstep(std::int64_t k);
+  void wait_realtime(std::int64_t k);
+  void watch_fleet(std::int64_t k, bool between_ticks);
+  world::HunterLink link_of(int id) const;
+  bool process_gone_of(int id) const;
+  void watch_links(std::int64_t k);
+  void commit(std::int64_t k);
+  const decision::DecisionOutput& steering_of(std::int64_t k);
+  void publish_truth(std::int64_t k, bool last);
+  // The end.
+  int finish(std::int64_t k, double wall_s);
+  nlohmann::json collect_reports();
+  nlohmann::json result_json(nlohmann::json reports);
+  void write_outputs(const nlohmann::json& res);
+  std::string name_of(std::size_t i) const;
+
+  const ProcessArgs& a_;
+  const std::string who_ = "world";
+  Scenario s_;
+  std::string source_text_;
+  RunSettings rs_;
+  bool lockstep_;
+  std::string dir_;
+  Session ses_;
+  Participant& p_;
+  std::unique_ptr<std::ofstream> csv_file_;
+  eval::Referee ref_;
+  const std::vector<world::Vehicle>& vs_;
+  const std::size_t nv_;
+  std::vector<std::unique_ptr<Writer<msg::ObservationMsg>>> obs_w_;
+  std::vector<std::unique_ptr<Reader<msg::WheelCommandMsg>>> cmd_r_;
+  std::unique_ptr<Reader<msg::DecisionMsg>> dec_r_;
+  std::unique_ptr<Writer<msg::ClockMsg>> clock_w_;
+  std::unique_ptr<Writer<msg::TruthMsg>> truth_w_;
+  std::unique_ptr<Writer<msg::ReportMsg>> result_w_;
+  CloseGuard guard_;
+
+  EventTimeline events_;
+  std::int64_t seq_ = 0;
+  world::CommandInbox cmds_;
+  std::vector<const WheelCommand*> cmd_ptr_;
+  std::vector<char> misses_;  // lockstep: hunters declared lost during the tick
+  std::map<std::int64_t, decision::DecisionOutput> decisions_;
+  decision::DecisionOutput steering_;
+  world::FleetMonitor fleet_;
+  SupervisorLink supervisor_;
+  std::map<int, int> killed_pid_;  // scenario kills under the launcher: the pid stopped
+  std::map<std::pair<std::string, int>, msg::StatusMsg> ready_;
+  std::map<int, std::int64_t> ready_at_ns_;  // after a loss: when its ready status came
+  const SampleRules rules_;
+  DropCounts drops_;
+  TickGate cmd_gate_, dec_gate_;
+  std::vector<std::string> cmd_topics_;
+  std::vector<char> linked_;
+  sim::RunReport report_;
+  std::int64_t k_ = 0;                         // the tick whose observations are out
+  std::int64_t tick_started_ns_ = 0;           // steady clock, when they went out
+  bool waiting_ = false;                       // lockstep: inside the wait for tick k_'s commands
+  std::chrono::steady_clock::time_point rt0_;  // realtime: tick k ends at rt0_ + (k+1) period
+  bool interrupted_ = false, fault_ = false;
+  msg::TruthMsg truth_;
+  msg::ObservationMsg om_;
+  std::vector<Observation> obs_;
+};
+
+}  // namespace corral::bus
