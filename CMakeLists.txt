@@ -11,7 +11,7 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-# Bit-reproducible floating point (hunting-model.md section 8): no -ffast-math, no
+# Bit-reproducible floating point (docs/MODEL.md §8): no -ffast-math, no
 # -march=native, no fused multiply-add contraction. -O2 keeps IEEE semantics.
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-parameter)

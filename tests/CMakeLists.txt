@@ -48,7 +48,7 @@ endforeach()
 foreach(f full chain delay-change sixteen)
   corral_it(lockstep_equals_oracle.tests-${f} equal ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/${f}.yaml)
 endforeach()
-# The baselines (hunting-model.md section 9): lockstep == oracle per strategy; the contract
+# The baselines (docs/MODEL.md §9): lockstep == oracle per strategy; the contract
 # net's messages cross the delayed topology (events: a cut and a re-auction; directed-lossy:
 # relays one way round, loss, jitter).
 foreach(st classic_apf parallel_guidance contract_net)

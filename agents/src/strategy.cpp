@@ -164,7 +164,7 @@ class ApfStrategy final : public Strategy {
     }
   }
 
-  /// The goal term of the baselines (hunting-model.md section 9; docs/MODEL-CHOICES.md).
+  /// The goal term of the baselines (docs/MODEL.md §9; docs/MODEL-CHOICES.md).
   /// parallel_guidance: parallel navigation toward the goal point (the slot point in
   /// hunt, the target estimate in approach, the cell centre in search): the target's
   /// velocity plus a closing velocity along the line of sight, so the bearing to the

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file fuzzy.cpp
-/// The fuzzy inference engine of hunting-model.md section 3 (paper Eq 8).
+/// The fuzzy inference engine of docs/MODEL.md §3 (paper Eq 8).
 #include "corral/decision/fuzzy.h"
 
 #include <algorithm>

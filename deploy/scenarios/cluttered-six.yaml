@@ -1,7 +1,7 @@
 # Six hunters in a cluttered field: seven static obstacles of different sizes. Four of
 # them (radius 0.4-0.6 m, about 4 m from the target) lie straight across the way in of
 # hunters 1, 3, 5 and 6, so those must go round one (variable safety distance and vortex,
-# hunting-model.md 4.4); the other three stand further out. The hunters start 6.5 m from
+# docs/MODEL.md section 4.4); the other three stand further out. The hunters start 6.5 m from
 # the target, just beyond the 6 m sensing range, so the run opens with a short search.
 # Six slots 60 degrees apart on the 0.8 m ring (0.8 m between neighbours) also exercise
 # the vehicle-vehicle repulsion. Default topology: the undirected ring 1-2-3-4-5-6-1.

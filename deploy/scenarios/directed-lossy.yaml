@@ -1,7 +1,7 @@
 # Directed, lossy topology: no undirected links (`links: []`); the hunters talk only around
 # the directed cycle 1 -> 2 -> 3 -> 4 -> 1 (an edge `from: j, to: i` means i receives from
 # j), every edge with delay 0.2 s, loss 0.2 and up to 0.15 s of seeded jitter, so samples
-# arrive late, out of order or not at all. Exercises consensus (hunting-model.md 4.3) on a
+# arrive late, out of order or not at all. Exercises consensus (docs/MODEL.md section 4.3) on a
 # directed graph that the paper's Eq 13 does not cover, and target sightings relayed one
 # way round the team. One obstacle lies between hunter 1 and the target.
 name: directed-lossy

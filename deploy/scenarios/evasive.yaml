@@ -1,4 +1,4 @@
-# Evasive target (hunting-model.md section 2, "evasive"): the target flees the hunters it
+# Evasive target (docs/MODEL.md section 2, "evasive"): the target flees the hunters it
 # senses and keeps off the arena walls, at 0.3 m/s, well below the hunters' 0.7 m/s. The
 # four hunters all start on its south-west side, so it runs north-east across the open
 # arena and the team must overtake it and close the ring while it pushes at the gaps

@@ -1,4 +1,4 @@
-# Run-time events (hunting-model.md section 2, "Events"): at 3 s the edge 1 -> 2 (hunter 2
+# Run-time events (docs/MODEL.md section 2, "Events"): at 3 s the edge 1 -> 2 (hunter 2
 # receiving from hunter 1) slows from 0.1 s to 1.0 s of delay; at 5 s hunter 3 is cut off
 # (every edge to and from it loses every sample sent from then on, while samples already in
 # flight still arrive) and at 12 s it is restored to the parameters it had before the cut.

@@ -2,7 +2,7 @@
 # the target point ... the target will become unreachable"). The target creeps east at
 # 0.05 m/s along y = 1.6, passing the obstacle (centre (0, 0), radius 0.5) at 1.6 m
 # centre to centre, 0.92 m body to surface, and is right beside it when the team closes.
-# Exercises the thresholded attraction and shifted repulsion (hunting-model.md 4.2, 4.4)
+# Exercises the thresholded attraction and shifted repulsion (docs/MODEL.md section 4.2, 4.4)
 # next to the goal, and the slot offset search of section 3: with four slots 90 degrees
 # apart, the slot facing the obstacle must be turned away from it. The geometry is the
 # point, so the batch jitter is 0.25 m (not 1 m) and the target's heading is not

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: Apache-2.0
-# A valid scenario that writes every key of shared/docs/scenario-format.md (the loader's
+# A valid scenario that writes every key of docs/SCENARIO.md (the loader's
 # round-trip test reads it, and the simulator runs it): four hunters around a target that
 # slowly drives a square of waypoints, two obstacles (one drifting), a ring with a
 # diagonal, and link events that degrade the network for a while without ending the hunt.

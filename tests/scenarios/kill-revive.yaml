@@ -1,4 +1,4 @@
-# paper-5.2 with hunter 3 killed at 2 s and revived at 6 s (hunting-model.md section 2,
+# paper-5.2 with hunter 3 killed at 2 s and revived at 6 s (docs/MODEL.md section 2,
 # Events). Under `corral launch` the world has the launcher SIGKILL `corral vehicle --id
 # 3` at the kill's tick and start a fresh one (empty memory) at the revive's; the run
 # must still equal the oracle's bit for bit (test fault_kill_revive_lockstep_equals_oracle).

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file apf_test.cpp
-/// The improved artificial potential field (hunting-model.md section 4, paper Eq 3-7, 15):
+/// The improved artificial potential field (docs/MODEL.md §4, paper Eq 3-7, 15):
 /// attraction with the gravitational threshold, the variable safety distance, the
 /// obstacle and vehicle repulsion, and the strategy that composes them (final clip,
 /// vortex side and its memory, the classic ablation, the mode table).

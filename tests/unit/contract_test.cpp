@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// The contract net baseline (hunting-model.md section 9): announce, bid, award over the
+// The contract net baseline (docs/MODEL.md §9): announce, bid, award over the
 // delayed ring; re-auction when a hunter is lost; independent of arrival order.
 #include "corral/agents/contract.h"
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file fuzzy_test.cpp
-/// The fuzzy inference engine (hunting-model.md section 3): trapezoids, the rule parser,
+/// The fuzzy inference engine (docs/MODEL.md §3): trapezoids, the rule parser,
 /// the explicit 81-rule table (exhaustively), the closed form against brute-force
 /// expansion, hysteresis and ties.
 ///

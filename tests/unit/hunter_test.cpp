@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file hunter_test.cpp
-/// One hunter's brain (hunting-model.md sections 2, 4 and 8 step 2): the target estimate
+/// One hunter's brain (docs/MODEL.md §§2, 4 and 8 step 2): the target estimate
 /// (own sighting, neighbours', relayed; newest source tick wins, ties by lower origin id),
 /// forgetting a neighbour, the error state xhat, the mode table in use, the consensus
 /// bracket over in-neighbours, the inbox of samples in flight, and the search grid.

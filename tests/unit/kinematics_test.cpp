@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file kinematics_test.cpp
-/// Differential-drive kinematics (hunting-model.md sections 0, 1 and 4.5): sinc, the
+/// Differential-drive kinematics (docs/MODEL.md §§0, 1 and 4.5): sinc, the
 /// exact-arc integration of Eq 2 against a fine RK4 reference, angle wrapping, the tick
 /// arithmetic, the wheel limit and the planar-velocity-to-wheels map.
 ///
@@ -296,7 +296,7 @@ TEST(IntegrateArc, ThetaIsWrappedIntoHalfOpenInterval) {
 // ---------------------------------------------------------------------------------
 
 TEST(WrapAngle, EdgeValues) {
-  // Given the interval (-pi, pi] (hunting-model.md preamble).
+  // Given the interval (-pi, pi] (docs/MODEL.md preamble).
   // Then pi stays pi, -pi becomes pi, 0 stays 0, values inside are unchanged bit for bit.
   EXPECT_EQ(wrap_angle(kPi), kPi);
   EXPECT_EQ(wrap_angle(-kPi), kPi);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file loader_test.cpp
-/// The strict scenario loader against shared/docs/scenario-format.md: every bad file in
+/// The strict scenario loader against docs/SCENARIO.md: every bad file in
 /// tests/scenarios/bad/ fails with its expected FILE:LINE:COLUMN message, defaults are
 /// filled in, overrides apply (or fail naming the --set argument), and to_yaml reads back
 /// to an equal Scenario.

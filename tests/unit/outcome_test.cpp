@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file outcome_test.cpp
-/// Outcome rules and run metrics (hunting-model.md section 5): the capture condition and
+/// Outcome rules and run metrics (docs/MODEL.md §5): the capture condition and
 /// its edge cases, the capture hold and the run's end, collision events (pairs entering
 /// contact), minimum clearance, path length, control effort and stage time.
 ///

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file slots_test.cpp
-/// Slots and the decision's bookkeeping (hunting-model.md sections 2 and 3): the slot
+/// Slots and the decision's bookkeeping (docs/MODEL.md §§2 and 3): the slot
 /// planner's ordering, best-fit offset and obstacle search, its re-check, and the
 /// Decision's delay, slot (re)assignment, forgetting and team estimate. The fuzzy engine
 /// itself is covered by fuzzy_test.cpp.

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file topology_test.cpp
-/// The delayed communication graph and the delivery rule (hunting-model.md section 2):
+/// The delayed communication graph and the delivery rule (docs/MODEL.md §2):
 /// the default ring, links and directed edge overrides, delay, loss and jitter, the
 /// scenario events (edge, all_edges, cut/restore, kill/revive) through Topology::apply,
 /// the decision link's delay, and world::EventSchedule (events by tick, file order).
@@ -344,7 +344,7 @@ TEST(Topology, CutLosesEverythingToAndFromAndRestoreGivesItBack) {
 }
 
 TEST(Topology, RestoreGivesBackThePreCutParametersEvenAfterAnEventDuringTheCut) {
-  // SPEC: hunting-model.md section 2, Events: "`restore` gives those edges back the
+  // SPEC: docs/MODEL.md §2, Events: "`restore` gives those edges back the
   // parameters they had before the cut". Read literally: an `all_edges` event while 1
   // is cut does not change what the restore gives 1's edges back (delay 0.1 s, 2 ticks),
   // while the edges not touching 1 keep the new delay (0.5 s, 10 ticks).

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file world_test.cpp
-/// Ground truth and the observation function (hunting-model.md sections 1, 2, 7, 8):
+/// Ground truth and the observation function (docs/MODEL.md §§1, 2, 7, 8):
 /// own and target velocity over the last tick, sensing range, obstacle detection with
 /// never-accumulated moving centres, the other-vehicle list, line of sight, seeded noise,
 /// the world step (missing commands, killed hunters, wheel limit), and the target's
@@ -282,7 +282,7 @@ TEST(World, NoiseIsSeededAndReproducible) {
 }
 
 TEST(World, NoiseOnSensedObstaclePositions) {
-  // SPEC: hunting-model.md section 2, Observation: "seeded noise (section 7) on every
+  // SPEC: docs/MODEL.md §2, Observation: "seeded noise (section 7) on every
   // sensed position and heading, the vehicle's own included". An obstacle's centre is a
   // sensed position, so with position noise 0.1 m it should not be reported exactly; and
   // it must be reproducible for a given seed.

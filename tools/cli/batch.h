@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file batch.h
 /// A batch of randomized oracle trials as the CLI runs it (corral sim --trials, corral
-/// bench): the runs, one result object per trial and the summary of scenario-format.md.
+/// bench): the runs, one result object per trial and the summary of docs/SCENARIO.md.
 #pragma once
 
 #include <functional>

@@ -286,7 +286,7 @@ int run_sweep(const SweepArgs& a) {
     char b[512];
     std::snprintf(
         b, sizeof b,
-        "\nhunting-model.md section 6: delay_model full, consensus stable while tau < pi / (2 k "
+        "\ndocs/MODEL.md §6: delay_model full, consensus stable while tau < pi / (2 k "
         "lambda_max(L + B)) = %.3f s (k = kappa w_p / w_c, lambda_max = %.3f); delay_model "
         "neighbour, the "
         "target estimate lags by v_T tau (v_T = %.3g m/s) against the capture tolerance %.3g m, "
@@ -349,7 +349,7 @@ void add_sweep(CLI::App& app) {
       "at every value). Writes into --out sweep.csv and sweep.md (success rate with its 95 %\n"
       "Wilson interval, mean and spread of the capture time, collisions), trials.csv,\n"
       "sweep.json and PNG plots against the first numeric parameter (matplotlib); a delay\n"
-      "sweep also shows hunting-model.md section 6's predictions. Runs on the oracle, or\n"
+      "sweep also shows docs/MODEL.md §6's predictions. Runs on the oracle, or\n"
       "with --distributed each trial through `corral launch --clock lockstep` (the same\n"
       "numbers, much slower). Example:\n"
       "  corral sweep deploy/scenarios/paper-5.2.yaml --delay 0:2:0.1 --trials 20 \\\n"

@@ -15,7 +15,7 @@
 
 namespace corral::cli {
 
-/// Exit status (scenario-format.md "Exit status").
+/// Exit status (docs/SCENARIO.md "Exit status").
 enum Exit : int { kOk = 0, kNotCaptured = 1, kBadInput = 2, kFault = 3, kInterrupted = 130 };
 
 /// The subcommand's exit status, set by its callback.

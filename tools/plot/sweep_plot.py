@@ -7,7 +7,7 @@ Usage: /usr/bin/python3 sweep_plot.py DIR      (corral sweep runs it; Debian's p
 Writes DIR/success_rate.png (with the 95 % Wilson interval), DIR/capture_time.png (mean and
 standard deviation over the successful trials) and DIR/collisions.png. One line per value of
 the other parameters (e.g. controller.delay_model). For a sweep of topology.delay the plots
-also show hunting-model.md section 6: the consensus bound of delay_model full,
+also show docs/MODEL.md section 6: the consensus bound of delay_model full,
 tau < pi / (2 k lambda_max(L + B)), and the v_T tau lag of delay_model neighbour against the
 capture tolerance; the delay axis is the realised delay max(1, ticks(tau)) dt.
 """

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file apf.h
-/// The equations of the improved artificial potential field (hunting-model.md 4.2-4.5,
+/// The equations of the improved artificial potential field (docs/MODEL.md §4.2-4.5,
 /// paper Eq 3-7, 15), as pure functions so that each can be tested by hand.
 #pragma once
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file contract.h
-/// The improved contract net baseline (hunting-model.md section 9, paper refs [15, 16]):
+/// The improved contract net baseline (docs/MODEL.md §9, paper refs [15, 16]):
 /// the capture slots are tasks; a hunter that sights the target announces them, every
 /// hunter bids its estimated time to each slot, the announcer awards them. Re-auctioned
 /// every 2 s and when the set of live (uncut) hunters changes.
@@ -49,7 +49,7 @@ struct ContractPacket {
 /// One hunter's side of the contract net.
 class ContractNet {
  public:
-  /// Re-auction period (hunting-model.md section 9) and how long an announcer waits for
+  /// Re-auction period (docs/MODEL.md §9) and how long an announcer waits for
   /// bids before it awards with those it has (all bids in: it awards at once).
   static constexpr double kPeriod_s = 2.0;
   static constexpr double kBidWindow_s = 1.0;

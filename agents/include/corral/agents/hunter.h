@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file hunter.h
-/// One hunter's brain (hunting-model.md sections 2, 4 and 8 step 2): target-estimate
+/// One hunter's brain (docs/MODEL.md §§2, 4 and 8 step 2): target-estimate
 /// keeping and sharing, search memory, consensus inputs, the strategy, the wheels.
 /// Pure: the oracle and `corral vehicle` call the same `step`.
 #pragma once

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file inbox.h
-/// A receiver's samples in flight (hunting-model.md section 2 "Delivery rule"): each is
+/// A receiver's samples in flight (docs/MODEL.md §2 "Delivery rule"): each is
 /// posted with the tick from which it may be used, and handed over once due.
 #pragma once
 

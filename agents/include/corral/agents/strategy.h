@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file strategy.h
-/// Motion strategies behind one interface (hunting-model.md sections 4 and 9): the
+/// Motion strategies behind one interface (docs/MODEL.md §§4 and 9): the
 /// improved APF of the paper and its classic ablation now; the baselines plug in beside.
 #pragma once
 

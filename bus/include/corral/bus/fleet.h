@@ -21,7 +21,7 @@ namespace corral::bus {
 enum FleetKind : int { kFleetLost = 1, kFleetRejoined = 2 };
 
 /// A FleetMsg as the event every process applies at its tick: lost -> kill, rejoined ->
-/// revive (hunting-model.md section 2: a revived hunter starts with empty memory).
+/// revive (docs/MODEL.md §2: a revived hunter starts with empty memory).
 EventSpec fleet_event(const msg::FleetMsg& m);
 
 /// Moves the FleetMsgs that `r` has received into `out` (cleared first), dropping and

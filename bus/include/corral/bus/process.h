@@ -17,7 +17,7 @@
 
 namespace corral::bus {
 
-/// Exit status (scenario-format.md).
+/// Exit status (docs/SCENARIO.md).
 enum ProcessExit : int {
   kExitOk = 0,
   kExitNotCaptured = 1,

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file messages.h
 /// What crosses between the world, the vehicles and the decision, as core types
-/// (hunting-model.md sections 2 and 8). The DDS processes translate IDL samples to and
+/// (docs/MODEL.md §§2 and 8). The DDS processes translate IDL samples to and
 /// from these; no generated type ever reaches an algorithm (style.md 6).
 #pragma once
 

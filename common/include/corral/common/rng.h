@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file rng.h
-/// Counter-based randomness (hunting-model.md section 7): every value is a pure function
+/// Counter-based randomness (docs/MODEL.md §7): every value is a pure function
 /// of (scenario seed, stream, ids, tick), so the oracle and every separate process draw
 /// the same numbers whatever the order of computation. SplitMix64 over a hash of the key.
 #pragma once

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file topology.h
-/// The delayed communication graph of hunting-model.md section 2 (paper Fig 2): directed
+/// The delayed communication graph of docs/MODEL.md §2 (paper Fig 2): directed
 /// edges j -> i ("i receives from j") with delay, jitter and loss, the hunters' liveness,
 /// and the scenario events that change them. One object, used by every caller: the
 /// oracle, the world, each hunter and the decision apply the same events in the same

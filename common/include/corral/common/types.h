@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file types.h
-/// Basic types and the tick arithmetic of hunting-model.md section 0.
+/// Basic types and the tick arithmetic of docs/MODEL.md §0.
 #pragma once
 
 #include <Eigen/Core>
@@ -15,7 +15,7 @@ using Vec2 = Eigen::Vector2d;
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 inline constexpr double kPi = 3.141592653589793;
 
-/// Id of the target vehicle (hunting-model.md section 1).
+/// Id of the target vehicle (docs/MODEL.md §1).
 inline constexpr int kTargetId = 0;
 
 /// Pose of a vehicle's axle centre: x, y in m, theta in rad wrapped to (-pi, pi].
@@ -63,7 +63,7 @@ inline double cross2(const Vec2& a, const Vec2& b) {
 namespace corral {
 
 /// Scales both wheel speeds down together so neither exceeds `max_mps`, keeping the
-/// curvature (hunting-model.md section 1). NaN never passes: a non-finite command stops.
+/// curvature (docs/MODEL.md §1). NaN never passes: a non-finite command stops.
 inline void limit_wheels(double& v_r, double& v_l, double max_mps) {
   if (!std::isfinite(v_r) || !std::isfinite(v_l)) {
     v_r = 0.0;

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file decision.h
-/// The decision: stage, strengths and slots for every tick (hunting-model.md section 3).
+/// The decision: stage, strengths and slots for every tick (docs/MODEL.md §3).
 /// Pure: the oracle and the decision process call the same `step`.
 #pragma once
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file fuzzy.h
-/// corral's own small fuzzy inference engine (hunting-model.md section 3, paper Eq 8):
+/// corral's own small fuzzy inference engine (docs/MODEL.md §3, paper Eq 8):
 /// trapezoidal sets, min for "and", max over the rules of an output, explicit and
 /// quantified rules, hysteresis, and a per-tick explanation. Pure: no DDS, no YAML.
 #pragma once

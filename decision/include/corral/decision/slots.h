@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file slots.h
-/// Slot assignment around the target (hunting-model.md section 3, "Slots").
+/// Slot assignment around the target (docs/MODEL.md §3, "Slots").
 #pragma once
 
 #include <cmath>

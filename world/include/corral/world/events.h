@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file events.h
 /// The scenario's events by tick: each applies at the first tick at or after its time,
-/// ticks(at) (hunting-model.md sections 0 and 2), in file order.
+/// ticks(at) (docs/MODEL.md §§0 and 2), in file order.
 #pragma once
 
 #include <cstdint>

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file kinematics.h
-/// Differential-drive kinematics (hunting-model.md section 1, paper Eq 2).
+/// Differential-drive kinematics (docs/MODEL.md §1, paper Eq 2).
 #pragma once
 
 #include "corral/common/heading.h"

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file outcome.h
-/// Outcome rules and run metrics (hunting-model.md section 5): the capture condition,
+/// Outcome rules and run metrics (docs/MODEL.md §5): the capture condition,
 /// the hold, collision events, path length, control effort, clearance, stage time.
 #pragma once
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file target.h
-/// The target's behaviours (hunting-model.md section 2): static, constant_velocity,
+/// The target's behaviours (docs/MODEL.md §2): static, constant_velocity,
 /// waypoints, evasive. The desired velocity becomes wheel speeds by section 4.5.
 #pragma once
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file trajectory.h
-/// The trajectory CSV (hunting-model.md section 5): a row per tick and vehicle,
+/// The trajectory CSV (docs/MODEL.md §5): a row per tick and vehicle,
 ///   tick,t,id,x,y,theta,v_r,v_l,u_x,u_y,stage
 /// with the pose at that tick, the commands computed at that tick (empty on the last
 /// tick) and the stage that steered it. Numbers in shortest round-trip form.

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file world.h
 /// Ground truth: every vehicle's pose, the obstacles, integration and the observation
-/// function (hunting-model.md sections 1, 2, 8). Pure: the oracle and the world process
+/// function (docs/MODEL.md §§1, 2, 8). Pure: the oracle and the world process
 /// call the same functions.
 #pragma once
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file result.h
-/// result.json, batch.json and run.json (scenario-format.md "A run's result"), and the
+/// result.json, batch.json and run.json (docs/SCENARIO.md "A run's result"), and the
 /// batch statistics.
 #pragma once
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file sim.h
 /// The in-process reference simulator, the oracle: every vehicle, the decision and the
-/// world in one loop, following the tick order of hunting-model.md section 8 with the
+/// world in one loop, following the tick order of docs/MODEL.md §8 with the
 /// same core functions the distributed processes call.
 #pragma once
 

@@ -2,7 +2,7 @@
 /// @file sweep.h
 /// Parameter sweeps (`corral sweep`): the grid of values, per-point statistics over the
 /// trials' outcome objects (result.json's keys, so the oracle and the distributed
-/// system are summarised by the same code), and hunting-model.md section 6's two
+/// system are summarised by the same code), and docs/MODEL.md §6's two
 /// predictions for delay sweeps.
 #pragma once
 
@@ -44,7 +44,7 @@ struct PointStats {
 };
 PointStats point_stats(const std::vector<nlohmann::json>& outcomes);
 
-/// hunting-model.md section 6 for a uniform delay `tau_s` (the scenario's topology.delay)
+/// docs/MODEL.md §6 for a uniform delay `tau_s` (the scenario's topology.delay)
 /// on the scenario's graph, with the realised delay max(1, ticks(tau)) dt.
 struct DelayPrediction {
   double realised_delay_s = 0;
