@@ -19,6 +19,19 @@ target_include_directories(corral_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/sim/include>)
 target_link_libraries(corral_sim PUBLIC corral_world_core corral_agents_core
   corral_decision_core corral_scenario nlohmann_json::nlohmann_json Threads::Threads)
+# run.json records the commit the build was configured from ("unknown" outside a clone).
+find_package(Git QUIET)
+set(CORRAL_GIT_COMMIT "")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    OUTPUT_VARIABLE CORRAL_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET
+    RESULT_VARIABLE corral_git_rc)
+  if(NOT corral_git_rc EQUAL 0)
+    set(CORRAL_GIT_COMMIT "")
+  endif()
+endif()
+set_property(SOURCE sim/src/result.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  CORRAL_GIT_COMMIT="${CORRAL_GIT_COMMIT}")
 
 # gettid and SO_SNDTIMEO answered without the kernel (cli/syscall_shim.cpp): an object
 # library, so that its symbols are in every executable that links it (a static library's
@@ -39,10 +52,13 @@ add_executable(corral
   cli/cmd_bench.cpp
   cli/cmd_scenario.cpp
   cli/cmd_security.cpp
-  cli/dds_options.cpp)
+  cli/dds_options.cpp
+  cli/out_dir.cpp)
 target_link_libraries(corral PRIVATE corral_sim corral_scenario corral_syscall_shim)
+# CORRAL_BINARY_DIR: a binary there (the build tree) may find its data files in the
+# source tree; an installed one only in <exe dir>/../share/corral (cli/out_dir.cpp).
 target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}"
-  CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CORRAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
 install(TARGETS corral RUNTIME DESTINATION bin)
 
 # The process shells (thin: DDS entities and the loop over the core calls).

@@ -441,6 +441,9 @@ class Loader {
 
   double number(const Ref& r, const Range& range, bool allow_inf = false) const {
     double v = 0.0;
+    // JSON has no infinity: run.json writes one as the string "inf" (emit.cpp jnum).
+    if (allow_inf && r.node.IsScalar() && r.node.Tag() == "!" && r.node.Scalar() == "inf")
+      return kInf;
     if (!is_plain(r.node) || parse_number(r.node.Scalar(), v) == NumberForm::not_a_number)
       bad(r, "must be a number, got " + describe(r.node));
     if (std::isnan(v) || (std::isinf(v) && !allow_inf))

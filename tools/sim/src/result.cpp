@@ -3,11 +3,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+
+#include "corral/scenario/json.h"
 
 namespace corral::sim {
 
@@ -75,14 +78,7 @@ std::string batch_table(const Scenario& s, const std::vector<world::Outcome>& tr
   const json j = batch_summary(trials, s.dt_s);
   const auto [lo, hi] =
       wilson_interval(j["successes"].get<long>(), static_cast<long>(trials.size()));
-  std::ostringstream os;
-  char line[512];
-  std::snprintf(line, sizeof line, "%-28s | %-22s | %-14s | %-14s | %s\n", "Hunting strategy",
-                "Successful hunts", "Mean cycles", "Mean time (s)", "Collisions");
-  os << line;
-  os << std::string(28, '-') << "-+-" << std::string(22, '-') << "-+-" << std::string(14, '-')
-     << "-+-" << std::string(14, '-') << "-+-" << std::string(10, '-') << "\n";
-  char succ[64];
+  char succ[96];
   std::snprintf(succ, sizeof succ, "%ld/%zu [%.1f-%.1f %%]", j["successes"].get<long>(),
                 trials.size(), 100 * lo, 100 * hi);
   char cyc[32] = "-", tim[32] = "-";
@@ -90,11 +86,29 @@ std::string batch_table(const Scenario& s, const std::vector<world::Outcome>& tr
     std::snprintf(cyc, sizeof cyc, "%.2f", j["mean_cycles"].get<double>());
     std::snprintf(tim, sizeof tim, "%.2f", j["mean_capture_time"].get<double>());
   }
-  std::snprintf(line, sizeof line, "%-28s | %-22s | %-14s | %-14s | %ld\n", to_string(s.strategy),
-                succ, cyc, tim, j["collisions"].get<long>());
-  os << line;
-  os << "(success = captured with no collision; the interval is the 95 % Wilson interval)\n";
-  return os.str();
+  const std::vector<std::string> head = {"Hunting strategy", "Successful hunts", "Mean cycles",
+                                         "Mean time (s)", "Collisions"};
+  const std::vector<std::string> row = {to_string(s.strategy), succ, cyc, tim,
+                                        std::to_string(j["collisions"].get<long>())};
+  // Each column as wide as its widest cell (at least the widths of the paper's form), so
+  // that 20000/20000 trials line up as 4/4 do.
+  const std::size_t min_w[] = {28, 22, 14, 14, 10};
+  std::vector<std::size_t> w;
+  for (std::size_t c = 0; c < head.size(); ++c)
+    w.push_back(std::max({min_w[c], head[c].size(), row[c].size()}));
+  auto line = [&](const std::vector<std::string>& cells) {
+    std::string o;
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      if (c) o += " | ";
+      o += cells[c];
+      if (c + 1 < cells.size()) o += std::string(w[c] - cells[c].size(), ' ');
+    }
+    return o + "\n";
+  };
+  std::string rule;
+  for (std::size_t c = 0; c < w.size(); ++c) rule += (c ? "-+-" : "") + std::string(w[c], '-');
+  return line(head) + rule + "\n" + line(row) +
+         "(success = captured with no collision; the interval is the 95 % Wilson interval)\n";
 }
 
 void write_atomic(const std::filesystem::path& path, const std::string& text) {
@@ -114,14 +128,77 @@ std::string dump_line(const json& j) {
   return j.dump();
 }
 
+const char* git_commit() {
+#ifdef CORRAL_GIT_COMMIT
+  return CORRAL_GIT_COMMIT[0] ? CORRAL_GIT_COMMIT : "unknown";
+#else
+  return "unknown";
+#endif
+}
+
+std::string shell_join(const std::vector<std::string>& args) {
+  std::string s;
+  for (const auto& a : args) {
+    if (!s.empty()) s += ' ';
+    const bool plain = !a.empty() && a.find_first_not_of(
+                                         "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMN"
+                                         "OPQRSTUVWXYZ0123456789_-+=/.,:@%") == std::string::npos;
+    if (plain) {
+      s += a;
+      continue;
+    }
+    s += '\'';
+    for (char c : a) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    s += '\'';
+  }
+  return s;
+}
+
+namespace {
+
+std::string absolute_path(const std::string& p) {
+  if (p.empty()) return p;
+  std::error_code ec;
+  const auto a = std::filesystem::absolute(p, ec);
+  return ec ? p : a.lexically_normal().string();
+}
+
+}  // namespace
+
+json run_json(const Scenario& ran, const RunOrigin& o) {
+  json j;
+  j["corral_version"] = CORRAL_VERSION_STRING;
+  j["git_commit"] = git_commit();
+  j["command"] = shell_join(o.argv);
+  std::error_code ec;
+  j["cwd"] = std::filesystem::current_path(ec).string();
+  j["scenario_file"] = o.scenario_file.empty() ? std::string("(compiled-in default: paper-5.2)")
+                                               : absolute_path(o.scenario_file);
+  j["scenario"] = scenario::to_json(ran);
+  std::vector<std::string> rerun = {"corral", o.tool};
+  if (!o.scenario_file.empty()) rerun.push_back(absolute_path(o.scenario_file));
+  rerun.insert(rerun.end(), o.rerun_args.begin(), o.rerun_args.end());
+  if (o.trial) {
+    j["trial"] = *o.trial;
+    rerun.insert(rerun.end(), {"--trial", std::to_string(*o.trial)});
+  }
+  j["rerun"] = shell_join(rerun);
+  if (!o.out_dir.empty())
+    j["rerun_exact"] =
+        shell_join({"corral", o.tool,
+                    absolute_path((std::filesystem::path(o.out_dir) / "run.json").string())});
+  return j;
+}
+
 }  // namespace corral::sim
 
 namespace corral::sim {
 
-void print_summary(std::FILE* f, const Scenario& s, const world::Outcome& o,
-                   const std::string& dir) {
-  std::fprintf(f, "%s (%s, seed %llu): %s", s.name.c_str(), to_string(s.strategy),
-               static_cast<unsigned long long>(s.seed),
+void print_summary(std::FILE* f, const Scenario& s, const world::Outcome& o, const std::string& dir,
+                   std::optional<int> trial) {
+  const std::string tr = trial ? ", trial " + std::to_string(*trial) : std::string();
+  std::fprintf(f, "%s (%s, seed %llu%s): %s", s.name.c_str(), to_string(s.strategy),
+               static_cast<unsigned long long>(s.seed), tr.c_str(),
                o.interrupted ? "INTERRUPTED"
                : o.captured  ? "CAPTURED"
                              : "NOT CAPTURED");
