@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "corral/common/scenario.h"
@@ -13,18 +14,26 @@
 
 namespace corral::cli {
 
+/// A batch. Interrupted, it holds the trials that finished from trial 0 on, and nothing
+/// of the others: `finished` of `requested` (the numbers of `--trials finished`).
 struct BatchRun {
-  std::vector<sim::SimResult> results;             ///< trial order
-  std::vector<world::Outcome> outcomes;            ///< trial order
+  std::vector<sim::SimResult> results;             ///< trial order, finished trials only
+  std::vector<world::Outcome> outcomes;            ///< trial order, finished trials only
   nlohmann::json lines = nlohmann::json::array();  ///< one result object per trial (`trial` key)
-  nlohmann::json summary;  ///< sim::batch_summary + scenario, strategy, interrupted
+  /// sim::batch_summary + scenario, strategy, interrupted, trials_requested.
+  nlohmann::json summary;
   bool interrupted = false;
+  int requested = 0;
+  int finished = 0;
 };
 
 /// Runs trials 0..n-1 of `base` (randomized_trial) on `jobs` threads (results do not
 /// depend on it); `progress(done, total)` as sim::run_batch; stops on g_stop.
 BatchRun run_trials(const Scenario& base, int n, int jobs,
                     const std::function<void(int, int)>& progress = {});
+
+/// "interrupted after N of M trials (the numbers are those of --trials N)", or "".
+std::string interrupted_note(int finished, int requested);
 
 /// The default number of threads: every core.
 int default_jobs();

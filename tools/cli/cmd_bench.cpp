@@ -20,6 +20,7 @@
 #include "common.h"
 #include "corral/common/rng.h"
 #include "corral/scenario/loader.h"
+#include "corral/sim/batch.h"
 #include "corral/sim/result.h"
 
 namespace corral::cli {
@@ -41,6 +42,8 @@ struct BenchArgs {
   int jobs = 0;
   bool distributed = false;
   std::string out;
+  bool force = false;
+  std::string seed;
   bool no_plot = false;
   std::vector<std::string> sets;
 };
@@ -53,6 +56,7 @@ struct Cell {
   std::vector<world::Outcome> outcomes;
   std::vector<double> success_time;  // s; NaN when the trial did not succeed
   double wall_s = 0;
+  int requested = 0;  ///< trials asked for; outcomes holds the finished ones from trial 0 on
 };
 
 std::vector<StrategyKind> parse_strategies(const std::string& text) {
@@ -143,13 +147,45 @@ world::Outcome launch_trial(const Scenario& sk, const fs::path& dir) {
   return o;
 }
 
+/// capture_times.png from bench.json by bench_plot.py (installed beside the binary);
+/// python's messages in plot.log when it fails, and the message says which it was.
+void draw_bench_plot(const std::string& dir) {
+  const std::string script = share_file("plot/bench_plot.py", "tools/plot/bench_plot.py");
+  if (script.empty()) {
+    std::fprintf(stderr,
+                 "corral bench: no plot: bench_plot.py is not installed (share/corral/plot "
+                 "beside the binary's bin/)\n");
+    return;
+  }
+  const fs::path log = fs::path(dir) / "plot.log";
+  const std::string png = (fs::path(dir) / "capture_times.png").string();
+  const std::string cmd =
+      sim::shell_join({python3(), script, (fs::path(dir) / "bench.json").string(), png}) +
+      " > /dev/null 2> " + sim::shell_join({log.string()});
+  const int rc = std::system(cmd.c_str());
+  std::error_code ec;
+  if (rc == 0) {
+    if (fs::file_size(log, ec) == 0) fs::remove(log, ec);
+    std::printf("plot: %s\n", png.c_str());
+  } else {
+    std::fprintf(stderr,
+                 "corral bench: no plot written (%s failed; it needs /usr/bin/python3 with "
+                 "matplotlib): see %s\n",
+                 script.c_str(), log.c_str());
+  }
+}
+
 int run_bench(const BenchArgs& a) {
   const auto strategies = parse_strategies(a.strategies);
   // Every scenario loads before anything runs or is written.
   std::vector<Scenario> bases;
-  for (const auto& f : a.scenarios) bases.push_back(load_scenario(f, a.sets));
-  const std::string dir =
-      make_out_dir(a.out, bases.size() == 1 ? "bench-" + bases[0].name : "bench");
+  std::vector<std::string> sets = a.sets;
+  if (!a.seed.empty()) sets.push_back("seed=" + a.seed);
+  // No SCENARIO: the compiled-in paper-5.2, as every other command.
+  for (const auto& f : a.scenarios.empty() ? std::vector<std::string>{""} : a.scenarios)
+    bases.push_back(load_scenario(f, sets));
+  const std::string dir = prepare_out_dir(
+      a.out, bases.size() == 1 ? "bench-" + bases[0].name : "bench", "bench", a.force);
   const int jobs = a.jobs > 0 ? a.jobs : default_jobs();
   const bool tty = stderr_is_tty();
   const auto t0 = std::chrono::steady_clock::now();
@@ -167,6 +203,7 @@ int run_bench(const BenchArgs& a) {
       c.scenario = base.name;
       c.strategy = st;
       c.dt_s = base.dt_s;
+      c.requested = a.trials;
       const auto c0 = std::chrono::steady_clock::now();
       auto progress = [&](int d, int n) {
         if (!tty) return;
@@ -182,6 +219,7 @@ int run_bench(const BenchArgs& a) {
         interrupted = interrupted || b.interrupted;
       } else {
         c.outcomes.resize(static_cast<std::size_t>(a.trials));
+        for (auto& o : c.outcomes) o.interrupted = true;  // until its launch has finished
         std::atomic<int> next{0}, done{0};
         std::mutex mu;
         std::string error;
@@ -208,7 +246,10 @@ int run_bench(const BenchArgs& a) {
         worker();
         for (auto& t : pool) t.join();
         if (!error.empty()) throw std::runtime_error(error);
-        if (g_stop.load()) interrupted = true;
+        // Only the trials finished from trial 0 on count, as in an oracle batch.
+        c.outcomes.resize(static_cast<std::size_t>(sim::finished_prefix(
+            c.outcomes, [](const world::Outcome& o) { return o.interrupted; })));
+        if (g_stop.load() || static_cast<int>(c.outcomes.size()) < a.trials) interrupted = true;
       }
       c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
       for (std::size_t k = 0; k < c.outcomes.size(); ++k) {
@@ -228,20 +269,22 @@ int run_bench(const BenchArgs& a) {
              {"cycles", o.capture_tick ? json(*o.capture_tick) : json(nullptr)},
              {"control_effort", o.control_effort}});
       }
-      cells.push_back(std::move(c));
+      if (!c.outcomes.empty()) cells.push_back(std::move(c));  // a cell never started: none
       if (interrupted) break;
     }
     if (interrupted) break;
   }
   if (tty) std::fprintf(stderr, "\n");
+  const std::size_t planned = bases.size() * strategies.size();
 
   // The table.
   json summary = json::array();
   std::ostringstream csv, md;
-  csv << "scenario,strategy,trials,successes,success_rate,wilson95_lo,wilson95_hi,collisions,mean_"
+  csv << "scenario,strategy,trials,trials_requested,successes,success_rate,wilson95_lo,wilson95_hi,"
+         "collisions,mean_"
          "cycles,"
          "mean_time_s,median_time_s,iqr_time_s,q1_time_s,q3_time_s,mean_control_effort,paired_n,"
-         "diff_vs_improved_s,diff_ci95_lo_s,diff_ci95_hi_s,wall_s\n";
+         "diff_vs_improved_s,diff_ci95_lo_s,diff_ci95_hi_s,wall_s,interrupted\n";
   md << "| scenario | strategy | successful hunts | Wilson 95 % | collisions | mean cycles | mean "
         "time (s) | median time (s) | IQR (s) | control effort | time vs improved_apf (s) [95 % "
         "CI], pairs |\n";
@@ -271,13 +314,14 @@ int run_bench(const BenchArgs& a) {
     if (ref && c.strategy != StrategyKind::improved_apf)
       p = paired_difference(c.success_time, ref->success_time);
     const std::string st = to_string(c.strategy);
-    csv << c.scenario << "," << st << "," << n << "," << succ << ","
+    const bool partial = n < c.requested;
+    csv << c.scenario << "," << st << "," << n << "," << c.requested << "," << succ << ","
         << fmt(n ? double(succ) / n : NAN, "%.4f") << "," << fmt(lo, "%.4f") << ","
         << fmt(hi, "%.4f") << "," << coll << "," << fmt(mean_t / c.dt_s) << ","
         << fmt(mean_t, "%.3f") << "," << fmt(med, "%.3f") << "," << fmt(q3 - q1, "%.3f") << ","
         << fmt(q1, "%.3f") << "," << fmt(q3, "%.3f") << "," << fmt(mean_effort, "%.4f") << ","
         << p.n << "," << fmt(p.mean, "%.3f") << "," << fmt(p.lo, "%.3f") << "," << fmt(p.hi, "%.3f")
-        << "," << fmt(c.wall_s, "%.2f") << "\n";
+        << "," << fmt(c.wall_s, "%.2f") << "," << (partial ? "true" : "false") << "\n";
     std::string diff =
         ref && c.strategy != StrategyKind::improved_apf
             ? (std::isnan(p.mean) ? "-"
@@ -285,14 +329,17 @@ int run_bench(const BenchArgs& a) {
                                         ", " + fmt(p.hi) + "], " + std::to_string(p.n))
             : "(reference)";
     if (!ref) diff = "-";
-    md << "| " << c.scenario << " | " << st << " | " << succ << "/" << n << " | "
-       << fmt(100 * lo, "%.1f") << "-" << fmt(100 * hi, "%.1f") << " % | " << coll << " | "
+    md << "| " << c.scenario << " | " << st << " | " << succ << "/" << n
+       << (partial ? " (interrupted, of " + std::to_string(c.requested) + ")" : std::string())
+       << " | " << fmt(100 * lo, "%.1f") << "-" << fmt(100 * hi, "%.1f") << " % | " << coll << " | "
        << fmt(mean_t / c.dt_s) << " | " << fmt(mean_t) << " | " << fmt(med) << " | " << fmt(q3 - q1)
        << " | " << fmt(mean_effort, "%.3f") << " | " << diff << " |\n";
     summary.push_back(
         {{"scenario", c.scenario},
          {"strategy", st},
          {"trials", n},
+         {"trials_requested", c.requested},
+         {"interrupted", partial},
          {"successes", succ},
          {"wilson95", {lo, hi}},
          {"collisions", coll},
@@ -315,6 +362,21 @@ int run_bench(const BenchArgs& a) {
       "percentile bootstrap interval (" +
       std::to_string(kBootstrap) + " resamples, fixed seed).\n";
   md << "\n" << note;
+  std::string stopped;
+  if (interrupted) {
+    const Cell* last = cells.empty() ? nullptr : &cells.back();
+    const int got = last ? static_cast<int>(last->outcomes.size()) : 0;
+    stopped = "Interrupted: " + std::to_string(cells.size()) + " of " + std::to_string(planned) +
+              " cells run" +
+              (last && got < a.trials
+                   ? ", the last (" + last->scenario + ", " + to_string(last->strategy) + ") " +
+                         interrupted_note(got, a.trials)
+                   : std::string()) +
+              "; only finished trials are counted.";
+    const std::string table = md.str();
+    md.str("");
+    md << "**" << stopped << "**\n\n" << table;
+  }
   sim::write_atomic(fs::path(dir) / "bench.csv", csv.str());
   sim::write_atomic(fs::path(dir) / "bench.md", md.str());
   json bj = {{"corral_version", CORRAL_VERSION},
@@ -323,7 +385,9 @@ int run_bench(const BenchArgs& a) {
              {"mode", a.distributed ? "distributed (corral launch --clock lockstep)" : "oracle"},
              {"summary", summary},
              {"trials", trials_json},
-             {"interrupted", interrupted}};
+             {"interrupted", interrupted},
+             {"interrupted_note", stopped},
+             {"git_commit", sim::git_commit()}};
   sim::write_atomic(fs::path(dir) / "bench.json", bj.dump(1) + "\n");
 
   std::printf("corral bench: %d randomized trials per strategy (%s), %zu scenario%s, %.1f s\n\n",
@@ -332,25 +396,9 @@ int run_bench(const BenchArgs& a) {
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   std::printf("%s\n", md.str().c_str());
 
-  // The capture-time distributions (matplotlib); a missing plotter is said, not fatal.
-  if (!a.no_plot && !interrupted) {
-    fs::path script = fs::path(CORRAL_SOURCE_DIR) / "tools" / "plot" / "bench_plot.py";
-    if (!fs::exists(script))
-      script = fs::path(fs::read_symlink("/proc/self/exe")).parent_path() /
-               "../share/corral/bench_plot.py";
-    const std::string png = (fs::path(dir) / "capture_times.png").string();
-    const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" +
-                            (fs::path(dir) / "bench.json").string() + "' '" + png +
-                            "' > /dev/null 2> '" + (fs::path(dir) / "plot.log").string() + "'";
-    const int rc = fs::exists(script) ? std::system(cmd.c_str()) : -1;
-    if (rc == 0)
-      std::printf("plot: %s\n", png.c_str());
-    else
-      std::fprintf(stderr,
-                   "corral bench: no plot written (needs /usr/bin/python3 with matplotlib; see "
-                   "%s/plot.log)\n",
-                   dir.c_str());
-  }
+  // The capture-time distributions (matplotlib), of the finished trials; a missing
+  // plotter is said, not fatal.
+  if (!a.no_plot && !cells.empty()) draw_bench_plot(dir);
   std::printf("output: %s (bench.csv, bench.md, bench.json)\n", dir.c_str());
   std::fflush(stdout);
   return interrupted ? kInterrupted : kOk;
@@ -371,8 +419,8 @@ void add_bench(CLI::App& app) {
       "capture_times.png (needs /usr/bin/python3 with matplotlib). --distributed runs every\n"
       "trial through `corral launch --clock lockstep` instead of the oracle (slow; same\n"
       "outcomes). Exit: 0 finished, 2 bad input, 130 interrupted (what ran is written).");
-  cmd->add_option("SCENARIO", a->scenarios, "scenario YAML files")
-      ->required()
+  cmd->add_option("SCENARIO", a->scenarios,
+                  "scenario YAML files (default: the compiled-in paper-5.2)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--trials", a->trials,
                   "randomized trials per scenario and strategy (default 100)")
@@ -386,6 +434,8 @@ void add_bench(CLI::App& app) {
   cmd->add_flag("--distributed", a->distributed,
                 "run each trial as separate processes in lockstep (corral launch)");
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
+  cmd->add_flag("--force", a->force, "replace the output of another run in --out");
+  cmd->add_option("--seed", a->seed, "override every SCENARIO's seed (trial k: seed + k)");
   cmd->add_flag("--no-plot", a->no_plot, "do not draw capture_times.png");
   cmd->add_option("--set", a->sets,
                   "override a scenario key in every SCENARIO, KEY=VALUE (repeatable), e.g. "

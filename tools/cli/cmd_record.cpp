@@ -14,13 +14,6 @@
 #include "corral/record/record.h"
 #include "dds_options.h"
 
-#ifndef CORRAL_SOURCE_DIR
-#define CORRAL_SOURCE_DIR ""
-#endif
-#ifndef CORRAL_INSTALL_DATADIR
-#define CORRAL_INSTALL_DATADIR ""
-#endif
-
 namespace corral::cli {
 
 namespace fs = std::filesystem;
@@ -42,32 +35,22 @@ int guarded(F f) {
 
 }  // namespace
 
-/// The plotting script: next to the binary's install (share/corral/plot), else the
-/// source tree compiled in. Also used by other commands (batch and sweep figures).
-std::string plot_script_path() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  std::vector<fs::path> candidates;
-  if (!ec)
-    candidates.push_back(exe.parent_path().parent_path() / "share/corral/plot/corral_plot.py");
-  if (*CORRAL_INSTALL_DATADIR)
-    candidates.push_back(fs::path(CORRAL_INSTALL_DATADIR) / "plot/corral_plot.py");
-  if (*CORRAL_SOURCE_DIR)
-    candidates.push_back(fs::path(CORRAL_SOURCE_DIR) / "tools/plot/corral_plot.py");
-  for (const auto& c : candidates)
-    if (fs::exists(c)) return c.string();
-  return {};
+/// The plotting script FILE (corral_plot.py, bench_plot.py, sweep_plot.py): installed in
+/// share/corral/plot beside the binary's bin/, or tools/plot of the source tree for a
+/// binary of the build tree.
+std::string plot_script_path(const std::string& file) {
+  return share_file("plot/" + file, "tools/plot/" + file);
 }
 
-/// Runs Debian's python3 on the plotting script with `args`; returns its exit status.
-int run_plot_script(const std::vector<std::string>& args) {
-  const std::string script = plot_script_path();
+/// Runs Debian's python3 on the plotting script FILE with `args`; returns its exit status.
+int run_plot_script(const std::string& file, const std::vector<std::string>& args) {
+  const std::string script = plot_script_path(file);
   if (script.empty()) {
-    std::cerr << "corral: the plotting script (tools/plot/corral_plot.py) is not installed\n";
+    std::cerr << "corral: the plotting script " << file
+              << " is not installed (share/corral/plot beside the binary's bin/)\n";
     return kFault;
   }
-  const char* py = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  std::vector<std::string> argv = {py, script};
+  std::vector<std::string> argv = {python3(), script};
   argv.insert(argv.end(), args.begin(), args.end());
   const pid_t pid = ::fork();
   if (pid < 0) return kFault;
@@ -86,6 +69,29 @@ int run_plot_script(const std::vector<std::string>& args) {
   return g_stop.load() ? kInterrupted : kFault;
 }
 
+namespace {
+
+const std::vector<std::string> kPlotKinds = {"trajectories", "xy", "controls", "stages",
+                                             "distances"};
+
+/// What RUN is, for `corral plot`: one run (a recording or a sim / launch folder), or the
+/// output folder of a batch, a sweep or a bench, each drawn by its own figures.
+enum class PlotInput { run, batch, sweep, bench };
+
+PlotInput plot_input(const fs::path& run) {
+  if (!fs::is_directory(run)) return PlotInput::run;
+  if (fs::exists(run / "batch.json")) return PlotInput::batch;
+  if (fs::exists(run / "sweep.json")) return PlotInput::sweep;
+  if (fs::exists(run / "bench.json")) return PlotInput::bench;
+  return PlotInput::run;
+}
+
+std::string absolute(const std::string& p) {
+  return fs::absolute(p).lexically_normal().string();
+}
+
+}  // namespace
+
 void add_record(CLI::App& app) {
   {
     struct A {
@@ -94,6 +100,7 @@ void add_record(CLI::App& app) {
       int startup_s = 60;
       int commit_ms = 100;
       int nice = 0;
+      bool force = false;
     };
     auto a = std::make_shared<A>();
     auto* cmd = app.add_subcommand(
@@ -105,7 +112,10 @@ void add_record(CLI::App& app) {
         "everything received). Query it with sqlite3 or pandas; schema: docs/RECORDING.md.\n"
         "`corral launch --record` runs this for you. Exit: 0, 2 bad input, 3 fault, 130 signal.");
     add_dds_options(cmd, a->b, {"observer", false, true});
-    cmd->add_option("--out", a->out, "database file to create (default: runs/record-<time>.db)");
+    cmd->add_option("--out", a->out,
+                    "output folder: OUT/run.db (default: a new folder under runs/); a name\n"
+                    "ending in .db is the database file itself, which must not exist");
+    cmd->add_flag("--force", a->force, "replace the output of another run in --out");
     cmd->add_option("--startup-timeout", a->startup_s, "seconds to wait for a world (default 60)")
         ->check(CLI::Range(1, 86400));
     cmd->add_option("--commit-ms", a->commit_ms, "milliseconds between commits (default 100)")
@@ -120,14 +130,13 @@ void add_record(CLI::App& app) {
       r.nice = a->nice;
       r.bus = a->b;
       r.bus.name = "corral recorder";
-      r.out = a->out;
-      if (r.out.empty()) {
-        char stamp[32];
-        const std::time_t now = std::time(nullptr);
-        std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
-        fs::create_directories("runs");
-        r.out = std::string("runs/record-") + stamp + ".db";
-      }
+      // A folder as every command's --out (OUT/run.db); a .db name is the file itself
+      // (the form `corral launch --record` passes, and older scripts use).
+      if (fs::path(a->out).extension() == ".db")
+        r.out = a->out;
+      else
+        r.out =
+            (fs::path(prepare_out_dir(a->out, "record", "record", a->force)) / "run.db").string();
       r.startup_timeout = std::chrono::seconds(a->startup_s);
       r.commit_period = std::chrono::milliseconds(a->commit_ms);
       r.progress = stderr_is_tty();
@@ -140,6 +149,7 @@ void add_record(CLI::App& app) {
       bus::BusOptions b;
       std::string db;
       double rate = 1.0;
+      std::string security;
     };
     auto a = std::make_shared<A>();
     auto* cmd = app.add_subcommand(
@@ -152,10 +162,21 @@ void add_record(CLI::App& app) {
     cmd->add_option("--rate", a->rate,
                     "times the recorded sim time (default 1; 0: as fast as possible)")
         ->check(CLI::Range(0.0, 10000.0));
-    add_dds_options(
-        cmd, a->b,
-        {"", false, true});  // no --security: a replay is a plain domain (docs/SECURITY.md)
+    add_dds_options(cmd, a->b, {"", false, true});
+    // --security as every DDS command has it, refused with the reason: a replay publishes
+    // as the world, the decision and every vehicle at once, which no identity of a key
+    // store may (docs/SECURITY.md), and none should: that key could steer any run.
+    cmd->add_option(
+        "--security", a->security,
+        "not for a replay: it publishes as every process of the run at once, which\n"
+        "no identity of a key store may; replay onto a plain domain (docs/SECURITY.md)");
     cmd->callback([a] {
+      if (!a->security.empty())
+        throw BadInput(
+            "replay --security " + a->security +
+            ": a replay publishes as the world, the decision and every vehicle at once, "
+            "which no identity of a key store may (docs/SECURITY.md); replay onto a plain "
+            "domain (--domain N) and watch it there with `corral view --domain N`");
       install_signal_handlers();
       record::ReplayArgs r;
       r.bus = a->b;
@@ -170,22 +191,33 @@ void add_record(CLI::App& app) {
   {
     struct A {
       std::string run;
-      std::string csv;
+      std::string out;
+      bool force = false;
     };
     auto a = std::make_shared<A>();
     auto* cmd = app.add_subcommand(
         "export",
-        "Write every table of a run as CSV into DIR (DIR/<table>.csv), and DIR/trajectory.csv\n"
-        "from the ground truth, identical to the world's trajectory.csv. RUN is a recording\n"
-        "(.db) or a `corral sim` / `corral launch` output folder (its trajectory.csv, run.json,\n"
-        "result.json and, from corral sim, decision.csv, loaded into the same tables).");
+        "Write every table of a run that has rows as CSV into --out (OUT/<table>.csv), and\n"
+        "OUT/trajectory.csv from the ground truth, identical to the world's trajectory.csv.\n"
+        "RUN is a recording (.db) or a `corral sim` / `corral launch` output folder (its\n"
+        "trajectory.csv, run.json, result.json and, from corral sim, decision.csv, loaded into\n"
+        "the same tables). Exit: 0, 2 bad RUN or --out, 3 fault.");
     cmd->add_option("RUN", a->run, "a recording (.db) or an output folder")->required();
-    cmd->add_option("--csv", a->csv, "output folder for the CSV files")->required();
+    cmd->add_option("--out", a->out, "output folder for the CSV files (required)");
+    // The option's first name, kept for scripts (hidden: --out is every command's word).
+    cmd->add_option("--csv", a->out)->group("");
+    cmd->add_flag("--force", a->force, "replace the output of another run in --out");
     cmd->callback([a] {
+      if (a->out.empty()) throw BadInput("export: --out DIR is required");
       if (!fs::exists(a->run)) throw BadInput(a->run + ": no such file or folder");
       try {
-        const int n = record::export_csv(a->run, a->csv);
-        std::printf("wrote %d CSV files into %s\n", n, a->csv.c_str());
+        std::string dir;
+        const auto files = record::export_csv(a->run, [&] {
+          return dir = prepare_out_dir(a->out, "export", "export", a->force, absolute(a->run));
+        });
+        std::printf("wrote %zu CSV files into %s:", files.size(), dir.c_str());
+        for (const auto& f : files) std::printf(" %s", f.c_str());
+        std::printf("\n");
         g_exit = kOk;
       } catch (const record::DbError& e) {
         throw BadInput(e.what());
@@ -202,6 +234,7 @@ void add_record(CLI::App& app) {
       std::string run;
       std::string out;
       std::vector<std::string> kinds;
+      bool force = false;
     };
     auto a = std::make_shared<A>();
     auto* cmd = app.add_subcommand(
@@ -213,21 +246,55 @@ void add_record(CLI::App& app) {
         "  controls.png      u_x(t), u_y(t) per hunter (Fig 9-10 / 14-15)\n"
         "  stages.png        the stage timeline with the fuzzy strengths\n"
         "  distances.png     each hunter's distance to the target against time\n"
-        "RUN is a recording (.db) or a corral sim / launch output folder. Exit 2: bad RUN.");
+        "RUN is a recording (.db) or a corral sim / launch output folder. The folder of a\n"
+        "batch (corral sim --trials) gives batch.png (capture times and outcomes), of a sweep\n"
+        "its success_rate, capture_time and collisions.png, of a bench capture_times.png.\n"
+        "Exit 2: bad RUN or --kind.");
     cmd->add_option("RUN", a->run, "a recording (.db) or an output folder")->required();
     cmd->add_option("--out", a->out, "folder for the PNG files (default: RUN's folder, plots/)");
     cmd->add_option("--kind", a->kinds,
-                    "only these figures: trajectories, xy, controls, stages, distances");
+                    "only these figures of a run (repeatable): trajectories, xy, controls, "
+                    "stages, distances")
+        ->check(CLI::IsMember(kPlotKinds));
+    cmd->add_flag("--force", a->force, "replace the output of another run in --out");
     cmd->callback([a] {
       if (!fs::exists(a->run)) throw BadInput(a->run + ": no such file or folder");
+      const fs::path r(a->run);
+      const PlotInput kind = plot_input(r);
+      if (kind != PlotInput::run && !a->kinds.empty())
+        throw BadInput("--kind: " + a->run + " is not one run (a batch, sweep or bench folder)");
       std::string out = a->out;
-      if (out.empty()) {
-        const fs::path r(a->run);
-        out = ((fs::is_directory(r) ? r : r.parent_path()) / "plots").string();
-      }
-      std::vector<std::string> args = {"run", a->run, "--out", out};
+      if (out.empty()) out = ((fs::is_directory(r) ? r : r.parent_path()) / "plots").string();
+      const std::string source = absolute(a->run);
+      check_out_dir(out, "plot", a->force, source);  // refused before anything is drawn
+      // Drawn into a temporary sibling, moved in place only when the script succeeded: a
+      // RUN it cannot read leaves nothing behind, and an old figure is never kept.
+      const fs::path tmp = fs::absolute(out).lexically_normal().parent_path() /
+                           (".plots.tmp-" + std::to_string(::getpid()));
+      std::error_code ec;
+      fs::remove_all(tmp, ec);
+      fs::create_directories(tmp);
+      std::vector<std::string> args = {"run", a->run, "--out", tmp.string(), "--quiet"};
+      if (kind == PlotInput::batch) args[0] = "batch";
       for (const auto& k : a->kinds) args.insert(args.end(), {"--kind", k});
-      g_exit = run_plot_script(args);
+      int rc = 0;
+      if (kind == PlotInput::sweep)
+        rc = run_plot_script("sweep_plot.py", {a->run, tmp.string()});
+      else if (kind == PlotInput::bench)
+        rc = run_plot_script("bench_plot.py",
+                             {(r / "bench.json").string(), (tmp / "capture_times.png").string()});
+      else
+        rc = run_plot_script("corral_plot.py", args);
+      if (rc == 0) {
+        const std::string dir = prepare_out_dir(out, "plots", "plot", a->force, source);
+        for (const auto& e : fs::directory_iterator(tmp)) {
+          const fs::path to = fs::path(dir) / e.path().filename();
+          fs::rename(e.path(), to);
+          std::printf("%s\n", to.c_str());
+        }
+      }
+      fs::remove_all(tmp, ec);
+      g_exit = rc;
     });
   }
 }

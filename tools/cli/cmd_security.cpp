@@ -267,9 +267,19 @@ struct InitArgs {
   bool force = false;
 };
 
+/// DIR as a folder name: normalised, without the trailing separator of `keys/` (whose
+/// file name would be empty, so that its sibling folders would land inside it).
+fs::path store_path(const std::string& arg) {
+  fs::path dir = fs::path(arg).lexically_normal();
+  while (dir.has_relative_path() && dir.filename().empty()) dir = dir.parent_path();
+  if (dir.empty() || dir == "." || dir == ".." || dir.filename() == ".." || dir == dir.root_path())
+    throw BadInput(arg + ": not a folder name for a key store (give e.g. keys/)");
+  return dir;
+}
+
 int init(const InitArgs& a) {
   const Scenario s = load_scenario(a.scenario, {});
-  const fs::path dir = fs::path(a.dir).lexically_normal();
+  const fs::path dir = store_path(a.dir);
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw BadInput(a.dir + ": exists and is not a directory");
@@ -548,6 +558,7 @@ void add_security(CLI::App& app) {
   }
   {
     auto a = std::make_shared<IntrudeArgs>();
+    // The tests' hostile participant: not a user's command, so not in the help.
     auto* cmd = top->add_subcommand(
         "intrude",
         "For tests: a hostile participant on --domain that writes vehicle --target's command\n"
@@ -563,6 +574,7 @@ void add_security(CLI::App& app) {
         ->check(CLI::Range(0, 1000000));
     cmd->add_option("--seconds", a->seconds, "how long to keep writing (default 10)")
         ->check(CLI::Range(0.1, 3600.0));
+    cmd->group("");
     cmd->callback([a] { g_exit = intrude(*a); });
   }
 }

@@ -9,12 +9,12 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "batch.h"
 #include "common.h"
 #include "corral/agents/strategy.h"
-#include "corral/scenario/json.h"
 #include "corral/sim/batch.h"
 #include "corral/sim/result.h"
 #include "corral/sim/sim.h"
@@ -35,6 +35,7 @@ struct SimArgs {
   std::string strategy;
   std::vector<std::string> sets;
   std::string out;
+  bool force = false;
   bool json = false;
   bool trace_hash = false;
   bool no_csv = false;
@@ -54,63 +55,82 @@ Scenario load(const SimArgs& a) {
   return s;
 }
 
-json run_json(const Scenario& base, const SimArgs& a, int trial) {
-  json j;
-  j["corral_version"] = CORRAL_VERSION;
-  j["command"] = command_line();
-  j["scenario"] = scenario::to_json(base);
-  j["scenario_file"] = a.scenario.empty() ? "(compiled-in default: paper-5.2)" : a.scenario;
-  std::string rerun = "corral sim " + (a.scenario.empty() ? std::string() : a.scenario + " ");
-  for (const auto& s : a.sets) rerun += "--set '" + s + "' ";
-  if (!a.seed.empty()) rerun += "--seed " + a.seed + " ";
-  if (!a.strategy.empty()) rerun += "--strategy " + a.strategy + " ";
-  if (trial >= 0) {
-    j["trial"] = trial;
-    j["rerun"] = rerun + "--trial " + std::to_string(trial);
-  } else {
-    j["rerun"] = rerun;
-    j["rerun_trial"] = rerun + "--trial K   (trial K of a batch: seed + K, randomized starts)";
+/// run.json: how to run it again (sim::run_json, the one assembly launch's world shares).
+/// `trials` > 0: a batch of that many (the finished ones of an interrupted batch).
+json run_json(const Scenario& ran, const SimArgs& a, const std::string& dir, int trial,
+              int trials) {
+  sim::RunOrigin o;
+  o.tool = "sim";
+  o.argv = g_argv;
+  o.scenario_file = a.scenario;
+  for (const auto& s : a.sets) o.rerun_args.insert(o.rerun_args.end(), {"--set", s});
+  if (!a.seed.empty()) o.rerun_args.insert(o.rerun_args.end(), {"--seed", a.seed});
+  if (!a.strategy.empty()) o.rerun_args.insert(o.rerun_args.end(), {"--strategy", a.strategy});
+  const std::vector<std::string> shaping = o.rerun_args;
+  if (trials > 0) o.rerun_args.insert(o.rerun_args.end(), {"--trials", std::to_string(trials)});
+  if (trial >= 0) o.trial = trial;
+  o.out_dir = dir;
+  json j = sim::run_json(ran, o);
+  if (trials > 0) {
+    std::vector<std::string> one = {"corral", "sim"};
+    if (!a.scenario.empty()) one.push_back(fs::absolute(a.scenario).lexically_normal().string());
+    one.insert(one.end(), shaping.begin(), shaping.end());
+    j["rerun_trial"] = sim::shell_join(one) + " --trial K   (trial K of the batch alone)";
+    // The base scenario, its `randomize` with it: the same batch again.
+    j["rerun_exact"] = sim::shell_join(
+        {"corral", "sim", fs::absolute(fs::path(dir) / "run.json").lexically_normal().string(),
+         "--trials", std::to_string(trials)});
   }
   return j;
 }
 
+/// Where the human-readable lines go: standard output, or standard error under --json
+/// (standard output then holds JSON documents only, one per line).
+std::FILE* human(const SimArgs& a) {
+  return a.json ? stderr : stdout;
+}
+
+/// A CSV written through a temporary name, renamed into place once complete.
+struct CsvFile {
+  fs::path path, tmp;
+  std::ofstream os;
+  void open(const fs::path& p) {
+    path = p;
+    tmp = p;
+    tmp += ".tmp";
+    os.open(tmp, std::ios::binary | std::ios::trunc);
+    if (!os) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  void commit() {
+    if (!os.is_open()) return;
+    os.close();
+    fs::rename(tmp, path);
+  }
+};
+
 int run_single(const SimArgs& a) {
   const Scenario base = load(a);
   const Scenario s = a.trial >= 0 ? randomized_trial(base, a.trial) : base;
-  const std::string dir = make_out_dir(a.out, s.name);
-  const fs::path csv_path = fs::path(dir) / "trajectory.csv";
-  const fs::path csv_tmp = fs::path(dir) / "trajectory.csv.tmp";
+  const std::string dir = prepare_out_dir(a.out, s.name, "sim", a.force);
   sim::SimOptions opt;
   opt.stop = &g_stop;
-  std::ofstream csv;
+  CsvFile csv, dec_csv;
   if (!a.no_csv) {
-    csv.open(csv_tmp, std::ios::binary | std::ios::trunc);
-    if (!csv) throw std::runtime_error("cannot write " + csv_tmp.string());
-    opt.csv = &csv;
+    csv.open(fs::path(dir) / "trajectory.csv");
+    opt.csv = &csv.os;
+    // The decision's stage and fuzzy strengths per tick, for `corral plot` / `corral export`.
+    dec_csv.open(fs::path(dir) / "decision.csv");
+    opt.decision_csv = &dec_csv.os;
   }
-  // The decision's stage and fuzzy strengths per tick, for `corral plot` / `corral export`.
-  const fs::path dec_path = fs::path(dir) / "decision.csv";
-  const fs::path dec_tmp = fs::path(dir) / "decision.csv.tmp";
-  std::ofstream dec_csv;
-  if (!a.no_csv) {
-    dec_csv.open(dec_tmp, std::ios::binary | std::ios::trunc);
-    if (!dec_csv) throw std::runtime_error("cannot write " + dec_tmp.string());
-    opt.decision_csv = &dec_csv;
-  }
+  std::FILE* trace = human(a);
   if (a.trace_hash)
-    opt.on_tick_hash = [](std::int64_t k, std::uint64_t h) {
-      std::printf("trace %lld %016llx\n", static_cast<long long>(k),
-                  static_cast<unsigned long long>(h));
+    opt.on_tick_hash = [trace](std::int64_t k, std::uint64_t h) {
+      std::fprintf(trace, "trace %lld %016llx\n", static_cast<long long>(k),
+                   static_cast<unsigned long long>(h));
     };
   const sim::SimResult r = sim::run_oracle(s, opt);
-  if (csv.is_open()) {
-    csv.close();
-    fs::rename(csv_tmp, csv_path);
-  }
-  if (dec_csv.is_open()) {
-    dec_csv.close();
-    fs::rename(dec_tmp, dec_path);
-  }
+  csv.commit();
+  dec_csv.commit();
   json res = sim::outcome_json(s, r.outcome);
   res["run"] = {{"mode", "oracle"},
                 {"corral_version", CORRAL_VERSION},
@@ -123,29 +143,13 @@ int run_single(const SimArgs& a) {
     res["run"]["collision_events"].push_back(
         {{"tick", e.tick}, {"hunter", e.hunter}, {e.obstacle ? "obstacle" : "vehicle", e.other}});
   sim::write_atomic(fs::path(dir) / "result.json", res.dump(2) + "\n");
-  sim::write_atomic(fs::path(dir) / "run.json", run_json(base, a, a.trial).dump(2) + "\n");
+  // The scenario that ran (the trial's, when --trial): run.json reruns it as a single run.
+  sim::write_atomic(fs::path(dir) / "run.json", run_json(s, a, dir, a.trial, 0).dump(2) + "\n");
 
   const auto& o = r.outcome;
-  std::printf("%s (%s, seed %llu%s): %s", s.name.c_str(), to_string(s.strategy),
-              static_cast<unsigned long long>(s.seed),
-              a.trial >= 0 ? (", trial " + std::to_string(a.trial)).c_str() : "",
-              o.interrupted ? "INTERRUPTED"
-              : o.captured  ? "CAPTURED"
-                            : "NOT CAPTURED");
-  if (o.captured)
-    std::printf(" at t = %.2f s (%lld cycles)", static_cast<double>(*o.capture_tick) * s.dt_s,
-                static_cast<long long>(*o.capture_tick));
-  std::printf(", %lld collision%s, %lld ticks", static_cast<long long>(o.collisions),
-              o.collisions == 1 ? "" : "s", static_cast<long long>(o.ticks()));
-  if (o.min_clearance_m) std::printf(", min clearance %.3f m", *o.min_clearance_m);
-  std::printf("\n  stage time: search %.2f s, approach %.2f s, hunt %.2f s; control effort %.3f\n",
-              o.stage_time_s[0], o.stage_time_s[1], o.stage_time_s[2], o.control_effort);
-  if (!o.lost.empty()) {
-    std::printf("  lost hunters:");
-    for (int id : o.lost) std::printf(" %d", id);
-    std::printf("\n");
-  }
-  std::printf("  output: %s\n", dir.c_str());
+  sim::print_summary(human(a), s, o, dir,
+                     a.trial >= 0 ? std::optional<int>(a.trial) : std::nullopt);
+  std::fflush(human(a));
   if (a.json) std::printf("%s\n", res.dump().c_str());
   std::fflush(stdout);
   if (o.interrupted) return kInterrupted;
@@ -154,27 +158,31 @@ int run_single(const SimArgs& a) {
 
 int run_batch(const SimArgs& a) {
   const Scenario base = load(a);
-  const std::string dir = make_out_dir(a.out, base.name);
+  const std::string dir = prepare_out_dir(a.out, base.name, "sim", a.force);
   const int jobs = a.jobs > 0 ? a.jobs : default_jobs();
   Progress progress(stderr_is_tty());
   const BatchRun b = run_trials(base, a.trials, jobs, [&](int d, int n) { progress.update(d, n); });
-  const json& lines = b.lines;
-  const json& summary = b.summary;
-  const bool interrupted = b.interrupted;
-  const std::vector<world::Outcome>& outcomes = b.outcomes;
-  json batch = {{"trials", lines}, {"summary", summary}};
+  progress.finish();
+  json batch = {{"trials", b.lines}, {"summary", b.summary}};
   sim::write_atomic(fs::path(dir) / "batch.json", batch.dump(2) + "\n");
-  sim::write_atomic(fs::path(dir) / "run.json", run_json(base, a, -1).dump(2) + "\n");
-  std::printf("%s: %d randomized trials on %d thread%s\n\n", base.name.c_str(), a.trials, jobs,
-              jobs == 1 ? "" : "s");
-  std::printf("%s\n", sim::batch_table(base, outcomes).c_str());
-  std::printf("output: %s   (rerun trial K alone: corral sim ... --trial K)\n", dir.c_str());
+  sim::write_atomic(fs::path(dir) / "run.json",
+                    run_json(base, a, dir, -1, b.finished).dump(2) + "\n");
+  std::FILE* h = human(a);
+  if (b.interrupted)
+    std::fprintf(h, "%s: %s, on %d thread%s\n\n", base.name.c_str(),
+                 interrupted_note(b.finished, b.requested).c_str(), jobs, jobs == 1 ? "" : "s");
+  else
+    std::fprintf(h, "%s: %d randomized trials on %d thread%s\n\n", base.name.c_str(), b.finished,
+                 jobs, jobs == 1 ? "" : "s");
+  std::fprintf(h, "%s\n", sim::batch_table(base, b.outcomes).c_str());
+  std::fprintf(h, "output: %s   (rerun trial K alone: corral sim ... --trial K)\n", dir.c_str());
+  std::fflush(h);
   if (a.json) {
-    for (const auto& l : lines) std::printf("%s\n", l.dump().c_str());
-    std::printf("%s\n", summary.dump().c_str());
+    for (const auto& l : b.lines) std::printf("%s\n", l.dump().c_str());
+    std::printf("%s\n", b.summary.dump().c_str());
   }
   std::fflush(stdout);
-  return interrupted ? kInterrupted : kOk;
+  return b.interrupted ? kInterrupted : kOk;
 }
 
 }  // namespace
@@ -184,12 +192,16 @@ void add_sim(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "sim",
       "Run the in-process reference simulator (the oracle) on SCENARIO (default: the\n"
-      "compiled-in paper-5.2). One run writes result.json, run.json and trajectory.csv into\n"
-      "--out (default: a new folder under runs/). --trials N runs N randomized trials (the\n"
-      "scenario's `randomize` section; trial k uses seed + k) on -j threads and prints the\n"
-      "paper's Table 1-2 form; --trial K reruns trial K alone, identically. Exit: 0 captured\n"
-      "without collision (batch: finished), 1 not, 2 bad input, 130 interrupted.");
-  cmd->add_option("SCENARIO", a->scenario, "scenario YAML file (default: compiled-in paper-5.2)");
+      "compiled-in paper-5.2). One run writes result.json, run.json, trajectory.csv and\n"
+      "decision.csv into --out (default: a new folder under runs/); `corral sim OUT/run.json`\n"
+      "runs it again, byte for byte. --trials N runs N randomized trials (the scenario's\n"
+      "`randomize` section; trial k uses seed + k) on -j threads and prints the paper's Table\n"
+      "1-2 form (Ctrl-C: only the trials finished are counted, and said so); --trial K reruns\n"
+      "trial K alone, identically. Exit: 0 captured without collision (batch: finished), 1\n"
+      "not, 2 bad input, 130 interrupted.");
+  cmd->add_option("SCENARIO", a->scenario,
+                  "scenario YAML file, or a run.json (its resolved scenario); default: the\n"
+                  "compiled-in paper-5.2");
   cmd->add_option("--trials", a->trials, "run a batch of N randomized trials")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--trial", a->trial, "run randomized trial K of the batch alone")
@@ -201,8 +213,11 @@ void add_sim(CLI::App& app) {
                   "improved_apf | classic_apf | parallel_guidance | contract_net");
   cmd->add_option("--set", a->sets,
                   "override any scenario key, KEY=VALUE (repeatable), e.g. controller.kappa=3");
-  cmd->add_option("--out", a->out, "output folder");
-  cmd->add_flag("--json", a->json, "print the result object(s) as JSON, last");
+  cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
+  cmd->add_flag("--force", a->force, "replace the output of another run in --out");
+  cmd->add_flag("--json", a->json,
+                "standard output: JSON only, one document per line (a run: its result;\n"
+                "a batch: each trial's, then the summary); everything else on standard error");
   cmd->add_flag("--trace-hash", a->trace_hash,
                 "print a hash of the state per tick ('trace TICK HASH')");
   cmd->add_flag("--no-csv", a->no_csv, "do not write the trajectory CSV");

@@ -46,8 +46,18 @@ struct SweepArgs {
   bool distributed = false;
   std::string profile;
   std::string out;
+  bool force = false;
+  std::string seed;
   bool no_plot = false;
 };
+
+/// True when every one of a point's `trials` outcomes is there and was not interrupted.
+bool point_finished(const std::vector<json>& out, int trials) {
+  return out.size() == static_cast<std::size_t>(trials) &&
+         std::none_of(out.begin(), out.end(), [](const json& o) {
+           return !o.is_object() || o.value("interrupted", false);
+         });
+}
 
 std::string num(double v) {
   char b[64];
@@ -94,6 +104,29 @@ json run_distributed_trial(const Scenario& sk, const fs::path& dir, const std::s
   return r;
 }
 
+/// A grid point's scenario: --set values, then the point's KEY=VALUE. The loader names a
+/// bad override `--set KEY=VALUE`; a point's value is named as the user gave it, `--param
+/// KEY=VALUE` (or `--delay VALUE`).
+Scenario load_point(const SweepArgs& a, const std::vector<std::string>& point) {
+  std::vector<std::string> sets = a.sets;
+  if (!a.seed.empty()) sets.push_back("seed=" + a.seed);
+  sets.insert(sets.end(), point.begin(), point.end());
+  try {
+    return load_scenario(a.scenario, sets);
+  } catch (const scenario::ScenarioError& e) {
+    std::string msg = e.what();
+    for (const auto& kv : point) {
+      const std::string as_set = "--set " + kv;
+      const auto at = msg.find(as_set);
+      if (at == std::string::npos) continue;
+      const bool delay = !a.delay.empty() && kv.rfind("topology.delay=", 0) == 0;
+      msg.replace(at, as_set.size(),
+                  delay ? "--delay value " + kv.substr(kv.find('=') + 1) : "--param " + kv);
+    }
+    throw BadInput(msg);
+  }
+}
+
 int run_sweep(const SweepArgs& a) {
   std::vector<sim::SweepParam> params;
   try {
@@ -111,14 +144,10 @@ int run_sweep(const SweepArgs& a) {
   const auto grid = sim::sweep_grid(params);
   // Every point is loaded (and so validated) before anything runs or is written.
   std::vector<Scenario> points;
-  for (const auto& g : grid) {
-    std::vector<std::string> sets = a.sets;
-    sets.insert(sets.end(), g.begin(), g.end());
-    points.push_back(load_scenario(a.scenario, sets));
-  }
+  for (const auto& g : grid) points.push_back(load_point(a, g));
   const bool delay_sweep = std::any_of(params.begin(), params.end(),
                                        [](const auto& p) { return p.key == "topology.delay"; });
-  const std::string dir = make_out_dir(a.out, points.front().name + "-sweep");
+  const std::string dir = prepare_out_dir(a.out, points.front().name + "-sweep", "sweep", a.force);
   const int jobs = a.jobs > 0 ? a.jobs
                    : a.distributed
                        ? 1
@@ -182,6 +211,7 @@ int run_sweep(const SweepArgs& a) {
     if (g_stop.load()) interrupted = true;
     done += a.trials;
   }
+  progress.finish();
   if (!fault.empty()) {
     std::fprintf(stderr, "\ncorral sweep: a distributed trial failed: %s\n", fault.c_str());
     return kFault;
@@ -207,11 +237,12 @@ int run_sweep(const SweepArgs& a) {
   for (std::size_t c = 0; c < params.size() + 3 + (delay_sweep ? 2 : 0); ++c) md += "---|";
   md += "\n";
   json jpoints = json::array();
+  std::size_t points_done = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto& out = outcomes[i];
-    if (std::any_of(out.begin(), out.end(),
-                    [](const json& o) { return o.is_null() || o.value("interrupted", false); }))
-      continue;
+    // Only finished points: every trial run to its end (a point never started has none).
+    if (!point_finished(out, a.trials)) continue;
+    ++points_done;
     std::string vals, mdvals;
     json jv = json::object();
     for (const auto& kv : grid[i]) {
@@ -296,20 +327,29 @@ int run_sweep(const SweepArgs& a) {
         pr.target_speed_mps > 0 ? pr.tolerance_m / pr.target_speed_mps : INFINITY);
     notes = b;
   }
+  const std::string stopped =
+      interrupted ? "**Interrupted** after " + std::to_string(points_done) + " of " +
+                        std::to_string(points.size()) +
+                        " points: only the points whose every trial finished are shown.\n\n"
+                  : std::string();
   md = "# " + points.front().name + ": sweep, " + std::to_string(a.trials) +
        " randomized trials per point (" + (a.distributed ? "distributed lockstep" : "oracle") +
-       ")\n\n`" + command_line() + "`\n\n" + md + notes;
+       ")\n\n`" + command_line() + "`\n\n" + stopped + md + notes;
   json sj = {
       {"command", command_line()},
       {"corral_version", CORRAL_VERSION},
+      {"git_commit", sim::git_commit()},
       {"scenario", points.front().name},
-      {"scenario_file", a.scenario.empty() ? "(compiled-in default: paper-5.2)" : a.scenario},
+      {"scenario_file", a.scenario.empty() ? std::string("(compiled-in default: paper-5.2)")
+                                           : fs::absolute(a.scenario).lexically_normal().string()},
       {"mode", a.distributed ? "distributed" : "oracle"},
       {"trials", a.trials},
       {"sets", a.sets},
       {"params", json::array()},
       {"delay_sweep", delay_sweep},
       {"interrupted", interrupted},
+      {"points_requested", points.size()},
+      {"points_finished", points_done},
       {"points", jpoints}};
   for (const auto& p : params)
     sj["params"].push_back({{"key", p.key}, {"values", p.values}, {"numeric", p.numeric}});
@@ -320,10 +360,10 @@ int run_sweep(const SweepArgs& a) {
   sim::write_atomic(d / "sweep.json", sj.dump(2) + "\n");
   std::printf("%s\n", md.c_str());
 
-  if (!a.no_plot) {
+  if (!a.no_plot && points_done > 0) {
+    // The script beside its figures: the folder redraws them alone (sweep_plot.py DIR).
     sim::write_atomic(d / "sweep_plot.py", scenario::sweep_plot_script());
-    const std::string cmd =
-        "/usr/bin/python3 '" + (d / "sweep_plot.py").string() + "' '" + dir + "'";
+    const std::string cmd = sim::shell_join({python3(), (d / "sweep_plot.py").string(), dir});
     const int rc = std::system(cmd.c_str());
     if (rc != 0)
       std::fprintf(stderr,
@@ -332,8 +372,11 @@ int run_sweep(const SweepArgs& a) {
                    "installs it); the tables are written\n",
                    cmd.c_str(), rc);
   }
+  if (interrupted)
+    std::printf("corral sweep: interrupted after %zu of %zu points (only those are written)\n",
+                points_done, points.size());
   std::printf("output: %s (sweep.csv, sweep.md, sweep.json, trials.csv%s)\n", dir.c_str(),
-              a.no_plot ? "" : ", *.png");
+              a.no_plot || points_done == 0 ? "" : ", *.png");
   std::fflush(stdout);
   return interrupted ? kInterrupted : kOk;
 }
@@ -370,7 +413,9 @@ void add_sweep(CLI::App& app) {
   cmd->add_option("--profile", a->profile,
                   "--distributed: Fast DDS XML profiles file for the processes")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--seed", a->seed, "override the scenario's seed (trial k: seed + k)");
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
+  cmd->add_flag("--force", a->force, "replace the output of another run in --out");
   cmd->add_flag("--no-plot", a->no_plot, "write the tables only");
   cmd->callback([a] {
     install_signal_handlers();

@@ -39,7 +39,38 @@ std::string command_line();
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets);
 
 /// A fresh output folder: `out` when given (created), else runs/NAME-YYYYmmdd-HHMMSS.
+/// Deprecated: it reuses a folder that holds another run; use prepare_out_dir.
 std::string make_out_dir(const std::string& out, const std::string& name);
+
+/// The output folder of a command, empty and marked as the command's (out_dir.cpp), so
+/// that no output of one run ever sits beside another's:
+/// - `out` empty: a new folder runs/NAME-YYYYmmdd-HHMMSS (-2, -3 ... when taken);
+/// - `out` missing or empty: created;
+/// - `out` holding the output of the same `tool` made from the same `source` (plot and
+///   export of one RUN: drawing it again): cleared;
+/// - `out` holding another corral output (its `.corral` marker, or a run's files):
+///   refused unless `force`, which clears it;
+/// - `out` holding anything else: refused, even with `force` (it is not ours to clear).
+/// Writes OUT/.corral ({"tool", "source", "command"}). `tool` is the command (sim, sweep,
+/// bench, record, export, plot, launch); `source` what the output is made from (the RUN
+/// of plot and export), "" for a run.
+/// @throws BadInput naming the folder, what it holds and the way out (--force, --out).
+std::string prepare_out_dir(const std::string& out, const std::string& name,
+                            const std::string& tool, bool force, const std::string& source = "");
+
+/// prepare_out_dir's test alone, changing nothing: throws what it would throw; true when
+/// the folder would be cleared. For a command that must read its input before it writes.
+bool check_out_dir(const std::string& out, const std::string& tool, bool force,
+                   const std::string& source = "");
+
+/// A data file of corral's: `<exe dir>/../share/corral/INSTALLED` (the installed layout,
+/// wherever it was copied), or, only for a binary of the build tree, SOURCE (a path in
+/// the source tree). "" when neither exists. E.g. share_file("plot/bench_plot.py",
+/// "tools/plot/bench_plot.py").
+std::string share_file(const std::string& installed, const std::string& source);
+
+/// The python3 that has Debian's matplotlib (/usr/bin/python3 when it exists).
+std::string python3();
 
 /// Every identity a launch of `s` starts, and the tools' identities named in `tools`
 /// (`inject`, the operator's; `observer`, of record and view), checked in the key store
@@ -63,12 +94,19 @@ class Progress {
     const int fill = total ? done * width / total : width;
     std::fprintf(stderr, "\r[%.*s%*s] %d/%d %s  %.1f s", fill,
                  "==============================", width - fill, "", done, total, what, el);
-    if (done == total) std::fprintf(stderr, "\n");
+    open_ = done != total;
+    if (!open_) std::fprintf(stderr, "\n");
     std::fflush(stderr);
+  }
+  /// Ends a bar left short (an interrupted batch), so that what follows starts a line.
+  void finish() {
+    if (on_ && open_) std::fprintf(stderr, "\n");
+    open_ = false;
   }
 
  private:
   bool on_;
+  bool open_ = false;
   std::chrono::steady_clock::time_point t0_;
 };
 

@@ -7,9 +7,12 @@
 #include <csignal>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "common.h"
+#include "corral/sim/result.h"
 
 namespace corral::cli {
 
@@ -30,19 +33,35 @@ void install_signal_handlers() {
 }
 
 std::string command_line() {
-  std::string s;
-  for (const auto& a : g_argv) {
-    if (!s.empty()) s += ' ';
-    const bool quote = a.find_first_of(" \t'\"$") != std::string::npos || a.empty();
-    s += quote ? "'" + a + "'" : a;
-  }
-  return s;
+  return sim::shell_join(g_argv);
 }
+
+namespace {
+
+/// A resolved scenario in JSON: a run.json's `scenario` (what `corral sim` and `corral
+/// launch` record), or a bare scenario object. Loaded by the same strict loader, so it
+/// is validated as a file would be (JSON is YAML's flow form); messages name the
+/// lines of the scenario object as printed with two-space indentation.
+Scenario load_json_scenario(const std::string& path, const std::vector<scenario::Override>& ov) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw BadInput(path + ": cannot read");
+  const nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) throw BadInput(path + ": not a JSON object");
+  const bool run_json = j.contains("scenario") && j["scenario"].is_object();
+  const nlohmann::json& sj = run_json ? j["scenario"] : j;
+  const std::string origin = run_json ? path + " (its scenario)" : path;
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return scenario::load_string(sj.dump(2) + "\n", origin, ov, dir.empty() ? "." : dir);
+}
+
+}  // namespace
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
   std::vector<scenario::Override> ov;
   for (const auto& s : sets) ov.push_back(scenario::parse_override(s));
-  return path.empty() ? scenario::load_default(ov) : scenario::load_file(path, ov);
+  if (path.empty()) return scenario::load_default(ov);
+  if (std::filesystem::path(path).extension() == ".json") return load_json_scenario(path, ov);
+  return scenario::load_file(path, ov);
 }
 
 std::string make_out_dir(const std::string& out, const std::string& name) {

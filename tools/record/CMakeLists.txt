@@ -6,8 +6,8 @@ target_link_libraries(corral_record PUBLIC corral_bus SQLite::SQLite3 nlohmann_j
 
 target_sources(corral PRIVATE ${PROJECT_SOURCE_DIR}/tools/cli/cmd_record.cpp)
 target_link_libraries(corral PRIVATE corral_record)
+# Every plotting script into share/corral/plot, where the binary looks for them
+# (<exe dir>/../share/corral/plot, cli/out_dir.cpp share_file).
 include(GNUInstallDirs)
-target_compile_definitions(corral PRIVATE
-  CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  CORRAL_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/corral")
-install(FILES ${PROJECT_SOURCE_DIR}/tools/plot/corral_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/corral/plot)
+install(FILES ${PROJECT_SOURCE_DIR}/tools/plot/corral_plot.py ${PROJECT_SOURCE_DIR}/tools/plot/bench_plot.py
+  ${PROJECT_SOURCE_DIR}/tools/plot/sweep_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/corral/plot)

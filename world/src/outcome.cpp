@@ -172,7 +172,9 @@ bool OutcomeTracker::evaluate(const World& w) {
 
 void OutcomeTracker::add_commands(const std::vector<WheelCommand>& hunter_cmds, int stage) {
   for (const auto& c : hunter_cmds) out_.control_effort += c.u.squaredNorm() * s_.dt_s;
-  // Counted in ticks and multiplied, so the time is k dt exactly (section 0).
+  // Counted in ticks and multiplied, so the time is k dt exactly (section 0). Ticks 0 ..
+  // k_end - 1 each count to the stage that steered them; the final tick k_end, whose
+  // commands are never made, to none: the three sum to k_end dt (docs/RECORDING.md).
   if (stage >= 0 && stage < 3)
     out_.stage_time_s[stage] = static_cast<double>(++stage_ticks_[stage]) * s_.dt_s;
 }

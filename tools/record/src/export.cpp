@@ -1,13 +1,17 @@
 // SPDX-License-Identifier: Apache-2.0
 // `corral export`: a recording's tables as CSV; an output folder loaded into the same
 // tables first.
+#include <unistd.h>
+
 #include <charconv>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "corral/bus/bus.h"
 #include "corral/record/db.h"
@@ -227,41 +231,73 @@ void import_folder(const std::string& folder, const std::string& db_path) {
   db.commit();
 }
 
-int export_csv(const std::string& run, const std::string& out_dir) {
+namespace {
+
+/// A temporary database for an imported folder, removed however the export ends.
+struct TempDb {
+  fs::path path;
+  ~TempDb() {
+    std::error_code ec;
+    if (!path.empty()) fs::remove(path, ec);
+  }
+};
+
+bool has_rows(Db& db, const std::string& table) {
+  Stmt q = db.prepare("SELECT 1 FROM " + table + " LIMIT 1");
+  return q.row();
+}
+
+}  // namespace
+
+std::vector<std::string> export_csv(const std::string& run,
+                                    const std::function<std::string()>& out_dir) {
   std::unique_ptr<Db> db;
-  // A folder is imported into a temporary database in the output folder, removed after.
-  fs::path tmp_db;
+  // A folder is imported into a temporary database (not in the output folder: nothing is
+  // written there before RUN has been read in full).
+  TempDb tmp;
   if (fs::is_directory(run)) {
     for (const char* f : {"trajectory.csv", "result.json", "run.json"})
       if (!fs::exists(fs::path(run) / f))
         throw std::runtime_error(run + ": no " + f + " (not a corral sim or launch output folder)");
-    fs::create_directories(out_dir);
-    tmp_db = fs::path(out_dir) / ".corral-import.db";
-    fs::remove(tmp_db);
-    import_folder(run, tmp_db.string());
-    db = std::make_unique<Db>(tmp_db.string());
+    tmp.path = fs::temp_directory_path() /
+               ("corral-import-" + std::to_string(::getpid()) + "-" +
+                std::to_string(reinterpret_cast<std::uintptr_t>(&tmp)) + ".db");
+    fs::remove(tmp.path);
+    import_folder(run, tmp.path.string());
+    db = std::make_unique<Db>(tmp.path.string());
   } else {
     if (!fs::exists(run)) throw std::runtime_error(run + ": no such file or folder");
     db = std::make_unique<Db>(run, true);
     if (!db->has_table("truth") || !db->has_table("scenario"))
       throw std::runtime_error(run + ": not a corral recording (no truth / scenario table)");
-    fs::create_directories(out_dir);
   }
-  int written = 0;
+  // Only the tables with rows: a header-only CSV says nothing but "not recorded here".
+  std::vector<std::pair<std::string, std::string>> files;
   for (const auto& t : schema()) {
-    if (!db->has_table(t.name)) continue;
-    write_atomic(fs::path(out_dir) / (std::string(t.name) + ".csv"),
-                 table_csv(*db, std::string("SELECT * FROM ") + t.name + " ORDER BY rowid"));
-    ++written;
+    if (!db->has_table(t.name) || !has_rows(*db, t.name)) continue;
+    files.emplace_back(std::string(t.name) + ".csv",
+                       table_csv(*db, std::string("SELECT * FROM ") + t.name + " ORDER BY rowid"));
   }
-  write_atomic(fs::path(out_dir) / "trajectory.csv",
-               table_csv(*db,
-                         "SELECT tick, t, vid AS id, x, y, theta, v_r, v_l, u_x, u_y, "
-                         "coalesce(stage, '') AS stage "
-                         "FROM truth ORDER BY tick, rowid"));
+  files.emplace_back("trajectory.csv",
+                     table_csv(*db,
+                               "SELECT tick, t, vid AS id, x, y, theta, v_r, v_l, u_x, u_y, "
+                               "coalesce(stage, '') AS stage "
+                               "FROM truth ORDER BY tick, rowid"));
   db.reset();
-  if (!tmp_db.empty()) fs::remove(tmp_db);
-  return written + 1;
+  const fs::path dir = out_dir();
+  std::vector<std::string> names;
+  for (const auto& [name, text] : files) {
+    write_atomic(dir / name, text);
+    names.push_back(name);
+  }
+  return names;
+}
+
+std::vector<std::string> export_csv(const std::string& run, const std::string& dir) {
+  return export_csv(run, [&] {
+    fs::create_directories(dir);
+    return dir;
+  });
 }
 
 }  // namespace corral::record

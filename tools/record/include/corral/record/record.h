@@ -6,7 +6,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "corral/bus/bus.h"
 
@@ -40,12 +42,16 @@ struct ReplayArgs {
 /// topics (same types and QoS), paced by sim time / rate, then finish and the result.
 int run_replay(const ReplayArgs& a);
 
-/// Writes every table of RUN as DIR/<table>.csv, and DIR/trajectory.csv from the truth
-/// table (the world's trajectory.csv, byte for byte). RUN is a recording (.db) or a
-/// `corral sim` / `corral launch` output folder (its trajectory.csv, result.json and
-/// run.json, loaded into the same tables). Returns the tables written.
+/// Writes every table of RUN that has rows as DIR/<table>.csv, and DIR/trajectory.csv
+/// from the truth table (the world's trajectory.csv, byte for byte). RUN is a recording
+/// (.db) or a `corral sim` / `corral launch` output folder (its trajectory.csv,
+/// result.json and run.json, loaded into the same tables). `out_dir()` gives DIR, called
+/// once RUN has been read in full (bad input writes nothing). Returns the files written.
 /// @throws DbError, std::runtime_error (a file that cannot be read or written)
-int export_csv(const std::string& run, const std::string& dir);
+std::vector<std::string> export_csv(const std::string& run,
+                                    const std::function<std::string()>& out_dir);
+/// The same into DIR (created).
+std::vector<std::string> export_csv(const std::string& run, const std::string& dir);
 
 /// Loads an output folder (trajectory.csv, result.json, run.json) into a fresh database
 /// at `db_path` (":memory:" allowed) with the recording's schema.
