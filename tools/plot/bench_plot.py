@@ -48,8 +48,12 @@ def main() -> int:
         ax.set_ylabel("capture time of successful trials (s)")
         ax.grid(axis="y", alpha=0.3)
         ax.tick_params(axis="x", labelsize=8)
-    fig.suptitle(f"corral bench: {bench.get('trials_per_cell', '?')} randomized trials per strategy "
-                 f"({bench.get('mode', '')})")
+    title = (f"corral bench: {bench.get('trials_per_cell', '?')} randomized trials per strategy "
+             f"({bench.get('mode', '')})")
+    if bench.get("interrupted"):
+        # Only finished trials are in bench.json; the labels give each cell's count.
+        title += "\n" + (bench.get("interrupted_note") or "interrupted: finished trials only")
+    fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(sys.argv[2], dpi=110)
     return 0

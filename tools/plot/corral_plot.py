@@ -5,6 +5,7 @@
 As a program (what `corral plot` runs):
 
     /usr/bin/python3 corral_plot.py run RUN [--out DIR] [--kind K ...]
+    /usr/bin/python3 corral_plot.py batch DIR [--out DIR]     (a corral sim --trials folder)
 
 RUN is a recording (.db, `corral record` / `corral launch --record`) or a `corral sim` /
 `corral launch` output folder (trajectory.csv, run.json, result.json; decision.csv when
@@ -128,6 +129,11 @@ def _load_folder(path):
     db = os.path.join(path, "run.db")
     if not os.path.exists(files["trajectory.csv"]) and os.path.exists(db):
         return _load_db(db)
+    for kind, what in (("batch.json", "a batch (corral sim --trials)"), ("sweep.json", "a sweep"),
+                       ("bench.json", "a bench")):
+        if os.path.exists(os.path.join(path, kind)):
+            raise RunError("%s: the folder of %s, not of one run (`corral plot %s` draws its figures)" %
+                           (path, what, path))
     for f, p in files.items():
         if not os.path.exists(p):
             raise RunError("%s: no %s (not a corral sim or launch output folder)" % (path, f))
@@ -181,9 +187,49 @@ def load_run(path):
 
 
 # ---------------------------------------------------------------------------------------
+# Up to this many hunters, each has a colour of its own (tab10) and a legend entry; more
+# (64 in a scale run) are coloured along one colour map by id, with a colour bar for the
+# key: a legend of 64 entries would cover the figure, and a qualitative map repeats.
+LISTED_HUNTERS = 10
+HUNTER_CMAP = "viridis"
+RC_COLOUR = "#d81b60"  # the capture radius: no hunter's colour in either scheme
+
+
 def _colours(ids):
-    cmap = plt.get_cmap("tab10" if len(ids) <= 10 else "tab20")
-    return {vid: cmap(i % cmap.N) for i, vid in enumerate(ids)}
+    if len(ids) <= LISTED_HUNTERS:
+        cmap = plt.get_cmap("tab10")
+        return {vid: cmap(i) for i, vid in enumerate(ids)}
+    cmap = plt.get_cmap(HUNTER_CMAP)
+    n = max(1, len(ids) - 1)
+    return {vid: cmap(i / n) for i, vid in enumerate(ids)}
+
+
+def _listed(run):
+    """True when the hunters are named one by one in the legend."""
+    return len(run.hunter_ids) <= LISTED_HUNTERS
+
+
+def _hunter_label(run, vid):
+    return "hunter %d" % vid if _listed(run) else None
+
+
+def _hunter_colourbar(fig, axes, run):
+    """For many hunters, the colour key: a bar from the first id to the last."""
+    if _listed(run) or not run.hunter_ids:
+        return
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    ids = run.hunter_ids
+    sm = ScalarMappable(norm=Normalize(vmin=ids[0], vmax=ids[-1]), cmap=HUNTER_CMAP)
+    fig.colorbar(sm, ax=axes, label="hunter id (%d hunters)" % len(ids), pad=0.02)
+
+
+def _legend_outside(ax, **kw):
+    """The legend right of the axes: it never covers a line."""
+    handles, labels = ax.get_legend_handles_labels()
+    if handles:
+        ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0,
+                  framealpha=0.9, **kw)
 
 
 def _style():
@@ -193,22 +239,34 @@ def _style():
     })
 
 
-def _title(run, what):
-    res = run.result or {}
+def outcome_words(result):
+    """What the run's end was, as result.json says it: a capture with a collision is not a
+    success (exit 1), and the title says so."""
+    res = result or {}
     cap = res.get("captured")
-    tail = ""
+    col = res.get("collisions") or 0
+    coll = "%d collision%s" % (col, "" if col == 1 else "s")
+    if res.get("interrupted"):
+        return "interrupted"
     if cap is True:
-        tail = " - captured at %.2f s" % res.get("capture_time", float("nan"))
-    elif cap is False:
-        tail = " - not captured"
-    return "%s: %s%s" % (run.name, what, tail)
+        t = res.get("capture_time")
+        at = " at %.2f s" % t if isinstance(t, (int, float)) else ""
+        return ("captured%s" % at) if col == 0 else ("captured%s with %s: not a success" % (at, coll))
+    if cap is False:
+        return "not captured" + (", %s" % coll if col else "")
+    return ""
+
+
+def _title(run, what):
+    tail = outcome_words(run.result)
+    return "%s: %s%s" % (run.name, what, " - " + tail if tail else "")
 
 
 def plot_trajectories(run, path):
     """Fig 6 / 11: paths, obstacles (body and detection radius), start markers, the
     target's path and the final capture circle."""
     _style()
-    fig, ax = plt.subplots(figsize=(7.5, 7.0))
+    fig, ax = plt.subplots(figsize=(10.0, 7.0), layout="constrained")
     col = _colours(run.hunter_ids)
     rv = float(run.scenario.get("vehicle", {}).get("radius", 0.18))
     for i, ob in enumerate(run.scenario.get("obstacles", [])):
@@ -224,7 +282,7 @@ def plot_trajectories(run, path):
             ax.plot([cx, ex], [cy, ey], ":", color="#424242", lw=1)
     for vid in run.hunter_ids:
         tr = run.truth[vid]
-        ax.plot(tr["x"], tr["y"], "-", color=col[vid], lw=1.5, label="hunter %d" % vid)
+        ax.plot(tr["x"], tr["y"], "-", color=col[vid], lw=1.5, label=_hunter_label(run, vid))
         ax.plot(tr["x"][0], tr["y"][0], "o", color=col[vid], ms=8, mec="black")
         ax.add_patch(Circle((tr["x"][-1], tr["y"][-1]), rv, fc=col[vid], ec="black", alpha=0.8))
     if 0 in run.truth:
@@ -233,16 +291,16 @@ def plot_trajectories(run, path):
         ax.plot(tr["x"][0], tr["y"][0], "s", color="black", ms=8, label="start (square: target)")
         ax.plot(tr["x"][-1], tr["y"][-1], "*", color="gold", ms=14, mec="black", label="target at the end")
         rc = float(run.scenario.get("capture", {}).get("radius", 0.8))
-        ax.add_patch(Circle((tr["x"][-1], tr["y"][-1]), rc, fill=False, ec="#1565c0", lw=2.0,
+        ax.add_patch(Circle((tr["x"][-1], tr["y"][-1]), rc, fill=False, ec=RC_COLOUR, lw=2.0,
                             label="capture circle R_c = %.2f m" % rc))
     ax.plot([], [], "o", color="white", mec="black", ms=8, label="hunter start")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_title(_title(run, "trajectories"))
-    ax.legend(loc="best", framealpha=0.9)
+    _hunter_colourbar(fig, ax, run)
+    _legend_outside(ax)
     ax.autoscale_view()
-    fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return path
@@ -250,17 +308,18 @@ def plot_trajectories(run, path):
 
 def _per_hunter(run, path, keys, labels, what):
     _style()
-    fig, axes = plt.subplots(len(keys), 1, figsize=(8.5, 3.0 * len(keys)), sharex=True)
+    fig, axes = plt.subplots(len(keys), 1, figsize=(10.0, 3.0 * len(keys)), sharex=True, layout="constrained")
     col = _colours(run.hunter_ids)
     for ax, key, label in zip(axes, keys, labels):
         for vid in run.hunter_ids:
             tr = run.truth[vid]
-            ax.plot(tr["t"], tr[key], color=col[vid], lw=1.3, label="hunter %d" % vid)
+            ax.plot(tr["t"], tr[key], color=col[vid], lw=1.3 if _listed(run) else 0.8,
+                    label=_hunter_label(run, vid))
         ax.set_ylabel(label)
-        ax.legend(loc="best", ncol=min(4, len(run.hunter_ids)))
+        _legend_outside(ax)
     axes[-1].set_xlabel("t (s)")
     axes[0].set_title(_title(run, what))
-    fig.tight_layout()
+    _hunter_colourbar(fig, list(axes), run)
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return path
@@ -328,25 +387,25 @@ def plot_stages(run, path):
 def plot_distances(run, path):
     """Each hunter's distance to the target against time, with R_c and its tolerance."""
     _style()
-    fig, ax = plt.subplots(figsize=(8.5, 4.5))
+    fig, ax = plt.subplots(figsize=(10.0, 4.5), layout="constrained")
     col = _colours(run.hunter_ids)
     tgt = run.truth.get(0)
     for vid in run.hunter_ids:
         tr = run.truth[vid]
         dist = [math.hypot(x - tx, y - ty) for x, y, tx, ty in zip(tr["x"], tr["y"], tgt["x"], tgt["y"])]
-        ax.plot(tr["t"], dist, color=col[vid], lw=1.3, label="hunter %d" % vid)
+        ax.plot(tr["t"], dist, color=col[vid], lw=1.3 if _listed(run) else 0.8, label=_hunter_label(run, vid))
     cap = run.scenario.get("capture", {})
     rc, tol = float(cap.get("radius", 0.8)), float(cap.get("tolerance", 0.15))
-    ax.axhspan(rc - tol, rc + tol, color="#1565c0", alpha=0.15, label="R_c +- tolerance")
-    ax.axhline(rc, color="#1565c0", lw=1)
+    ax.axhspan(rc - tol, rc + tol, color=RC_COLOUR, alpha=0.12, label="R_c +- tolerance (%.2f m)" % tol)
+    ax.axhline(rc, color=RC_COLOUR, lw=1.5, ls="-.", label="R_c = %.2f m" % rc)
     if run.result.get("captured"):
         ax.axvline(run.result["capture_time"], color="black", ls="--", lw=1, label="capture (hold starts)")
     ax.set_yscale("log")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("distance to the target (m, log scale)")
     ax.set_title(_title(run, "distances to the target"))
-    ax.legend(loc="best", ncol=2)
-    fig.tight_layout()
+    _hunter_colourbar(fig, ax, run)
+    _legend_outside(ax)
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return path
@@ -389,6 +448,55 @@ def line_figure(path, xlabel, ylabel, series, title=None, logy=False):
     return path
 
 
+def load_batch(path):
+    """batch.json of a `corral sim --trials` folder. Raises RunError."""
+    try:
+        with open(os.path.join(path, "batch.json")) as f:
+            b = json.load(f)
+        return b["trials"], b["summary"]
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise RunError("%s: not a batch folder (%s)" % (path, e))
+
+
+def plot_batch(path, out_path):
+    """A batch (`corral sim --trials`): the capture times of the successful trials and
+    how every trial ended. Only finished trials are in batch.json; an interrupted batch
+    says so in the title."""
+    trials, summ = load_batch(path)
+    _style()
+    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11.0, 4.5), gridspec_kw={"width_ratios": [3, 2]})
+    times = [t["capture_time"] for t in trials if t.get("captured") and not t.get("collisions")]
+    if times:
+        ax0.hist(times, bins=min(40, max(5, len(times) // 5)), color="#2e7d32", alpha=0.85,
+                 label="successful trials (%d)" % len(times))
+        mean = sum(times) / len(times)
+        ax0.axvline(mean, color="black", ls="--", lw=1, label="mean %.2f s" % mean)
+        ax0.legend(loc="upper right")
+    else:
+        ax0.text(0.5, 0.5, "no successful trial", ha="center", va="center", transform=ax0.transAxes)
+    ax0.set_xlabel("capture time (s)")
+    ax0.set_ylabel("trials")
+    ok = len(times)
+    col = sum(1 for t in trials if t.get("captured") and t.get("collisions"))
+    miss = sum(1 for t in trials if not t.get("captured"))
+    bars = ax1.bar(["success", "captured,\ncollision", "not captured"], [ok, col, miss],
+                   color=["#2e7d32", "#ff9800", "#9e9e9e"])
+    for b, n in zip(bars, (ok, col, miss)):
+        ax1.annotate(str(n), (b.get_x() + b.get_width() / 2, b.get_height()), ha="center", va="bottom")
+    ax1.set_ylim(0, max(1, ok, col, miss) * 1.15)
+    ax1.set_ylabel("trials")
+    n, req = summ.get("trials", len(trials)), summ.get("trials_requested", len(trials))
+    lo, hi = summ.get("success_rate_wilson95", [0, 1])
+    head = "%s (%s): %d randomized trials" % (summ.get("scenario", "?"), summ.get("strategy", "?"), n)
+    if summ.get("interrupted"):
+        head += " - interrupted after %d of %d" % (n, req)
+    fig.suptitle("%s; success %d/%d [%.1f-%.1f %%]" % (head, ok, n, 100 * lo, 100 * hi))
+    fig.tight_layout()
+    fig.savefig(out_path, dpi=DPI)
+    plt.close(fig)
+    return out_path
+
+
 def main(argv):
     ap = argparse.ArgumentParser(prog="corral_plot.py", description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -396,15 +504,27 @@ def main(argv):
     p.add_argument("RUN")
     p.add_argument("--out", default=None, help="folder for the PNG files (default: RUN's folder/plots)")
     p.add_argument("--kind", action="append", choices=KINDS, help="only these figures (repeatable)")
+    p.add_argument("--quiet", action="store_true", help="do not print the files written")
+    p = sub.add_parser("batch", help="the figure of a batch folder (batch.json)")
+    p.add_argument("RUN")
+    p.add_argument("--out", default=None, help="folder for batch.png (default: RUN/plots)")
+    p.add_argument("--quiet", action="store_true", help="do not print the file written")
     a = ap.parse_args(argv)
+    out = a.out or os.path.join(a.RUN if os.path.isdir(a.RUN) else os.path.dirname(a.RUN) or ".", "plots")
     try:
+        if a.cmd == "batch":
+            os.makedirs(out, exist_ok=True)
+            f = plot_batch(a.RUN, os.path.join(out, "batch.png"))
+            if not a.quiet:
+                print(f)
+            return 0
         run = load_run(a.RUN)
     except RunError as e:
         print("corral plot: %s" % e, file=sys.stderr)
         return 2
-    out = a.out or os.path.join(a.RUN if os.path.isdir(a.RUN) else os.path.dirname(a.RUN) or ".", "plots")
     for f in plot_all(run, out, a.kind):
-        print(f)
+        if not a.quiet:
+            print(f)
     return 0
 
 
