@@ -182,3 +182,21 @@ corral_mh(multihost_lockstep_initial_peers peers)
 corral_mh(multihost_lockstep_discovery_server ds)
 corral_mh(multihost_realtime_cut_link cut)
 set_tests_properties(multihost_realtime_cut_link PROPERTIES RESOURCE_LOCK realtime)
+
+# The command surface where a user meets it (issue 15): interrupted batches, sweeps and
+# benches, output folders, --json, run.json reruns, the key store path, the installed
+# layout, plot titles, export: tests/integration/cli_it.py (no DDS).
+set(CORRAL_CLI_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_it.py)
+macro(corral_cli_it name test)
+  math(EXPR CORRAL_IT_DOMAIN "${CORRAL_IT_DOMAIN} + 1")
+  add_test(NAME ${name} COMMAND /usr/bin/python3 ${CORRAL_CLI_IT} $<TARGET_FILE:corral> ${test} ${CORRAL_IT_DOMAIN}
+           ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} ${CMAKE_COMMAND})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS integration SKIP_RETURN_CODE 77)
+endmacro()
+corral_cli_it(cli_interrupted_batch_counts_finished interrupt)
+corral_cli_it(cli_out_dir_never_mixes_runs out_dir)
+corral_cli_it(cli_json_stdout_is_json json)
+corral_cli_it(cli_run_json_reruns_byte_for_byte rerun)
+corral_cli_it(cli_security_init_trailing_slash security_slash)
+corral_cli_it(cli_installed_layout install)
+corral_cli_it(cli_one_surface surface)

@@ -31,6 +31,16 @@ ORDER BY h.vid
 """
 
 PNG_SIG = b"\x89PNG\r\n\x1a\n"
+RECORDING_MD = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "docs", "RECORDING.md")
+
+
+def documented_query(comment):
+    """The SQL statement that follows `-- COMMENT` in docs/RECORDING.md, as printed there
+    (up to its semicolon): the test runs what a reader would type."""
+    text = open(RECORDING_MD).read()
+    at = text.index("-- " + comment)
+    body = text[text.index("\n", at) + 1:]
+    return body[:body.index(";") + 1]
 
 
 def final_distances_from_csv(path):
@@ -99,7 +109,7 @@ def test_record_query(corral, domain):
         if got != want:
             fail("final distances: SQL %s, trajectory.csv %s" % (got, want))
         exp = os.path.join(d, "csv")
-        rc, log = run([corral, "export", db, "--csv", exp], 120)
+        rc, log = run([corral, "export", db, "--out", exp], 120)
         if rc != 0:
             fail("export exited %d: %s" % (rc, log))
         a = open(os.path.join(out, "trajectory.csv"), "rb").read()
@@ -111,6 +121,13 @@ def test_record_query(corral, domain):
             if not os.path.exists(os.path.join(exp, t + ".csv")):
                 fail("export wrote no %s.csv" % t)
         o, r = outcome(out)
+        # The stage-time query of docs/RECORDING.md gives result.json's stage_time (one
+        # definition: ticks 0 .. k_end - 1, each dt to the stage that steered it).
+        sql = documented_query("time in each stage (s)")
+        by_stage = {stage: secs for stage, secs in table_rows(db, sql)}
+        want = {k: v for k, v in o["stage_time"].items() if v}
+        if set(by_stage) != set(want) or any(abs(by_stage[k] - want[k]) > 1e-9 for k in want):
+            fail("the documented stage-time query gives %s, result.json %s" % (by_stage, o["stage_time"]))
         res = json.loads(table_rows(db, "SELECT json FROM result")[0][0])
         if {k: v for k, v in res.items() if k != "run"} != o:
             fail("the result table differs from result.json")
@@ -143,7 +160,7 @@ def test_record_query(corral, domain):
         check_plots(corral, sim, os.path.join(d, "plots-sim"))
         # The oracle's decision.csv equals the recorded decision table (stage and strengths).
         exp_sim = os.path.join(d, "csv-sim")
-        rc, log = run([corral, "export", sim, "--csv", exp_sim], 120)
+        rc, log = run([corral, "export", sim, "--out", exp_sim], 120)
         if rc != 0:
             fail("export of a sim folder exited %d: %s" % (rc, log))
         if open(os.path.join(exp_sim, "trajectory.csv"), "rb").read() != open(os.path.join(sim, "trajectory.csv"), "rb").read():

@@ -425,8 +425,17 @@ def realtime_run(corral, domain, out, extra):
     return o, r["run"]
 
 
+# Bounds of the secured run against the plain one of the same test, on the same machine
+# in the same minute (ratios, not times: what a loaded host does to both, it does to both).
+P99_RATIO_MAX = 4.0      # secured loop latency p99 at most this many times the plain run's
+BAD_COMMANDS_MAX = 0.01  # late + missing commands: the secured run at most 1 % of them more
+
+
 def test_bench(corral, domain, repeats=1):
-    """Plain and secured realtime runs of the default scenario, interleaved, same machine."""
+    """Plain and secured realtime runs of the default scenario, interleaved, same machine:
+    security on costs at most P99_RATIO_MAX times the plain run's loop latency p99, and
+    leaves at most BAD_COMMANDS_MAX of the commands more late or missing than the plain
+    run does."""
     rows = []
     with tempfile.TemporaryDirectory() as d:
         ks = os.path.join(d, "keys")
@@ -435,21 +444,32 @@ def test_bench(corral, domain, repeats=1):
             for label, extra in (("plain", []), ("secured", ["--security", ks])):
                 o, r = realtime_run(corral, domain, os.path.join(d, "%s-%d" % (label, n)), extra)
                 lat = r["loop_latency_ms"]
+                with open(os.path.join(d, "%s-%d" % (label, n), "run.json")) as f:
+                    vehicles = len(json.load(f)["scenario"]["hunters"]) + 1
                 rows.append((label, lat["p50"], lat["p99"], lat["max"], o["capture_time"], r["missing_commands"],
-                             r["late_commands"]))
+                             r["late_commands"], o["ticks"] * vehicles))
                 if label == "secured" and not r["dds"]["secure"]:
                     fail("the secured run reports no security")
-    med = lambda xs: sorted(xs)[len(xs) // 2]
+    med = lambda xs: sorted(xs)[len(xs) // 2]  # noqa: E731
     summary = {}
     for label in ("plain", "secured"):
         rs = [r for r in rows if r[0] == label]
-        summary[label] = (med([r[1] for r in rs]), med([r[2] for r in rs]))
+        summary[label] = (med([r[1] for r in rs]), med([r[2] for r in rs]),
+                          med([(r[5] + r[6]) / r[7] for r in rs]))
         for r in rs:
-            print("ok: %-8s captured at %.2f s; loop latency p50 %.3f ms, p99 %.3f ms, max %.3f ms; missing %d, late %d" %
-                  (r[0], r[4], r[1], r[2], r[3], r[5], r[6]))
-    (p50a, p99a), (p50b, p99b) = summary["plain"], summary["secured"]
+            print("%-8s captured at %.2f s; loop latency p50 %.3f ms, p99 %.3f ms, max %.3f ms; missing %d, late %d "
+                  "of %d commands" % (r[0], r[4], r[1], r[2], r[3], r[5], r[6], r[7]))
+    (p50a, p99a, bad_a), (p50b, p99b, bad_b) = summary["plain"], summary["secured"]
     print("bench-security: median of %d: plain p50 %.3f ms p99 %.3f ms; secured p50 %.3f ms p99 %.3f ms; "
-          "secured/plain p50 x%.2f, p99 x%.2f" % (repeats, p50a, p99a, p50b, p99b, p50b / p50a, p99b / p99a))
+          "secured/plain p50 x%.2f, p99 x%.2f; late + missing: plain %.2f %%, secured %.2f %%" %
+          (repeats, p50a, p99a, p50b, p99b, p50b / p50a, p99b / p99a, 100 * bad_a, 100 * bad_b))
+    if p99b > P99_RATIO_MAX * p99a:
+        fail("secured loop latency p99 %.3f ms is more than %.1f x the plain run's %.3f ms" % (p99b, P99_RATIO_MAX, p99a))
+    if bad_b > bad_a + BAD_COMMANDS_MAX:
+        fail("secured run: %.2f %% of the commands late or missing, the plain run %.2f %% (at most %.0f %% more)" %
+             (100 * bad_b, 100 * bad_a, 100 * BAD_COMMANDS_MAX))
+    print("ok: secured/plain p99 x%.2f (at most x%.1f); late + missing %.2f %% secured, %.2f %% plain (at most "
+          "%.0f %% more)" % (p99b / p99a, P99_RATIO_MAX, 100 * bad_b, 100 * bad_a, 100 * BAD_COMMANDS_MAX))
 
 
 def main():

@@ -423,15 +423,25 @@ TEST(PlanarToWheels, HandValues) {
 }
 
 TEST(PlanarToWheels, ClipsLinearSpeed) {
-  // Given theta = 0, u = (2, 0). Then v = 2 is clipped to v_max = 0.7, omega = 0:
-  // (0.7, 0.7).
-  const auto w = to_wheels(Vec2(2.0, 0.0), 0.0);
-  EXPECT_NEAR(w.v_r_mps, 0.7, 1e-15);
-  EXPECT_NEAR(w.v_l_mps, 0.7, 1e-15);
-  // Backwards likewise: u = (-2, 0) -> (-0.7, -0.7).
-  const auto b = to_wheels(Vec2(-2.0, 0.0), 0.0);
-  EXPECT_NEAR(b.v_r_mps, -0.7, 1e-15);
-  EXPECT_NEAR(b.v_l_mps, -0.7, 1e-15);
+  // v_max = 0.5 below the wheel limit 0.7, so that the wheel limit cannot do the clamp's
+  // work (with v_max = wheel_max it would: the test would pass without the clamp).
+  // Given theta = 0, u = (2, 0.01). Then v = 2 is clipped to 0.5 and omega = 0.01 / 0.05
+  // = 0.2: v_r = 0.5 + 0.2 * 0.115 = 0.523, v_l = 0.477 (both within 0.7). Unclipped, v = 2
+  // would give (2.023, 1.977), scaled by the wheel limit to (0.7, 0.684).
+  const auto clipped = [](const Vec2& u) {
+    return agents::planar_to_wheels(u, 0.0, 0.05, kWheelBase, 0.5, kPi, 0.7);
+  };
+  const auto w = clipped(Vec2(2.0, 0.01));
+  EXPECT_NEAR(w.v_r_mps, 0.523, 1e-15);
+  EXPECT_NEAR(w.v_l_mps, 0.477, 1e-15);
+  // Backwards likewise: u = (-2, 0.01) -> v = -0.5: (-0.477, -0.523).
+  const auto b = clipped(Vec2(-2.0, 0.01));
+  EXPECT_NEAR(b.v_r_mps, -0.477, 1e-15);
+  EXPECT_NEAR(b.v_l_mps, -0.523, 1e-15);
+  // And with the defaults (v_max = wheel limit = 0.7), straight ahead: (0.7, 0.7).
+  const auto d = to_wheels(Vec2(2.0, 0.0), 0.0);
+  EXPECT_NEAR(d.v_r_mps, 0.7, 1e-15);
+  EXPECT_NEAR(d.v_l_mps, 0.7, 1e-15);
 }
 
 TEST(PlanarToWheels, ClipsTurnRate) {

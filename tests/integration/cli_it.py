@@ -1,0 +1,433 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+"""Integration tests of the `corral` command surface where a user meets it (issue 15):
+interrupted batches, sweeps and benches, output folders, --json, run.json reruns, the key
+store path, the installed layout, plot titles and export.
+
+Usage: cli_it.py CORRAL_BIN TEST DOMAIN SOURCE_DIR [BUILD_DIR CMAKE]
+No DDS: the domain is claimed only to keep the numbering of the other drivers. Waits on
+events (a progress line on a pseudo-terminal, an exit) with bounded timeouts; reaps every
+child.
+"""
+import csv
+import json
+import os
+import pty
+import re
+import select
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from corral_it import claim_domain, fail, run  # noqa: E402
+
+HAVE_MPL = subprocess.run(["/usr/bin/python3", "-c", "import matplotlib"]).returncode == 0
+
+
+def run2(cmd, timeout=300, cwd=None):
+    """(exit status, stdout, stderr), kept apart."""
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=timeout, cwd=cwd)
+    return p.returncode, p.stdout, p.stderr
+
+
+def interrupt_when(cmd, ready, timeout=240):
+    """Runs cmd with standard error on a pseudo-terminal (so that it draws its progress),
+    sends SIGINT once ready(progress text) is true, and returns (status, stdout, stderr)."""
+    master, slave = pty.openpty()
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=slave, stdin=subprocess.DEVNULL)
+    os.close(slave)
+    err = b""
+    sent = False
+    end = time.time() + timeout
+    try:
+        while time.time() < end:
+            r, _, _ = select.select([master], [], [], 1.0)
+            if master in r:
+                try:
+                    chunk = os.read(master, 65536)
+                except OSError:
+                    chunk = b""
+                if not chunk:
+                    break
+                err += chunk
+                if not sent and ready(err.decode(errors="replace")):
+                    p.send_signal(signal.SIGINT)
+                    sent = True
+            elif p.poll() is not None:
+                break
+        if not sent:
+            p.kill()
+            p.wait()
+            fail("never ready to interrupt %s:\n%s" % (" ".join(cmd[1:]), err.decode(errors="replace")[-2000:]))
+        out, _ = p.communicate(timeout=max(1, end - time.time()))
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+        os.close(master)
+    return p.returncode, out.decode(), err.decode(errors="replace")
+
+
+def progress_at_least(n, what="trials"):
+    """ready() for interrupt_when: a progress bar past n done."""
+    pat = re.compile(r"(\d+)/\d+ %s" % what)
+
+    def ready(text):
+        got = [int(m) for m in pat.findall(text)]
+        return bool(got) and max(got) >= n
+    return ready
+
+
+def test_interrupt(corral, src, *_):
+    """SIGINT during `corral sim --trials`, `corral bench` and `corral sweep`: exit 130, the
+    output says "interrupted after N of M", and only finished trials are counted
+    everywhere: batch.json equals `--trials N`; bench.csv / bench.md / bench.json agree with
+    the trials they list; the sweep writes its finished points (it used to crash)."""
+    scen = os.path.join(src, "deploy/scenarios/paper-5.2.yaml")
+    with tempfile.TemporaryDirectory() as d:
+        # --- corral sim --trials
+        out = os.path.join(d, "batch")
+        rc, so, se = interrupt_when([corral, "sim", scen, "--trials", "200000", "-j", "1", "--out", out],
+                                    progress_at_least(50))
+        if rc != 130:
+            fail("interrupted batch: exit %d, expected 130\n%s" % (rc, se[-1500:]))
+        b = json.load(open(os.path.join(out, "batch.json")))
+        s, trials = b["summary"], b["trials"]
+        n = len(trials)
+        if not (50 <= n < 200000) or s["trials"] != n or s["trials_requested"] != 200000 or not s["interrupted"]:
+            fail("batch.json: %d trials listed, summary %s" % (n, json.dumps(s)))
+        if [t["trial"] for t in trials] != list(range(n)) or any(t["interrupted"] for t in trials):
+            fail("batch.json lists trials that did not finish")
+        if ("interrupted after %d of 200000" % n) not in so:
+            fail("the output does not say 'interrupted after %d of 200000':\n%s" % (n, so))
+        if (" %d/%d [" % (s["successes"], n)) not in so:
+            fail("the table does not count %d/%d:\n%s" % (s["successes"], n, so))
+        rc, _ = run([corral, "sim", scen, "--trials", str(n), "-j", "2", "--out", os.path.join(d, "again")], 600)
+        again = json.load(open(os.path.join(d, "again", "batch.json")))["summary"]
+        keep = lambda x: {k: v for k, v in x.items() if k not in ("interrupted", "trials_requested")}  # noqa: E731
+        if rc != 0 or keep(again) != keep(s):
+            fail("the interrupted batch's summary differs from --trials %d's:\n%s\n%s" % (n, s, again))
+        print("ok: sim --trials 200000 interrupted after %d: exit 130, said so, summary == --trials %d" % (n, n))
+
+        # --- corral bench
+        out = os.path.join(d, "bench")
+        rc, so, se = interrupt_when([corral, "bench", scen, "--trials", "200000", "-j", "1", "--strategies",
+                                     "improved_apf,classic_apf", "--out", out], progress_at_least(50))
+        if rc != 130:
+            fail("interrupted bench: exit %d\n%s" % (rc, se[-1500:]))
+        bj = json.load(open(os.path.join(out, "bench.json")))
+        rows = list(csv.DictReader(open(os.path.join(out, "bench.csv"))))
+        md = open(os.path.join(out, "bench.md")).read()
+        if not bj["interrupted"] or len(rows) != 1 or rows[0]["interrupted"] != "true":
+            fail("bench: interrupted %s, rows %s" % (bj["interrupted"], rows))
+        listed = [t for t in bj["trials"] if t["strategy"] == "improved_apf"]
+        n = len(listed)
+        row, summ = rows[0], bj["summary"][0]
+        effort = sum(t["control_effort"] for t in listed) / n
+        succ = sum(1 for t in listed if t["success"])
+        if int(row["trials"]) != n or int(row["trials_requested"]) != 200000 or int(row["successes"]) != succ \
+                or summ["trials"] != n or abs(float(row["mean_control_effort"]) - effort) > 1e-4:
+            fail("bench.csv %s vs the %d trials of bench.json (successes %d, effort %.4f)" % (row, n, succ, effort))
+        if "Interrupted" not in md or ("interrupted after %d of 200000" % n) not in md or "%d/%d" % (succ, n) not in md:
+            fail("bench.md does not say it was interrupted after %d:\n%s" % (n, md[:800]))
+        if "interrupted after %d of 200000" % n not in so:
+            fail("bench's output does not say so:\n%s" % so[:1500])
+        if HAVE_MPL and not os.path.exists(os.path.join(out, "capture_times.png")):
+            fail("an interrupted bench drew no plot of its finished trials")
+        print("ok: bench interrupted after %d trials: bench.csv, bench.md, bench.json count those only" % n)
+
+        # --- corral sweep: 21 points x 300 trials, SIGINT inside the second point
+        out = os.path.join(d, "sweep")
+        rc, so, se = interrupt_when([corral, "sweep", scen, "--delay", "0:2:0.1", "--trials", "300", "-j", "1",
+                                     "--no-plot", "--out", out], progress_at_least(350, "runs"))
+        if rc != 130:
+            fail("interrupted sweep: exit %d (a crash is negative), expected 130\n%s" % (rc, se[-1500:]))
+        sw = json.load(open(os.path.join(out, "sweep.json")))
+        rows = list(csv.DictReader(open(os.path.join(out, "sweep.csv"))))
+        if not sw["interrupted"] or not rows or len(rows) != len(sw["points"]) or len(rows) >= 21 \
+                or sw["points_finished"] != len(rows) or any(int(r["trials"]) != 300 for r in rows):
+            fail("sweep: interrupted %s, %d rows, %d points" % (sw["interrupted"], len(rows), len(sw["points"])))
+        if "interrupted after %d of 21 points" % len(rows) not in so:
+            fail("sweep's output does not say so:\n%s" % so[-1500:])
+        print("ok: sweep interrupted: exit 130, its %d finished point(s) written" % len(rows))
+
+
+def test_out_dir(corral, src, *_):
+    """Reusing --out: refused when it holds another run (exit 2, nothing changed), --force
+    replaces it with no stale file left; a folder that is not corral's is never cleared;
+    plot and export redraw the same RUN in place."""
+    ev = os.path.join(src, "deploy/scenarios/evasive.yaml")
+    p52 = os.path.join(src, "deploy/scenarios/paper-5.2.yaml")
+    with tempfile.TemporaryDirectory() as d:
+        a = os.path.join(d, "a")
+        rc, _ = run([corral, "sim", ev, "--out", a], 300)
+        if rc not in (0, 1):
+            fail("sim evasive exited %d" % rc)
+        before = sorted(os.listdir(a))
+        for cmd in ([corral, "sim", p52, "--trials", "3", "--out", a],
+                    [corral, "sim", p52, "--out", a],
+                    [corral, "bench", p52, "--trials", "2", "--out", a],
+                    [corral, "sweep", p52, "--delay", "0:0.1:0.1", "--trials", "1", "--out", a],
+                    [corral, "export", a, "--out", a]):
+            rc, out = run(cmd, 120)
+            if rc != 2 or "holds" not in out or "--force" not in out:
+                fail("%s into a folder holding another run: exit %d, %r" % (cmd[1], rc, out[-500:]))
+        if sorted(os.listdir(a)) != before or json.load(open(os.path.join(a, "run.json")))["scenario"]["name"] != "evasive":
+            fail("a refused command changed the folder: %s" % sorted(os.listdir(a)))
+        rc, out = run([corral, "sim", p52, "--trials", "3", "--out", a, "--force"], 300)
+        files = sorted(os.listdir(a))
+        if rc != 0 or "batch.json" not in files or "trajectory.csv" in files or "result.json" in files:
+            fail("--force: exit %d, folder %s (stale files of the single run left?)" % (rc, files))
+        # corral plot of the batch: titled and drawn from the batch, not from a stale run.
+        if HAVE_MPL:
+            rc, out = run([corral, "plot", a], 300)
+            if rc != 0 or sorted(os.listdir(os.path.join(a, "plots"))) != [".corral", "batch.png"]:
+                fail("plot of a batch folder: exit %d, %r, %s" % (rc, out[-500:], os.listdir(os.path.join(a, "plots"))
+                                                                  if os.path.isdir(os.path.join(a, "plots")) else "-"))
+        # Not a corral folder: refused, even with --force; its file untouched.
+        mine = os.path.join(d, "mine")
+        os.makedirs(mine)
+        open(os.path.join(mine, "notes.txt"), "w").write("mine\n")
+        for extra in ([], ["--force"]):
+            rc, out = run([corral, "sim", p52, "--out", mine] + extra, 120)
+            if rc != 2 or "not a corral output folder" not in out:
+                fail("sim into a user's folder %s: exit %d, %r" % (extra, rc, out[-300:]))
+        if os.listdir(mine) != ["notes.txt"]:
+            fail("a user's folder was changed: %s" % os.listdir(mine))
+        # export / plot of one RUN again into the same folder: redrawn in place.
+        b = os.path.join(d, "b")
+        run([corral, "sim", p52, "--out", b], 300)
+        e = os.path.join(d, "csv")
+        for _ in range(2):
+            rc, out = run([corral, "export", b, "--out", e], 120)
+            if rc != 0:
+                fail("export of the same run twice into one folder: exit %d, %r" % (rc, out))
+        c = os.path.join(d, "c")
+        run([corral, "sim", ev, "--out", c], 300)
+        rc, out = run([corral, "export", c, "--out", e], 120)
+        if rc != 2 or "holds" not in out:
+            fail("export of another run into the export folder of b: exit %d %r" % (rc, out[-300:]))
+        if HAVE_MPL:
+            for _ in range(2):
+                rc, out = run([corral, "plot", b, "--kind", "xy"], 300)
+                if rc != 0:
+                    fail("plot of the same run twice: exit %d %r" % (rc, out[-500:]))
+        print("ok: --out holding another run refused by sim, bench, sweep, export (exit 2, folder unchanged); "
+              "--force leaves no stale file; a user's folder is never cleared; the same RUN redraws in place")
+
+
+def test_json(corral, src, *_):
+    """--json: standard output holds JSON documents only, one per line (a run: 1; a batch of
+    3: one per trial and the summary); the human lines are on standard error."""
+    with tempfile.TemporaryDirectory() as d:
+        for extra, want in (([], 1), (["--trace-hash"], 1), (["--trials", "3"], 4)):
+            rc, so, se = run2([corral, "sim", "--json", "--out", os.path.join(d, "r%d" % len(extra))] + extra)
+            if rc not in (0, 1):
+                fail("sim --json %s exited %d: %s" % (extra, rc, se[-500:]))
+            lines = so.splitlines()
+            if len(lines) != want:
+                fail("sim --json %s: %d lines on stdout, expected %d:\n%s" % (extra, len(lines), want, so[:1000]))
+            docs = [json.loads(l) for l in lines]
+            if want == 1 and "captured" not in docs[0]:
+                fail("sim --json: the line is not the result: %s" % lines[0][:200])
+            if want == 4 and ([x.get("trial") for x in docs[:3]] != [0, 1, 2] or "successes" not in docs[3]):
+                fail("sim --json --trials 3: not 3 trials then the summary")
+            if "output:" not in se:
+                fail("sim --json %s: the human summary is not on standard error" % extra)
+    print("ok: sim --json: one JSON document per line on stdout (1, 1 with --trace-hash, 4 for 3 trials)")
+
+
+def same_run(a, b):
+    ra = {k: v for k, v in json.load(open(os.path.join(a, "result.json"))).items() if k != "run"}
+    rb = {k: v for k, v in json.load(open(os.path.join(b, "result.json"))).items() if k != "run"}
+    if ra != rb:
+        fail("outcomes differ: %s" % {k: (ra.get(k), rb.get(k)) for k in ra if ra.get(k) != rb.get(k)})
+    for f in ("trajectory.csv", "decision.csv"):
+        if open(os.path.join(a, f), "rb").read() != open(os.path.join(b, f), "rb").read():
+            fail("%s differs between %s and %s" % (f, a, b))
+
+
+def test_rerun(corral, src, *_):
+    """run.json reruns: the user's command, absolute paths, the commit; `corral sim
+    OUT/run.json` (its resolved scenario, with the decision set's .inf) and the `rerun`
+    line both give the same run byte for byte, for a plain run and a batch trial."""
+    scen = os.path.join(src, "deploy/scenarios/evasive.yaml")
+    with tempfile.TemporaryDirectory() as d:
+        rel = os.path.relpath(scen, d)
+        for name, extra in (("plain", ["--set", "controller.kappa=2.5"]), ("trial", ["--trial", "3"])):
+            a = os.path.join(d, name)
+            rc, so, se = run2([corral, "sim", rel, "--out", name] + extra, cwd=d)
+            if rc not in (0, 1):
+                fail("sim exited %d: %s" % (rc, se))
+            rj = json.load(open(os.path.join(a, "run.json")))
+            want_cmd = " ".join([corral, "sim", rel, "--out", name] + extra)
+            if rj["command"] != want_cmd:
+                fail("run.json command %r, typed %r" % (rj["command"], want_cmd))
+            if rj["scenario_file"] != scen or scen not in rj["rerun"] or rj["cwd"] != os.path.realpath(d):
+                fail("run.json paths are not absolute: %s" % {k: rj.get(k) for k in ("scenario_file", "rerun", "cwd")})
+            if not re.fullmatch(r"[0-9a-f]{40}|unknown", rj["git_commit"]):
+                fail("run.json git_commit %r" % rj["git_commit"])
+            if "inf" not in json.dumps(rj["scenario"]["decision"]["sets"]):
+                fail("the test needs a scenario with an infinite set end (decision.sets)")
+            b = os.path.join(d, name + "-again")
+            rc2, so, se = run2([corral, "sim", os.path.join(a, "run.json"), "--out", b])
+            if rc2 != rc:
+                fail("sim of run.json exited %d (the run %d): %s" % (rc2, rc, se[-800:]))
+            same_run(a, b)
+            c = os.path.join(d, name + "-rerun")
+            line = rj["rerun"].replace("corral ", shlex_quote(corral) + " ", 1) + " --out " + shlex_quote(c)
+            rc3 = subprocess.run(line, shell=True, cwd="/", stdout=subprocess.DEVNULL, stderr=subprocess.PIPE).returncode
+            if rc3 != rc:
+                fail("the rerun line %r exited %d" % (line, rc3))
+            same_run(a, c)
+            print("ok: %s: run.json's scenario and its rerun line (run from /) reproduce the run byte for byte" % name)
+
+
+def shlex_quote(s):
+    import shlex
+    return shlex.quote(s)
+
+
+def test_security_slash(corral, src, *_):
+    """`corral security init keys/` (a trailing slash, as the README writes it) makes the
+    store, and --force replaces it; no sibling or leftover folder."""
+    if shutil.which("openssl") is None:
+        print("skip: no openssl")
+        sys.exit(77)
+    with tempfile.TemporaryDirectory() as d:
+        for extra, want in (([], 0), ([], 2), (["--force"], 0)):
+            p = subprocess.run([corral, "security", "init", "keys/"] + extra, cwd=d, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True, timeout=300)
+            rc, out = p.returncode, p.stdout
+            if rc != want:
+                fail("security init keys/ %s: exit %d, expected %d:\n%s" % (extra, rc, want, out[-1500:]))
+            if sorted(os.listdir(d)) != ["keys"]:
+                fail("left beside the store: %s" % sorted(os.listdir(d)))
+            inside = sorted(os.listdir(os.path.join(d, "keys")))
+            if "identity_ca.pem" not in inside or any(".tmp-" in f or ".old-" in f for f in inside):
+                fail("keys/ holds %s" % inside)
+        rc, out = run([corral, "security", "check", os.path.join(d, "keys/")], 120)
+        if rc != 0:
+            fail("security check keys/: exit %d %s" % (rc, out))
+    print("ok: security init keys/ makes the store; again exit 2; --force replaces it; nothing left beside it")
+
+
+def test_install(corral, src, build, cmake):
+    """The installed layout (cmake --install into a temporary prefix): bench draws its plot
+    and plot its figures from share/corral/plot beside bin/, with no source tree."""
+    with tempfile.TemporaryDirectory() as d:
+        prefix = os.path.join(d, "prefix")
+        rc, out = run([cmake, "--install", build, "--prefix", prefix], 300)
+        if rc != 0:
+            fail("cmake --install exited %d: %s" % (rc, out[-2000:]))
+        exe = os.path.join(prefix, "bin", "corral")
+        for f in ("corral_plot.py", "bench_plot.py", "sweep_plot.py"):
+            if not os.path.exists(os.path.join(prefix, "share", "corral", "plot", f)):
+                fail("%s is not installed" % f)
+        # The installed binary moved elsewhere still finds its own share/ (relative to itself).
+        moved = os.path.join(d, "moved")
+        shutil.copytree(prefix, moved)
+        exe = os.path.join(moved, "bin", "corral")
+        out_b = os.path.join(d, "bench")
+        rc, so, se = run2([exe, "bench", "--trials", "3", "--strategies", "improved_apf", "--out", out_b], 300)
+        if rc != 0:
+            fail("installed bench exited %d: %s" % (rc, se[-1000:]))
+        if "plot.log" in se and not os.path.exists(os.path.join(out_b, "plot.log")):
+            fail("bench points to a plot.log that does not exist: %s" % se)
+        if HAVE_MPL:
+            if not os.path.exists(os.path.join(out_b, "capture_times.png")):
+                fail("the installed bench drew no plot: %s" % se[-1000:])
+            sim = os.path.join(d, "sim")
+            run([exe, "sim", "--out", sim], 300)
+            rc, out = run([exe, "plot", sim, "--kind", "trajectories"], 300)
+            if rc != 0 or not os.path.exists(os.path.join(sim, "plots", "trajectories.png")):
+                fail("the installed plot: exit %d %s" % (rc, out[-1000:]))
+    print("ok: installed into a prefix and moved: bench draws capture_times.png, plot draws from share/corral/plot")
+
+
+def test_surface(corral, src, *_):
+    """The CLI as one surface: a bad --param is named as --param; plot --kind bad is corral's
+    message; export --out (and the old --csv); bench without SCENARIO; intrude hidden; a
+    collision run's plot title says so; export writes no header-only table; the batch
+    table lines up at 4-digit counts; replay --security gives its reason."""
+    p52 = os.path.join(src, "deploy/scenarios/paper-5.2.yaml")
+    with tempfile.TemporaryDirectory() as d:
+        rc, out = run([corral, "sweep", p52, "--param", "controller.nokey=1,2", "--out", os.path.join(d, "s")], 60)
+        if rc != 2 or "--param controller.nokey=1" not in out or "--set" in out:
+            fail("a bad --param key: exit %d, %r" % (rc, out))
+        rc, out = run([corral, "sweep", p52, "--delay", "0:0.2:0.1", "--set", "controller.kappa=-1", "--out",
+                       os.path.join(d, "s")], 60)
+        if rc != 2 or "--set controller.kappa=-1" not in out:
+            fail("a bad --set in a sweep: exit %d, %r" % (rc, out))
+        sim = os.path.join(d, "sim")
+        run([corral, "sim", "--out", sim], 300)
+        rc, out = run([corral, "plot", sim, "--kind", "bad"], 60)
+        if rc != 2 or "corral_plot.py" in out or "--kind" not in out:
+            fail("plot --kind bad: exit %d, %r" % (rc, out))
+        for opt in ("--out", "--csv"):
+            e = os.path.join(d, "csv" + opt)
+            rc, out = run([corral, "export", sim, opt, e], 120)
+            if rc != 0:
+                fail("export %s: exit %d %r" % (opt, rc, out))
+            files = sorted(f for f in os.listdir(e) if f.endswith(".csv"))
+            empty = [f for f in files if len(open(os.path.join(e, f)).read().splitlines()) < 2]
+            m = re.search(r"wrote (\d+) CSV files", out)
+            if empty or not m or int(m.group(1)) != len(files):
+                fail("export of a sim folder: says %s, wrote %s, header-only %s" % (m and m.group(1), files, empty))
+        rc, out = run([corral, "bench", "--trials", "2", "--strategies", "improved_apf", "--no-plot", "--out",
+                       os.path.join(d, "bench")], 120)
+        if rc != 0 or "paper-5.2" not in out:
+            fail("bench without SCENARIO: exit %d %r" % (rc, out[-500:]))
+        rc, out = run([corral, "security", "--help"], 30)
+        if rc != 0 or "intrude" in out:
+            fail("security --help lists intrude: %r" % out)
+        rc, out = run([corral, "replay", os.path.join(d, "x.db"), "--security", "keys"], 30)
+        if rc != 2 or "no identity" not in out:
+            fail("replay --security: exit %d %r" % (rc, out))
+        # A capture with a collision (exit 1): hunter 2 starts inside obstacle 1.
+        col = os.path.join(d, "collision")
+        rc, out = run([corral, "sim", "--set", "hunters.2.pose=[-1.0, -1.0, 0.0]", "--out", col], 300)
+        res = json.load(open(os.path.join(col, "result.json")))
+        if rc != 1 or not res["captured"] or res["collisions"] < 1:
+            fail("the collision run: exit %d, captured %s, collisions %s" % (rc, res["captured"], res["collisions"]))
+        sys.path.insert(0, os.path.join(src, "tools", "plot"))
+        try:
+            import corral_plot
+        except ImportError as e:
+            print("skip: the plot module does not import (%s)" % e)
+        else:
+            words = corral_plot.outcome_words(res)
+            if "not a success" not in words or "collision" not in words:
+                fail("a collision run's plot title says %r" % words)
+            if HAVE_MPL:
+                rc, out = run([corral, "plot", col, "--kind", "distances"], 300)
+                if rc != 0:
+                    fail("plot of the collision run: exit %d %r" % (rc, out))
+        # The batch table at a 4-digit count.
+        rc, out = run([corral, "sim", "--trials", "1000", "--out", os.path.join(d, "big")], 600)
+        table = [l for l in out.splitlines() if l.count("|") == 4]
+        if rc != 0 or len(table) != 2:
+            fail("batch table: exit %d, %r" % (rc, out[-1500:]))
+        bars = [[m.start() for m in re.finditer(r"\|", l)] for l in table]
+        rule = next(l for l in out.splitlines() if "-+-" in l)
+        if bars[0] != bars[1] or bars[0] != [m.start() + 1 for m in re.finditer(r"-\+-", rule)]:
+            fail("the batch table does not line up:\n" + "\n".join(table))
+    print("ok: --param named as such; plot --kind bad is corral's message; export --out / --csv write no "
+          "header-only table; bench defaults to paper-5.2; intrude hidden; replay --security refused with its "
+          "reason; a collision run's title says 'not a success'; the batch table lines up at 1000 trials")
+
+
+def main():
+    corral, test = sys.argv[1], sys.argv[2]
+    claim_domain(int(sys.argv[3]))
+    args = sys.argv[4:]
+    {"interrupt": test_interrupt, "out_dir": test_out_dir, "json": test_json, "rerun": test_rerun,
+     "security_slash": test_security_slash, "install": test_install, "surface": test_surface}[test](corral, *args)
+
+
+if __name__ == "__main__":
+    main()
