@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: Apache-2.0
-"""corral's performance benchmarks in one run: prints a table and writes it into
-docs/BENCHMARKS.md (the section between the bench-perf markers; appended when absent).
+"""corral's performance benchmarks in one run: prints a table, and with --write puts it
+into docs/BENCHMARKS.md (the section between the bench-perf markers; appended when absent).
 
-Usage: /usr/bin/python3 deploy/bench-perf.py [--corral build/bin/corral] [--quick] [--no-write]
+Usage: /usr/bin/python3 deploy/bench-perf.py [--corral build/bin/corral] [--quick] [--write]
 
 1. oracle hunter-steps/s            corral bench-sim
 2. lockstep ticks/s beside a raw    corral bench-lockstep (same run)
@@ -118,7 +118,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--corral", default=os.path.join(ROOT, "build", "bin", "corral"))
     ap.add_argument("--quick", action="store_true", help="fewer sizes and repeats (a smoke run)")
-    ap.add_argument("--no-write", action="store_true", help="print only; leave docs/BENCHMARKS.md alone")
+    # Writing a tracked file is asked for, never a side effect of measuring.
+    ap.add_argument("--write", action="store_true",
+                    help="also write the table into docs/BENCHMARKS.md (default: print only)")
+    ap.add_argument("--no-write", action="store_true", help=argparse.SUPPRESS)  # the old default's opt-out
     ap.add_argument("--domain", type=int, default=150, help="first DDS domain id to use (default 150)")
     a = ap.parse_args()
     corral = os.path.abspath(a.corral)
@@ -234,11 +237,11 @@ def main():
     text = "\n".join(L) + "\n"
     print(text)
 
-    if not a.no_write:
+    if a.write and not a.no_write:
         path = os.path.join(ROOT, "docs", "BENCHMARKS.md")
         doc = open(path).read() if os.path.exists(path) else "# Benchmarks\n"
-        section = (BEGIN + "\n## Performance at scale (issue 6)\n\n```sh\n/usr/bin/python3 deploy/bench-perf.py"
-                   "          # about 5 minutes; --quick for a smoke run\n```\n\n" + text + END)
+        section = (BEGIN + "\n## Performance at scale (issue 6)\n\n```sh\n/usr/bin/python3 deploy/bench-perf.py --write"
+                   "  # about 5 minutes; --quick for a smoke run; without --write: print only\n```\n\n" + text + END)
         if BEGIN in doc and END in doc:
             doc = doc[:doc.index(BEGIN)] + section + doc[doc.index(END) + len(END):]
         else:
