@@ -60,6 +60,16 @@ elseif(CORRAL_LTO)
   message(STATUS "corral: no link-time optimisation (${corral_ipo_why})")
 endif()
 
+# The layering check (cmake/layering.cmake). CORRAL_LAYERING_SELFTEST adds a bad link on
+# purpose: the suite's layering_check_fails_on_a_bad_link configures with it and expects
+# this to fail.
+include(cmake/layering.cmake)
+option(CORRAL_LAYERING_SELFTEST "add a link that breaks the layering (a test of the check)" OFF)
+if(CORRAL_LAYERING_SELFTEST)
+  target_link_libraries(corral_world_core PUBLIC corral_agents_core fastrtps)
+endif()
+corral_check_layering()
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

@@ -22,6 +22,7 @@ corral_unit_test(hunter_test corral_agents_core)
 corral_unit_test(contract_test corral_agents_core)
 corral_unit_test(receiver_test corral_agents_core)
 corral_unit_test(link_test corral_decision_core)
+corral_unit_test(launch_test corral_launch_plan corral_bus)
 corral_unit_test(syscall_shim_test corral_syscall_shim)
 
 # Multi-process integration tests: each on its own DDS domain (so ctest -j is safe),
@@ -202,3 +203,10 @@ corral_cli_it(cli_run_json_reruns_byte_for_byte rerun)
 corral_cli_it(cli_security_init_trailing_slash security_slash)
 corral_cli_it(cli_installed_layout install)
 corral_cli_it(cli_one_surface surface)
+
+# The layering check (cmake/layering.cmake): configuring with a deliberate bad link (the
+# world's core on the agents' and on Fast DDS) must fail, naming the link.
+add_test(NAME layering_check_fails_on_a_bad_link
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DBIN=${CMAKE_CURRENT_BINARY_DIR}/layering-selftest
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/layering_selftest.cmake)
+set_tests_properties(layering_check_fails_on_a_bad_link PROPERTIES TIMEOUT 300)

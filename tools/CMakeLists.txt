@@ -40,12 +40,18 @@ set_property(SOURCE sim/src/result.cpp APPEND PROPERTY COMPILE_DEFINITIONS
 add_library(corral_syscall_shim OBJECT cli/syscall_shim.cpp)
 target_link_libraries(corral_syscall_shim PUBLIC ${CMAKE_DL_LIBS} Threads::Threads)
 
+# What `corral launch` starts and its supervisor policy, pure (tests/unit/launch_test.cpp).
+add_library(corral_launch_plan cli/launch_plan.cpp)
+target_include_directories(corral_launch_plan PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cli>)
+target_link_libraries(corral_launch_plan PUBLIC corral_common_core)
+
 add_executable(corral
   cli/main.cpp
   cli/cmd_sim.cpp
   cli/cmd_check.cpp
   cli/cmd_roles.cpp
   cli/cmd_launch.cpp
+  cli/child.cpp
   cli/cmd_bench_dds.cpp
   cli/cmd_inject.cpp
   cli/cmd_sweep.cpp
@@ -55,7 +61,7 @@ add_executable(corral
   cli/cmd_security.cpp
   cli/dds_options.cpp
   cli/out_dir.cpp)
-target_link_libraries(corral PRIVATE corral_sim corral_scenario corral_syscall_shim)
+target_link_libraries(corral PRIVATE corral_launch_plan corral_sim corral_scenario corral_syscall_shim)
 # CORRAL_BINARY_DIR: a binary there (the build tree) may find its data files in the
 # source tree; an installed one only in <exe dir>/../share/corral (cli/out_dir.cpp).
 target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}"

@@ -137,7 +137,11 @@ void Receiver::deliver(std::int64_t k, bool realtime) {
   Pending* const end = q_.data() + tail_;
   for (Pending* e = q_.data() + head_; e != end; ++e) {
     Pending& p = *e;
-    if ((p.flags & (kDone | kExpected)) != kExpected || p.due > k) continue;
+    if ((p.flags & (kDone | kExpected)) != kExpected) continue;
+    if (p.due > k) {
+      if (due_ordered_) break;  // none after it is due either
+      continue;
+    }
     if (here(p)) {
       use(p, k);
       if (realtime) {

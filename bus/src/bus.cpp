@@ -21,6 +21,7 @@
 #include <regex>
 #include <sstream>
 
+#include "corral/bus/domain_lock.h"
 #include "corral/bus/process.h"
 #include "corral/bus/tick_filter.h"
 #include "corralPubSubTypes.h"
@@ -116,23 +117,11 @@ std::string default_participant_profile(const std::string& path) {
 
 }  // namespace
 
-std::string domain_lock_path(int domain) {
-  return "/tmp/corral-domain-" + std::to_string(domain) + ".lock";
+int max_domain_id() {
+  return max_domain_id(loopback_qos(), 120);
 }
 
-DomainClaim::DomainClaim(int domain) {
-  fd_ = ::open(domain_lock_path(domain).c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
-  if (fd_ >= 0 && ::flock(fd_, LOCK_SH | LOCK_NB) != 0) {  // a launcher holds it for its run
-    ::close(fd_);
-    fd_ = -1;
-  }
-}
-
-DomainClaim::~DomainClaim() {
-  if (fd_ >= 0) ::close(fd_);
-}
-
-Participant::Participant(const BusOptions& opt) : claim_(opt.domain) {
+Participant::Participant(const BusOptions& opt) {
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos q;
   if (!opt.profile.empty()) {
@@ -223,6 +212,17 @@ Participant::Participant(const BusOptions& opt) : claim_(opt.domain) {
     // (the process log), never stdout (where --json's line goes last).
     sec::route_fastdds_log(opt.name.empty() ? std::string("corral") : opt.name);
   }
+  // The domain: its ports must fit (Fast DDS would fail with "Calculated port number is too
+  // high" deep inside), and no other run may be on it (domain_lock.h).
+  const int top = max_domain_id(q, 120);
+  if (opt.domain < 0 || opt.domain > top)
+    throw BusError(
+        "domain " + std::to_string(opt.domain) + ": out of range for " +
+            (opt.profile.empty() ? std::string("the compiled-in participant") : opt.profile) +
+            " (0.." + std::to_string(top) + ": higher ids put its ports above 65535)",
+        true);
+  claim_ = std::make_unique<DomainLock>(
+      DomainLock::take(opt.domain, opt.world ? DomainUse::world : DomainUse::participant));
   // No status in the mask: a participant listener must not take on_data_available from
   // the readers (discovery and authentication callbacks come regardless).
   participant_ = factory->create_participant(static_cast<dds::DomainId_t>(opt.domain), q,

@@ -12,6 +12,7 @@
 
 #include "corral/bus/bus.h"
 #include "corral/bus/process.h"
+#include "corral/bus/supervisor.h"
 
 namespace corral::bus {
 
@@ -41,17 +42,16 @@ bool process_gone(int pid, const std::string& host) {
 }
 
 bool SupervisorLink::send(const std::string& line) {
-  if (fd_ < 0) return false;
-  const std::string l = line + "\n";
-  return ::write(fd_, l.data(), l.size()) == static_cast<ssize_t>(l.size());
+  if (fd_ < 0) return false;  // `line` ends in "\n" (supervisor.h encode)
+  return ::write(fd_, line.data(), line.size()) == static_cast<ssize_t>(line.size());
 }
 
 bool SupervisorLink::kill_vehicle(int id) {
-  return send("kill vehicle " + std::to_string(id));
+  return send(encode({SupervisorRequest::kill, id, -1}));
 }
 
 bool SupervisorLink::start_vehicle(int id, std::int64_t rejoin_tick) {
-  return send("start vehicle " + std::to_string(id) + " " + std::to_string(rejoin_tick));
+  return send(encode({SupervisorRequest::start, id, rejoin_tick}));
 }
 
 bool SilenceLog::update(int sender, long gone, std::int64_t gone_at_steady_ns, double* noticed_ms) {

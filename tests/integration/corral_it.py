@@ -38,20 +38,22 @@ _claims = []
 
 
 def claim_domain(preferred):
-    """A DDS domain id for this test alone: the first from `preferred` on whose lock file
-    (/tmp/corral-domain-D.lock, bus::domain_lock_path) this process gets an exclusive
-    lock, held until it exits. `corral launch` never auto-picks a domain so held and no
-    other test takes it, so nothing else on the host can meet this test's processes."""
+    """A DDS domain id for this test alone: the first from `preferred` whose byte of the
+    domain lock file (bus/domain_lock.h: /tmp/corral-domains.lock, one byte per domain) this
+    process can lock exclusively, held until it exits. It holds the domain as a run does:
+    no launcher picks it and no corral process started outside this test may join it; the
+    processes this test starts learn from CORRAL_DOMAIN_CLAIMED that the domain is theirs."""
     import fcntl
+    path = os.path.join(os.environ.get("TMPDIR") or "/tmp", "corral-domains.lock")
+    fd = os.open(path, os.O_CREAT | os.O_RDWR, 0o666)
     for n in range(231):
         d = 1 + (preferred - 1 + n) % 231
-        fd = os.open("/tmp/corral-domain-%d.lock" % d, os.O_CREAT | os.O_RDWR, 0o666)
         try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB, 1, d, os.SEEK_SET)
         except OSError:
-            os.close(fd)
             continue
         _claims.append(fd)
+        os.environ["CORRAL_DOMAIN_CLAIMED"] = str(d)
         return d
     fail("no free DDS domain id")
 

@@ -429,7 +429,7 @@ TEST(PlanarToWheels, ClipsLinearSpeed) {
   // = 0.2: v_r = 0.5 + 0.2 * 0.115 = 0.523, v_l = 0.477 (both within 0.7). Unclipped, v = 2
   // would give (2.023, 1.977), scaled by the wheel limit to (0.7, 0.684).
   const auto clipped = [](const Vec2& u) {
-    return agents::planar_to_wheels(u, 0.0, 0.05, kWheelBase, 0.5, kPi, 0.7);
+    return planar_to_wheels(u, 0.0, 0.05, kWheelBase, 0.5, kPi, 0.7);
   };
   const auto w = clipped(Vec2(2.0, 0.01));
   EXPECT_NEAR(w.v_r_mps, 0.523, 1e-15);

@@ -6,6 +6,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -13,6 +14,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "corral/bus/domain_lock.h"
 #include "corral/bus/fleet.h"
 #include "corral/bus/process.h"
 #include "corral/scenario/loader.h"
@@ -183,25 +185,55 @@ TEST(SilenceLog, RecordsEachLossOnceWithItsWallTime) {
   EXPECT_LT(j["3"][0].get<double>(), j["3"][1].get<double>());
 }
 
-// DomainClaim (bus.h): while a participant's claim lives, a launcher cannot take the domain.
-TEST(DomainClaim, KeepsALauncherOffTheDomain) {
-  const int domain = 232;
-  const std::string path = corral::bus::domain_lock_path(domain);
-  auto launcher_can_take = [&] {
-    const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
-    if (fd < 0) return false;
-    const bool ok = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
-    ::close(fd);
-    return ok;
+// DomainLock (domain_lock.h): a run holds its domain alone; participants share it with
+// each other but never with a run; one world per domain; a run's own processes take none.
+TEST(DomainLock, ARunAParticipantAndAWorldKeepEachOtherOff) {
+  using corral::bus::DomainLock;
+  using corral::bus::DomainUse;
+  const int d = 230;  // a domain no test of the suite uses
+  auto refused = [](int domain, DomainUse use) {
+    try {
+      DomainLock l = DomainLock::take(domain, use);
+      return false;
+    } catch (const corral::bus::BusError& e) {
+      return e.bad_input;
+    }
   };
-  ASSERT_TRUE(launcher_can_take()) << path << " is held by another process";
+  // The locks belong to open file descriptions: a child process sees them as another
+  // process would (this process's own descriptions never conflict with each other there).
+  auto in_child = [](auto f) {
+    const pid_t pid = ::fork();
+    if (pid == 0) ::_exit(f() ? 0 : 1);
+    int st = 0;
+    ::waitpid(pid, &st, 0);
+    return WIFEXITED(st) && WEXITSTATUS(st) == 0;
+  };
   {
-    corral::bus::DomainClaim claim(domain);
-    EXPECT_FALSE(launcher_can_take());
-    corral::bus::DomainClaim second(domain);  // shared: a second participant on the domain
-    EXPECT_FALSE(launcher_can_take());
+    DomainLock run = DomainLock::take(d, DomainUse::run);
+    EXPECT_TRUE(in_child([&] { return refused(d, DomainUse::participant); }));
+    EXPECT_TRUE(in_child([&] { return refused(d, DomainUse::run); }));
+    // A process the run started (the environment says so) takes nothing and is not refused.
+    EXPECT_TRUE(in_child([&] {
+      ::setenv(corral::bus::kDomainClaimEnv, std::to_string(d).c_str(), 1);
+      return !refused(d, DomainUse::world);
+    }));
   }
-  EXPECT_TRUE(launcher_can_take());
+  {
+    DomainLock world = DomainLock::take(d, DomainUse::world);
+    EXPECT_TRUE(in_child([&] { return !refused(d, DomainUse::participant); }));
+    EXPECT_TRUE(in_child([&] { return refused(d, DomainUse::world); }));
+    EXPECT_TRUE(in_child([&] { return refused(d, DomainUse::run); }));
+    // A launcher picking a domain skips this one.
+    EXPECT_TRUE(in_child([&] { return DomainLock::pick(d, d + 1).domain() == d + 1; }));
+  }
+  EXPECT_TRUE(in_child([&] { return !refused(d, DomainUse::run); }));
+}
+
+TEST(DomainLock, PortsBoundTheDomainId) {
+  EXPECT_EQ(corral::bus::max_domain_id(), 231);  // 7400 + 250 * 231 + 11 + 2 * 119 <= 65535
+  corral::bus::BusOptions o;
+  o.domain = 232;
+  EXPECT_THROW(corral::bus::Participant p(o), corral::bus::BusError);
 }
 
 // An abort once the run is over ends the process with the run's status and a line on

@@ -94,6 +94,7 @@ void add_roles(CLI::App& app) {
         "tick 0 also waits for a `corral record` on the domain (so it records from tick 0)");
     // Hidden: set by `corral launch` (the pipe for kill / start requests) and by tests.
     cmd->add_option("--supervisor-fd", r->p.supervisor_fd, "pipe to corral launch")->group("");
+    cmd->add_flag("--progress", r->p.progress, "progress lines for corral launch")->group("");
     cmd->add_option("--cut-obs", r->cut_obs,
                     "test hook: stop sending vehicle ID its observations from TICK")
         ->group("");
@@ -121,6 +122,11 @@ void add_roles(CLI::App& app) {
         ->check(CLI::Range(1, 1000000));
     // Hidden: a restart at a scenario revive event, started by `corral launch`.
     cmd->add_option("--rejoin-tick", r->p.rejoin_tick, "ignore observations before TICK")
+        ->group("");
+    // Hidden: a restart after the world declared the hunter lost (--on-failure restart).
+    cmd->add_flag_callback(
+           "--rejoin", [r] { r->p.rejoin_tick = bus::kRejoinAfterLoss; },
+           "rejoin at the revive the world declares")
         ->group("");
     cmd->callback([r] {
       install_signal_handlers();

@@ -4,7 +4,8 @@
 namespace corral::cli {
 
 void add_dds_options(CLI::App* cmd, bus::BusOptions& o, const DdsOptionSet& set) {
-  cmd->add_option("--domain", o.domain, "DDS domain id (default 0)")->check(CLI::Range(0, 232));
+  cmd->add_option("--domain", o.domain, "DDS domain id, 0..231 (default 0)")
+      ->check(CLI::Range(0, 231));
   cmd->add_option("--profile", o.profile,
                   "Fast DDS XML profiles file whose default participant profile is used\n"
                   "(shipped ones: deploy/dds/; default: UDP on the loopback only)")

@@ -56,7 +56,9 @@ RunSettings settings(const ProcessArgs& a, const Scenario& s) {
 }
 
 BusOptions world_bus(const ProcessArgs& a, const Scenario& s) {
-  BusOptions bus = a.bus;  // a command reader per vehicle
+  BusOptions bus = a.bus;
+  bus.world = true;  // one world per domain (domain_lock.h)
+  // A command reader per vehicle.
   bus.reserve_readers = std::max(bus.reserve_readers, static_cast<int>(s.hunters.size()) + 16);
   return bus;
 }
@@ -123,6 +125,7 @@ WorldNode::WorldNode(const ProcessArgs& a)
   report_.clock = to_string(rs_.clock);
   report_.domain = a.bus.domain;
   report_.rate = a.rate;
+  report_.tick_period_ms = s_.dt_s / (a.rate > 0 ? a.rate : 1.0) * 1e3;
   ses_.publish_settings(rs_, a.scenario.empty() ? "(compiled-in default)" : a.scenario,
                         source_text_);
 }
@@ -502,13 +505,26 @@ void WorldNode::commit(std::int64_t k) {
   for (std::size_t i = 0; i < nv_; ++i) {
     if (i > 0 && !ref_.topology().live(vs_[i].id)) continue;
     cmd_ptr_[i] = misses_[i] ? &cmds_.stop(i, k) : &cmds_.take(i, k);
+    ++report_.commands_due;
   }
+  if (a_.progress) report_progress(k);
   ref_.commit(k, cmd_ptr_, steering_of(k));
   publish_truth(k, false);
   if (a_.trace_hash)
     std::printf("trace %lld %016llx\n", static_cast<long long>(k),
                 static_cast<unsigned long long>(eval::TickHasher::of_tick(k, vs_, cmd_ptr_)));
   ref_.step(cmd_ptr_);
+}
+
+// For `corral launch` on a terminal: a line it turns into its progress display.
+void WorldNode::report_progress(std::int64_t k) {
+  const auto now = steady_clock::now();
+  if (now < next_progress_) return;
+  next_progress_ = now + milliseconds(250);
+  std::fprintf(stderr, "progress %lld %lld %s\n", static_cast<long long>(k),
+               static_cast<long long>(ticks(s_.duration_s, s_.dt_s)),
+               decision::to_string(steering_.stage));
+  std::fflush(stderr);
 }
 
 void WorldNode::publish_truth(std::int64_t k, bool last) {
@@ -650,7 +666,8 @@ void WorldNode::write_outputs(const json& res) {
       {"clock", to_string(rs_.clock)},
       {"rerun", "corral launch " + a_.scenario + " --clock " + to_string(rs_.clock)}};
   sim::write_atomic(fs::path(dir_) / "run.json", rj.dump(2) + "\n");
-  if (!a_.trace_hash) sim::print_summary(stdout, s_, ref_.outcome(), dir_);
+  // Under `corral launch` the launcher prints the summary, from result.json.
+  if (!a_.trace_hash && a_.supervisor_fd < 0) sim::print_summary(stdout, res, dir_);
   if (a_.json) std::printf("%s\n", res.dump().c_str());
   std::fflush(stdout);
   // A recorder may lag behind (it runs at a lower priority): the run's samples stay with

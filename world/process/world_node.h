@@ -67,6 +67,7 @@ class WorldNode {
   void commit(std::int64_t k);
   const decision::DecisionOutput& steering_of(std::int64_t k);
   void publish_truth(std::int64_t k, bool last);
+  void report_progress(std::int64_t k);
   // The end.
   int finish(std::int64_t k, double wall_s);
   nlohmann::json collect_reports();
@@ -113,10 +114,12 @@ class WorldNode {
   std::vector<std::string> cmd_topics_;
   std::vector<char> linked_;
   sim::RunReport report_;
-  std::int64_t k_ = 0;                         // the tick whose observations are out
-  std::int64_t tick_started_ns_ = 0;           // steady clock, when they went out
-  bool waiting_ = false;                       // lockstep: inside the wait for tick k_'s commands
-  std::chrono::steady_clock::time_point rt0_;  // realtime: tick k ends at rt0_ + (k+1) period
+  std::int64_t k_ = 0;                // the tick whose observations are out
+  std::int64_t tick_started_ns_ = 0;  // steady clock, when they went out
+  bool waiting_ = false;              // lockstep: inside the wait for tick k_'s commands
+  std::chrono::steady_clock::time_point rt0_;
+  std::chrono::steady_clock::time_point
+      next_progress_;  // realtime: tick k ends at rt0_ + (k+1) period
   bool interrupted_ = false, fault_ = false;
   msg::TruthMsg truth_;
   msg::ObservationMsg om_;

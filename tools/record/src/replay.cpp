@@ -96,6 +96,7 @@ int run_replay(const ReplayArgs& a) {
 
   bus::BusOptions bo = a.bus;
   bo.name = "corral replay";
+  bo.world = true;  // it stands in for the world: one per domain (domain_lock.h)
   bus::Participant p(bo);
   auto scen_w = p.writer<ScenarioMsg, ScenarioMsgPubSubType>(bus::kScenarioTopic, {true, 1});
   auto truth_w =

@@ -20,6 +20,7 @@ json outcome_json(const Scenario& s, const world::Outcome& o) {
   json j;
   j["scenario"] = s.name;
   j["strategy"] = to_string(s.strategy);
+  j["seed"] = s.seed;
   j["captured"] = o.captured;
   j["capture_time"] =
       o.capture_tick ? json(static_cast<double>(*o.capture_tick) * s.dt_s) : json(nullptr);
@@ -194,29 +195,73 @@ json run_json(const Scenario& ran, const RunOrigin& o) {
 
 namespace corral::sim {
 
-void print_summary(std::FILE* f, const Scenario& s, const world::Outcome& o, const std::string& dir,
-                   std::optional<int> trial) {
+namespace {
+
+/// A realtime run that did not keep its tick: late + missing commands above 1 % of those
+/// due, or a control-loop p99 above the tick. "" when it kept up (or is not realtime).
+std::string degraded(const json& run) {
+  if (!run.is_object() || run.value("clock", "") != "realtime") return {};
+  const long late = run.value("late_commands", 0L), missing = run.value("missing_commands", 0L);
+  const long due = run.value("commands_due", 0L);
+  const double tick_ms = run.value("tick_period_ms", 0.0);
+  double p99 = 0;
+  if (run.contains("loop_latency_ms") && run["loop_latency_ms"].is_object())
+    p99 = run["loop_latency_ms"].value("p99", 0.0);
+  const bool lagging = due > 0 && 100 * (late + missing) > due;
+  const bool slow = tick_ms > 0 && p99 > tick_ms;
+  if (!lagging && !slow) return {};
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "  WARNING: the run did not keep its tick: %ld late and %ld missing of %ld "
+                "commands, %ld zeroed; control-loop p99 %.0f ms against a %.0f ms tick "
+                "(result.json run.*; a loaded machine: see docs/BENCHMARKS.md)\n",
+                late, missing, due, run.value("zeroed_commands", 0L), p99, tick_ms);
+  return buf;
+}
+
+}  // namespace
+
+void print_summary(std::FILE* f, const json& r, const std::string& dir, std::optional<int> trial) {
   const std::string tr = trial ? ", trial " + std::to_string(*trial) : std::string();
-  std::fprintf(f, "%s (%s, seed %llu%s): %s", s.name.c_str(), to_string(s.strategy),
-               static_cast<unsigned long long>(s.seed), tr.c_str(),
-               o.interrupted ? "INTERRUPTED"
-               : o.captured  ? "CAPTURED"
-                             : "NOT CAPTURED");
-  if (o.captured)
-    std::fprintf(f, " at t = %.2f s (%lld cycles)", static_cast<double>(*o.capture_tick) * s.dt_s,
-                 static_cast<long long>(*o.capture_tick));
-  std::fprintf(f, ", %lld collision%s, %lld ticks", static_cast<long long>(o.collisions),
-               o.collisions == 1 ? "" : "s", static_cast<long long>(o.ticks()));
-  if (o.min_clearance_m) std::fprintf(f, ", min clearance %.3f m", *o.min_clearance_m);
+  const bool captured = r.value("captured", false);
+  std::fprintf(f, "%s (%s, seed %llu%s): %s", r.value("scenario", "?").c_str(),
+               r.value("strategy", "?").c_str(), r.value("seed", 0ULL), tr.c_str(),
+               r.value("interrupted", false) ? "INTERRUPTED"
+               : captured                    ? "CAPTURED"
+                                             : "NOT CAPTURED");
+  const json none;
+  const auto field = [&](const char* k) -> const json& { return r.contains(k) ? r[k] : none; };
+  if (captured && field("cycles").is_number() && field("capture_time").is_number())
+    std::fprintf(f, " at t = %.2f s (%lld cycles)", field("capture_time").get<double>(),
+                 field("cycles").get<long long>());
+  const long long collisions = r.value("collisions", 0LL);
+  std::fprintf(f, ", %lld collision%s, %lld ticks", collisions, collisions == 1 ? "" : "s",
+               r.value("ticks", 0LL));
+  if (field("min_clearance").is_number())
+    std::fprintf(f, ", min clearance %.3f m", field("min_clearance").get<double>());
+  const json st = field("stage_time").is_object() ? field("stage_time") : json::object();
   std::fprintf(f,
                "\n  stage time: search %.2f s, approach %.2f s, hunt %.2f s; control effort %.3f\n",
-               o.stage_time_s[0], o.stage_time_s[1], o.stage_time_s[2], o.control_effort);
-  if (!o.lost.empty()) {
+               st.value("search", 0.0), st.value("approach", 0.0), st.value("hunt", 0.0),
+               r.value("control_effort", 0.0));
+  if (field("lost").is_array() && !field("lost").empty()) {
     std::fprintf(f, "  lost hunters:");
-    for (int id : o.lost) std::fprintf(f, " %d", id);
+    for (const auto& id : field("lost")) std::fprintf(f, " %d", id.is_number() ? id.get<int>() : 0);
     std::fprintf(f, "\n");
   }
+  if (field("run").is_object()) {
+    const json& run = r["run"];
+    std::fputs(degraded(run).c_str(), f);
+    if (run.contains("fault") && run["fault"].is_string())
+      std::fprintf(f, "  FAULT: %s\n", run["fault"].get<std::string>().c_str());
+  }
   std::fprintf(f, "  output: %s\n", dir.c_str());
+}
+
+void print_summary(std::FILE* f, const Scenario& s, const world::Outcome& o, const std::string& dir,
+                   std::optional<int> trial) {
+  json j = outcome_json(s, o);
+  print_summary(f, j, dir, trial);
 }
 
 }  // namespace corral::sim

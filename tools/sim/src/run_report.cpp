@@ -116,6 +116,8 @@ json run_section(const RunReport& r, const world::CommandInbox& cmds,
               {"missing_commands", cmds.missing()},
               {"missing_commands_by_tick", missing_by_tick},
               {"zeroed_commands", cmds.zeroed()},
+              {"commands_due", r.commands_due},
+              {"tick_period_ms", r.tick_period_ms},
               {"bad_commands_dropped", r.bad_commands},
               {"processes", r.processes}};
   run.update(faults_json(r, dt_s));

@@ -90,9 +90,13 @@ class Receiver {
         continue;
       }
       Pending* p = early_ > 0 ? find(e->from, t) : nullptr;  // it came early
+      // Entries whose due ticks grow with their place let deliver() stop at the first one
+      // not due; one placed early, or due before the last, ends that.
+      if (p || due < last_due_) due_ordered_ = false;
       if (!p) p = &push(e->from, t);
       p->flags |= kExpected;
       p->due = due;
+      last_due_ = due;
       --early_;
       const Sent x = sent(e->from);
       if (x.state) put(*p, *x.state);
@@ -195,7 +199,11 @@ class Receiver {
   }
   void pop_done() {
     while (head_ < tail_ && (q_[head_].flags & kDone)) ++head_;
-    if (head_ == tail_) head_ = tail_ = 0;
+    if (head_ == tail_) {
+      head_ = tail_ = 0;
+      due_ordered_ = true;
+      last_due_ = 0;
+    }
   }
   void use(Pending& p, std::int64_t k);
   std::int64_t newest_used(int from) const;
@@ -211,6 +219,8 @@ class Receiver {
   // a steady run neither allocates nor copies samples more than once in a while.
   std::vector<Pending> q_;
   std::size_t head_ = 0, tail_ = 0;
+  bool due_ordered_ = true;        // expected entries' due ticks never fall along the queue
+  std::int64_t last_due_ = 0;      // the due tick of the last entry expected
   std::size_t live_ = 0;           // entries not done
   std::size_t early_ = 0;          // live entries not yet expected (arrived before their tick)
   std::int64_t expected_to_ = -1;  // last tick expect() ran for

@@ -56,6 +56,8 @@ struct BusOptions {
   /// the others this process died is the dying participant's own (docs/FAULTS.md).
   double lease_s = 0.6;
   double announce_s = 0.15;
+  /// What this process is on its domain (domain_lock.h): a world or replay is the only one.
+  bool world = false;
 };
 
 /// Writer history of the per-tick topics (observations, commands, states, decisions,
@@ -204,6 +206,7 @@ class Signal {
 };
 
 class Participant;
+class DomainLock;  // domain_lock.h
 
 /// The generated PubSubType P, with a deserialisation that never throws: fastddsgen's
 /// catches only Fast CDR's NotEnoughMemoryException, so a hostile sample declaring a
@@ -383,22 +386,6 @@ class Reader : public dds::DataReaderListener {
 /// lock exclusively; every corral participant holds a shared lock on its domain's file,
 /// so that a launcher never picks a domain that a process started with an explicit
 /// --domain (a test, another host's launch, a hand-started world) already uses.
-std::string domain_lock_path(int domain);
-
-/// A shared lock on domain_lock_path(domain) for as long as it lives (best effort: none
-/// when the file cannot be made, or a launcher holds it exclusively for this run).
-class DomainClaim {
- public:
-  explicit DomainClaim(int domain);
-  ~DomainClaim();
-  DomainClaim(const DomainClaim&) = delete;
-  DomainClaim& operator=(const DomainClaim&) = delete;
-
- private:
-  int fd_ = -1;
-};
-
-/// One DomainParticipant with a publisher and a subscriber, its topics and entities.
 class Participant {
  public:
   explicit Participant(const BusOptions& opt);
@@ -486,7 +473,9 @@ class Participant {
 
   void check_access_control();
 
-  DomainClaim claim_;  // first member: held before the participant exists, released after
+  /// The domain, held for this process's use (domain_lock.h): taken before the participant
+  /// exists, released after (the last member destroyed).
+  std::unique_ptr<DomainLock> claim_;
   Signal signal_;
   std::unique_ptr<sec::Monitor> monitor_;  // the participant listener; outlives the participant
   bool secure_ = false;

@@ -39,6 +39,7 @@ struct ProcessArgs {
   bool json = false;               ///< world: print result.json last
   bool trace_hash = false;         ///< world: per-tick state hash
   bool wait_recorder = false;      ///< world: tick 0 waits for a `corral record` too
+  bool progress = false;           ///< world: "progress TICK LAST STAGE" lines on stderr
   int id = 0;                      ///< vehicle: hunter id
   std::chrono::seconds startup_timeout{60};
   std::chrono::seconds stall_timeout{30};  ///< lockstep: no progress for this long is a fault

@@ -69,6 +69,11 @@ void write_atomic(const std::filesystem::path& path, const std::string& text);
 /// `trial`: the batch trial it is (corral sim --trial K).
 void print_summary(std::FILE* f, const Scenario& s, const world::Outcome& o, const std::string& dir,
                    std::optional<int> trial = std::nullopt);
+/// The same from a result.json (outcome_json, with `run` for a distributed run: then also a
+/// warning when a realtime run did not keep its tick, and its fault). `corral launch`
+/// prints this one.
+void print_summary(std::FILE* f, const nlohmann::json& result, const std::string& dir,
+                   std::optional<int> trial = std::nullopt);
 
 /// A JSON line in the form of the contract (round-trip numbers, one line).
 std::string dump_line(const nlohmann::json& j);

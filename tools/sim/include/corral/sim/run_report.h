@@ -44,6 +44,8 @@ struct RunReport {
   double wall_s = 0;
   std::int64_t ticks = 0;
   long bad_commands = 0;
+  long commands_due = 0;      ///< commands of live vehicles the ticks needed
+  double tick_period_ms = 0;  ///< dt / rate
   nlohmann::json processes = nlohmann::json::object();    ///< each process's own report
   nlohmann::json world_drops = nlohmann::json::object();  ///< DropCounts::json of the world
   nlohmann::json dds = nlohmann::json::object();
