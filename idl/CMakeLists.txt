@@ -15,3 +15,6 @@ target_include_directories(corral_idl PUBLIC $<BUILD_INTERFACE:${gen}>)
 target_link_libraries(corral_idl PUBLIC fastrtps fastcdr)
 # Generated code: its warnings are not ours.
 target_compile_options(corral_idl PRIVATE -w)
+
+# ROS 2 standard types (idl/ros2): corral_ros2_idl.
+add_subdirectory(ros2)
