@@ -56,6 +56,10 @@ target_link_libraries(corral PRIVATE corral_processes)
 # corral sweep writes its plot script into the output folder and runs it there.
 corral_embed(corral ${PROJECT_SOURCE_DIR}/tools/plot/sweep_plot.py sweep_plot_script corral::scenario)
 
+# The standard ROS 2 views (ros2/) and the MCAP writer (mcap/): libraries the world, the
+# recorder and the viewer call.
+add_subdirectory(ros2)
+add_subdirectory(mcap)
 # corral record / replay / export / plot (SQLite) and corral view (Boost.Beast).
 add_subdirectory(record)
 add_subdirectory(view)
