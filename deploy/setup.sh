@@ -11,6 +11,7 @@ packages=(
   libfastrtps-dev fastddsgen fastdds-tools
   openssl libssl-dev
   libsqlite3-dev sqlite3 libboost-dev python3-matplotlib chromium iproute2
+  libzstd-dev
   clang libclang-rt-14-dev
 )
 # node and npm for the browser test of `corral view` (tests/browser), unless a node is
