@@ -10,7 +10,9 @@
 
 #include "common.h"
 #include "corral/bus/bus.h"
+#include "corral/mcap/writer.h"
 #include "corral/record/db.h"
+#include "corral/record/mcap_export.h"
 #include "corral/record/record.h"
 #include "dds_options.h"
 
@@ -85,6 +87,18 @@ int run_plot_script(const std::vector<std::string>& args) {
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   return g_stop.load() ? kInterrupted : kFault;
 }
+
+namespace {
+
+/// corral export --mcap: writes the file and says what it holds.
+void export_mcap_file(const std::string& run, const std::string& out) {
+  const auto r = record::export_mcap(run, out);
+  std::printf("wrote %s: %lld ticks, %llu messages on %u channels, %llu bytes\n", out.c_str(),
+              static_cast<long long>(r.ticks), static_cast<unsigned long long>(r.messages),
+              r.channels, static_cast<unsigned long long>(r.bytes));
+}
+
+}  // namespace
 
 void add_record(CLI::App& app) {
   {
@@ -171,6 +185,7 @@ void add_record(CLI::App& app) {
     struct A {
       std::string run;
       std::string csv;
+      std::string mcap;
     };
     auto a = std::make_shared<A>();
     auto* cmd = app.add_subcommand(
@@ -180,13 +195,24 @@ void add_record(CLI::App& app) {
         "(.db) or a `corral sim` / `corral launch` output folder (its trajectory.csv, run.json,\n"
         "result.json and, from corral sim, decision.csv, loaded into the same tables).");
     cmd->add_option("RUN", a->run, "a recording (.db) or an output folder")->required();
-    cmd->add_option("--csv", a->csv, "output folder for the CSV files")->required();
+    cmd->add_option("--csv", a->csv, "output folder for the CSV files");
+    cmd->add_option("--mcap", a->mcap,
+                    "an MCAP file (Foxglove, Lichtblick, rosbag2) of a recording (.db): the\n"
+                    "standard ROS 2 views of every tick, corral's truth and decision");
     cmd->callback([a] {
       if (!fs::exists(a->run)) throw BadInput(a->run + ": no such file or folder");
+      if (a->csv.empty() && a->mcap.empty())
+        throw BadInput("export: give --csv DIR or --mcap FILE");
       try {
-        const int n = record::export_csv(a->run, a->csv);
-        std::printf("wrote %d CSV files into %s\n", n, a->csv.c_str());
+        if (!a->csv.empty()) {
+          const int n = record::export_csv(a->run, a->csv);
+          std::printf("wrote %d CSV files into %s\n", n, a->csv.c_str());
+        }
+        if (!a->mcap.empty()) export_mcap_file(a->run, a->mcap);
         g_exit = kOk;
+      } catch (const mcap::McapError& e) {
+        std::cerr << "corral: " << e.what() << "\n";
+        g_exit = kFault;
       } catch (const record::DbError& e) {
         throw BadInput(e.what());
       } catch (const fs::filesystem_error& e) {

@@ -11,3 +11,9 @@ target_compile_definitions(corral PRIVATE
   CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CORRAL_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/corral")
 install(FILES ${PROJECT_SOURCE_DIR}/tools/plot/corral_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/corral/plot)
+
+# corral export --mcap (src/mcap_export.cpp): the standard ROS 2 views and corral's truth and
+# decision in an MCAP file; corral.idl compiled in as the omgidl schema of corral's topics.
+target_sources(corral_record PRIVATE src/mcap_export.cpp)
+target_link_libraries(corral_record PUBLIC corral_mcap_run)
+corral_embed(corral_record ${PROJECT_SOURCE_DIR}/idl/corral.idl corral_idl_text corral::record)

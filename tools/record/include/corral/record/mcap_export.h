@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: Apache-2.0
+/// @file mcap_export.h
+/// `corral export RUN.db --mcap OUT.mcap`: a recording as an MCAP file that Foxglove,
+/// Lichtblick and rosbag2 open (layout: corral/mcap/run_writer.h).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "corral.h"
+#include "corral/ros2/views.h"
+#include "corral/world/world.h"
+
+namespace corral::record {
+
+struct McapExportResult {
+  std::int64_t ticks = 0;  ///< ticks written
+  std::uint64_t messages = 0;
+  std::uint64_t bytes = 0;  ///< size of the file
+  std::uint32_t channels = 0;
+};
+
+/// Writes OUT from the recording RUN (a .db of `corral record` / `corral launch --record`):
+/// for every tick of the truth table, the standard ROS 2 views (/clock, /tf,
+/// /corral/markers, /corral/target/pose, /corral/hunter_<id>/pose and cmd_vel), and
+/// corral's own /corral/truth and /corral/decision rebuilt from their tables as the
+/// samples that went on the wire (CDR of corral.idl's TruthMsg and DecisionMsg, schema
+/// encoding omgidl with corral.idl's text). log_time = publish_time = the world's wall
+/// time at tick 0 (truth.src_wall_ns) + the tick's sim time. OUT is written through
+/// OUT.part, renamed at the end. @throws DbError, std::runtime_error (bad input: not a
+/// recording, no scenario YAML), mcap::McapError (cannot write)
+McapExportResult export_mcap(const std::string& run, const std::string& out);
+
+/// The standard views of one tick from the world's TruthMsg (poses, commands, stage),
+/// the slots of the decision that steers it (the decision of the tick before; empty when
+/// not hunting), and the obstacles where `w` (the run's scenario) puts them at that tick.
+/// For live recording as for export: the recorder has the same samples.
+ros2::TickView truth_view(const msg::TruthMsg& m, const std::vector<msg::SlotMsg>& slots,
+                          const world::World& w);
+
+}  // namespace corral::record
