@@ -182,3 +182,44 @@ corral_mh(multihost_lockstep_initial_peers peers)
 corral_mh(multihost_lockstep_discovery_server ds)
 corral_mh(multihost_realtime_cut_link cut)
 set_tests_properties(multihost_realtime_cut_link PROPERTIES RESOURCE_LOCK realtime)
+
+# ROS 2 standard views and MCAP (issues 17 and 18): the views' unit test, the MCAP writer
+# read back by the specification.
+corral_unit_test(ros2_views_test corral_ros2_views corral_decision_core)
+corral_unit_test(mcap_writer_test corral_mcap)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CORRAL_TEST_ZSTD REQUIRED IMPORTED_TARGET libzstd)
+target_link_libraries(mcap_writer_test PRIVATE PkgConfig::CORRAL_TEST_ZSTD)
+# MCAP files checked with the tools' own libraries (tests/mcap/validate_mcap.js: @mcap/core,
+# @foxglove/rosmsg*, @foxglove/omgidl-*; npm ci of the committed package-lock.json into the
+# build tree), driven by tests/mcap/mcap_it.py (which claims its DDS domain).
+set(CORRAL_MCAP_IT ${CMAKE_CURRENT_SOURCE_DIR}/mcap/mcap_it.py)
+macro(corral_mcap_it name test)
+  math(EXPR CORRAL_IT_DOMAIN "${CORRAL_IT_DOMAIN} + 1")
+  add_test(NAME ${name} COMMAND /usr/bin/python3 ${CORRAL_MCAP_IT} $<TARGET_FILE:corral> ${test} ${CORRAL_IT_DOMAIN}
+           ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml ${CORRAL_NODE})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS integration)
+endmacro()
+corral_mcap_it(mcap_export_bad_input_exit_2 bad_input)
+if(CORRAL_NPM AND CORRAL_NODE)
+  set(CORRAL_MCAP_NPM_DIR ${CMAKE_CURRENT_BINARY_DIR}/mcap-npm)
+  add_test(NAME mcap_npm_ci COMMAND ${CMAKE_COMMAND}
+    -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/mcap -DDST=${CORRAL_MCAP_NPM_DIR} -DNPM=${CORRAL_NPM}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/mcap/npm_ci.cmake)
+  set_tests_properties(mcap_npm_ci PROPERTIES FIXTURES_SETUP mcap_npm TIMEOUT 300)
+  corral_mcap_it(mcap_export_read_by_foxglove_libraries export)
+  set_tests_properties(mcap_export_read_by_foxglove_libraries PROPERTIES FIXTURES_REQUIRED mcap_npm
+    ENVIRONMENT "NODE_PATH=${CORRAL_MCAP_NPM_DIR}/node_modules")
+else()
+  message(STATUS "npm or node not found: the MCAP validation test is not registered")
+endif()
+# The Foxglove WebSocket server (tools/view/foxglove.cpp) with Foxglove's own client
+# (@foxglove/ws-protocol): tests/mcap/foxglove_test.js against tests/mcap/foxglove_feed.cpp.
+add_executable(foxglove_feed mcap/foxglove_feed.cpp)
+target_link_libraries(foxglove_feed PRIVATE corral_foxglove corral_ros2_views)
+if(CORRAL_NPM AND CORRAL_NODE)
+  add_test(NAME foxglove_ws_client_sees_every_tick
+    COMMAND ${CORRAL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/mcap/foxglove_test.js $<TARGET_FILE:foxglove_feed>)
+  set_tests_properties(foxglove_ws_client_sees_every_tick PROPERTIES FIXTURES_REQUIRED mcap_npm TIMEOUT 300
+    ENVIRONMENT "NODE_PATH=${CORRAL_MCAP_NPM_DIR}/node_modules")
+endif()

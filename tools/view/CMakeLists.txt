@@ -7,3 +7,10 @@ corral_embed(corral_view ${CMAKE_CURRENT_SOURCE_DIR}/page/index.html page_html c
 
 target_sources(corral PRIVATE ${PROJECT_SOURCE_DIR}/tools/cli/cmd_view.cpp)
 target_link_libraries(corral PRIVATE corral_view)
+
+# The Foxglove WebSocket server (include/corral/view/foxglove.h): a library that the world
+# or the viewer feeds with CDR messages (Boost.Beast, as the viewer).
+add_library(corral_foxglove foxglove.cpp)
+target_include_directories(corral_foxglove PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(corral_foxglove PUBLIC Boost::boost Threads::Threads
+  PRIVATE nlohmann_json::nlohmann_json)

@@ -1,0 +1,172 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+"""MCAP files of corral runs, checked with Foxglove's and the MCAP project's own libraries
+(tests/mcap/validate_mcap.js, node, packages from the committed package-lock.json).
+
+Usage: mcap_it.py CORRAL_BIN TEST DOMAIN SCENARIO [NODE]
+Like corral_it.py: the test claims its DDS domain, waits on process exits with bounded
+timeouts and checks that /dev/shm is left clean.
+"""
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "integration"))
+from corral_it import claim_domain, fail, leftovers, run, shm_entries  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+VALIDATOR = os.path.join(HERE, "validate_mcap.js")
+MAGIC = b"\x89MCAP0\r\n"
+
+
+def validate(node, *args):
+    p = subprocess.run([node, VALIDATOR] + list(args), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                       text=True, timeout=300)
+    return p.returncode, p.stdout
+
+
+def records(data, start, end):
+    """(opcode, offset of the record, offset of its content, content length) from start to end."""
+    out = []
+    at = start
+    while at < end:
+        op = data[at]
+        (n,) = struct.unpack_from("<Q", data, at + 1)
+        out.append((op, at, at + 9, n))
+        at += 9 + n
+    return out
+
+
+def damaged_copies(src, d):
+    """A truncated copy, and copies with one byte flipped: in the first chunk's compressed
+    records, in its CRC, in the summary's statistics."""
+    data = bytearray(open(src, "rb").read())
+    (summary_start,) = struct.unpack_from("<Q", data, len(data) - 8 - 29 + 9)
+    recs = records(data, len(MAGIC), summary_start)
+    chunk = next((r for r in recs if r[0] == 0x06), None)
+    if chunk is None:
+        fail("%s has no chunk record" % src)
+    out = {}
+    out["truncated"] = os.path.join(d, "truncated.mcap")
+    open(out["truncated"], "wb").write(data[: len(data) * 2 // 3])
+    flipped = bytearray(data)
+    flipped[chunk[2] + chunk[3] // 2] ^= 0x10
+    out["chunk-byte-flipped"] = os.path.join(d, "chunk-flipped.mcap")
+    open(out["chunk-byte-flipped"], "wb").write(flipped)
+    # The chunk's uncompressed CRC (after start time, end time, uncompressed size): the chunk
+    # decompresses, its CRC no longer matches.
+    flipped = bytearray(data)
+    flipped[chunk[2] + 24] ^= 0x01
+    out["chunk-crc-flipped"] = os.path.join(d, "chunk-crc-flipped.mcap")
+    open(out["chunk-crc-flipped"], "wb").write(flipped)
+    stats = next((r for r in records(data, summary_start, len(data) - 8 - 29) if r[0] == 0x0B), None)
+    if stats is None:
+        fail("%s has no statistics record in its summary" % src)
+    flipped = bytearray(data)
+    flipped[stats[2]] ^= 0x01  # the message count's low byte
+    out["summary-byte-flipped"] = os.path.join(d, "summary-flipped.mcap")
+    open(out["summary-byte-flipped"], "wb").write(flipped)
+    return out
+
+
+def test_export(corral, domain, node, scenario):
+    """A lockstep recorded run of paper-5.2 exported to MCAP is read and checked by
+    @mcap/core, @foxglove/rosmsg* and @foxglove/omgidl-* (validate_mcap.js); damaged copies
+    are rejected by the same reader."""
+    before = shm_entries()
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "launch")
+        rc, log = run([corral, "launch", scenario, "--clock", "lockstep", "--record", "--domain", str(domain),
+                       "--out", out, "-q"], 600)
+        if rc != 0:
+            fail("launch --record exited %d:\n%s" % (rc, log[-3000:]))
+        mcap = os.path.join(d, "run.mcap")
+        rc, log = run([corral, "export", os.path.join(out, "run.db"), "--mcap", mcap], 300)
+        if rc != 0 or not os.path.exists(mcap):
+            fail("export --mcap exited %d:\n%s" % (rc, log[-2000:]))
+        if os.path.exists(mcap + ".part"):
+            fail("export left %s.part" % mcap)
+        print(log.strip())
+        rc, log = validate(node, mcap, out)
+        print(log.strip())
+        if rc != 0:
+            fail("the MCAP file does not validate")
+        for what, path in damaged_copies(mcap, d).items():
+            rc, log = validate(node, "--expect-reject", path)
+            print("%s: %s" % (what, log.strip()))
+            if rc != 0:
+                fail("%s: the reader did not reject it" % what)
+        # The validator can fail on a file that reads fine but says something else: the
+        # same file checked against another run's trajectory must fail.
+        other = os.path.join(d, "other")
+        rc, log = run([corral, "sim", scenario, "--out", other, "--set", "target.speed=0.11"], 300)
+        if rc not in (0, 1):
+            fail("corral sim exited %d: %s" % (rc, log[-1000:]))
+        rc, log = validate(node, mcap, other)
+        if rc == 0:
+            fail("the validator accepted poses of another run")
+        print("other run's trajectory: rejected (%s)" % log.strip().splitlines()[-1])
+    if leftovers(domain):
+        fail("processes left: %s" % leftovers(domain))
+    extra = shm_entries() - before
+    if extra:
+        fail("left in /dev/shm: %s" % sorted(extra))
+    print("ok: MCAP export read by the tools' own libraries; damaged copies rejected")
+
+
+def test_bad_input(corral, domain, node, scenario):
+    """export --mcap of something that is not a recording: exit 2 naming it, nothing
+    written; a file that cannot be created: exit 3, nothing left."""
+    with tempfile.TemporaryDirectory() as d:
+        junk = os.path.join(d, "junk.db")
+        open(junk, "w").write("not a database\n")
+        target = os.path.join(d, "x.mcap")
+        sim = os.path.join(d, "sim")
+        rc, log = run([corral, "sim", scenario, "--out", sim], 300)
+        if rc not in (0, 1):
+            fail("corral sim exited %d" % rc)
+        cases = [
+            ([corral, "export", os.path.join(d, "missing.db"), "--mcap", target], 2, "missing.db"),
+            ([corral, "export", junk, "--mcap", target], 2, "junk.db"),
+            ([corral, "export", sim, "--mcap", target], 2, "needs a recording"),
+            ([corral, "export", junk], 2, "--mcap"),
+        ]
+        for cmd, want, word in cases:
+            rc, out = run(cmd, 60)
+            if rc != want or word not in out:
+                fail("%s: exit %d (want %d), output %r (want it to name %r)" % (" ".join(cmd[1:]), rc, want, out[-500:],
+                                                                                 word))
+            if os.path.exists(target) or os.path.exists(target + ".part"):
+                fail("%s wrote %s" % (" ".join(cmd[1:]), target))
+        # A real recording into a folder that does not exist: a fault, exit 3, no file.
+        db = os.path.join(d, "run.db")
+        rc, log = run([corral, "launch", scenario, "--clock", "lockstep", "--record", "--domain", str(domain),
+                       "--out", os.path.join(d, "launch"), "-q", "--set", "duration=2"], 600)
+        if rc not in (0, 1):
+            fail("launch --record exited %d:\n%s" % (rc, log[-2000:]))
+        shutil.copy(os.path.join(d, "launch", "run.db"), db)
+        bad_target = os.path.join(d, "no", "such", "dir", "x.mcap")
+        rc, out = run([corral, "export", db, "--mcap", bad_target], 60)
+        if rc != 3 or "cannot create" not in out:
+            fail("export to a missing folder: exit %d (want 3), output %r" % (rc, out[-500:]))
+    print("ok: bad input to export --mcap exits 2 naming it, an unwritable output exits 3")
+
+
+def main():
+    if len(sys.argv) < 5:
+        print(__doc__)
+        return 2
+    corral, test, domain = sys.argv[1], sys.argv[2], claim_domain(int(sys.argv[3]))
+    fn = globals().get("test_" + test)
+    if fn is None:
+        print("unknown test %s" % test)
+        return 2
+    fn(corral, domain, sys.argv[5] if len(sys.argv) > 5 else "node", sys.argv[4])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
