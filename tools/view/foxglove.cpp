@@ -97,7 +97,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void send(Frame f) {
     if (!ready_ || closed_) return;
-    if (q_.size() >= impl_.opt.client_queue) {
+    if (q_.size() >= std::max<std::size_t>(2, impl_.opt.client_queue)) {
       q_.erase(q_.begin() + 1);  // the oldest not yet being written
       ++impl_.dropped;
     }

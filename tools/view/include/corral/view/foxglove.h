@@ -30,7 +30,7 @@ struct ServerOptions {
   std::string bind = "127.0.0.1";  ///< listen address (this host only by default)
   int port = 8766;                 ///< 0: any free port (port() says which)
   std::string name = "corral";     ///< serverInfo's name
-  /// Messages queued per client before its oldest are dropped.
+  /// Messages queued per client before its oldest are dropped (at least 2).
   std::size_t client_queue = 8192;
 };
 
