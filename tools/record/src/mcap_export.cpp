@@ -20,10 +20,6 @@
 
 namespace corral::record {
 
-// corral.idl's text, compiled in (tools/record/CMakeLists.txt): the omgidl schema of
-// corral's own topics.
-const std::string& corral_idl_text();
-
 namespace {
 
 namespace fs = std::filesystem;

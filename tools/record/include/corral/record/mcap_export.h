@@ -32,6 +32,10 @@ struct McapExportResult {
 /// recording, no scenario YAML), mcap::McapError (cannot write)
 McapExportResult export_mcap(const std::string& run, const std::string& out);
 
+/// corral.idl's text, compiled in: the `omgidl` schema of corral's own topics in an MCAP
+/// file or on a Foxglove channel (schema name: the PubSubType's getName()).
+const std::string& corral_idl_text();
+
 /// The standard views of one tick from the world's TruthMsg (poses, commands, stage),
 /// the slots of the decision that steers it (the decision of the tick before; empty when
 /// not hunting), and the obstacles where `w` (the run's scenario) puts them at that tick.
