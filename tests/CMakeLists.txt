@@ -222,4 +222,8 @@ if(CORRAL_NPM AND CORRAL_NODE)
     COMMAND ${CORRAL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/mcap/foxglove_test.js $<TARGET_FILE:foxglove_feed>)
   set_tests_properties(foxglove_ws_client_sees_every_tick PROPERTIES FIXTURES_REQUIRED mcap_npm TIMEOUT 300
     ENVIRONMENT "NODE_PATH=${CORRAL_MCAP_NPM_DIR}/node_modules")
+  # corral view --foxglove during a realtime run (mcap_it.py test_foxglove_view).
+  corral_mcap_it(view_foxglove_client_sees_every_tick foxglove_view)
+  set_tests_properties(view_foxglove_client_sees_every_tick PROPERTIES FIXTURES_REQUIRED mcap_npm
+    ENVIRONMENT "NODE_PATH=${CORRAL_MCAP_NPM_DIR}/node_modules" RESOURCE_LOCK realtime)
 endif()

@@ -6,8 +6,8 @@
 // Prints "port N", waits (at most 60 s) until SUBSCRIPTIONS subscriptions are made, then
 // publishes ticks 0 .. TICKS-1 every PERIOD_MS (each tick: every view message at the
 // tick's log time, then a time message), printing "tick K" after each; then "done", and
-// exits 0 once its stdin closes. Vehicle v at tick k: x = v + k / 100, y = -v,
-// theta = k / 10 (the test computes the same numbers).
+// exits 0 once its stdin closes. /clock keeps its whole history for late subscribers. Vehicle v at
+// tick k: x = v + k / 100, y = -v, theta = k / 10 (the test computes the same numbers).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -65,9 +65,11 @@ int main(int argc, char** argv) {
     p.hunter_ids = {1, 2, 3, 4};
     const ros2::ViewEncoder enc(p);
     std::vector<std::uint32_t> channel;
+    // /clock keeps every tick for a late subscriber (ChannelSpec::history); the rest none.
     for (const auto& t : enc.topics())
       channel.push_back(server.add_channel(
-          {t.spec.name, "cdr", t.spec.type, ros2::ros2msg_definition(t.spec.type), "ros2msg"}));
+          {t.spec.name, "cdr", t.spec.type, ros2::ros2msg_definition(t.spec.type), "ros2msg",
+           t.kind == ros2::ViewKind::clock ? static_cast<std::size_t>(ticks) : 0}));
     std::cout << "port " << server.port() << std::endl;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
     while (server.subscriptions() < want_subs) {

@@ -11,16 +11,13 @@
 // 2. The feed publishes 200 ticks at 10 ms. A receives every tick of each subscribed topic
 //    once, in order, with the tick's log time, decoding to the feed's numbers to the bit;
 //    and a time message per tick, in order. Nothing of a topic it did not subscribe to.
-// 3. Client B joins mid-run and gets serverInfo and the whole channel list.
+// 3. Client B joins mid-run and gets serverInfo and the whole channel list; subscribing to
+//    /clock (which keeps its history) it gets tick 0, 1, ... in order, then the live ones.
 // 4. A message that is not JSON gets a warning status, and the server keeps serving.
 "use strict";
 const { spawn } = require("child_process");
 const readline = require("readline");
-const WebSocket = require("ws");
-const { FoxgloveClient } = require("@foxglove/ws-protocol");
-const { parse: parseMsg } = require("@foxglove/rosmsg");
-const { MessageReader } = require("@foxglove/rosmsg2-serialization");
-const { ros2humble } = require("@foxglove/rosmsg-msgs-common");
+const common = require("./fox_common");
 
 const [feedBin] = process.argv.slice(2);
 const TICKS = 200;
@@ -30,47 +27,12 @@ const HUNTERS = [1, 2, 3, 4];
 const TIMEOUT_MS = 120000;
 
 let feed;
-function fail(msg) {
-  console.error("foxglove_test: FAIL: " + msg);
-  if (feed) feed.kill("SIGKILL");
-  process.exit(1);
-}
+const fail = common.makeFail("foxglove_test", () => feed && feed.kill("SIGKILL"));
 setTimeout(() => fail("timed out"), TIMEOUT_MS).unref();
-
-function connect(port, name) {
-  const ws = new WebSocket(`ws://127.0.0.1:${port}/`, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
-  const client = new FoxgloveClient({ ws });
-  const seen = { serverInfo: undefined, channels: [], status: [] };
-  client.on("serverInfo", (i) => (seen.serverInfo = i));
-  client.on("advertise", (c) => seen.channels.push(...c));
-  client.on("status", (s) => seen.status.push(s));
-  client.on("error", (e) => fail(`${name}: ${e && e.message}`));
-  return { ws, client, seen };
-}
-
-function readerFor(channel) {
-  if (channel.encoding !== "cdr" || channel.schemaEncoding !== "ros2msg") fail(`${channel.topic}: encodings`);
-  const defs = parseMsg(channel.schema, { ros2: true });
-  const ref = ros2humble[channel.schemaName.replace("/msg/", "/")];
-  if (!ref || JSON.stringify(defs[0].definitions) !== JSON.stringify(ref.definitions))
-    fail(`${channel.topic}: schema differs from ros2humble ${channel.schemaName}`);
-  for (const d of defs.slice(1))
-    if (JSON.stringify(d.definitions) !== JSON.stringify(ros2humble[d.name]?.definitions))
-      fail(`${channel.topic}: nested ${d.name} differs from ros2humble`);
-  return new MessageReader(defs);
-}
-
-function until(cond, what) {
-  return new Promise((resolve) => {
-    const t0 = Date.now();
-    const poll = () => {
-      if (cond()) return resolve();
-      if (Date.now() - t0 > TIMEOUT_MS / 2) fail("waiting for " + what);
-      setTimeout(poll, 5);
-    };
-    poll();
-  });
-}
+const connect = (port, name) => common.connect(port, name, fail);
+const readerFor = (c) => common.readerFor(c, fail);
+const until = (cond, what) => common.until(cond, what, TIMEOUT_MS / 2, fail);
+const { FoxgloveClient } = common;
 
 (async () => {
   const subscribed = ["/clock", ...HUNTERS.map((h) => `/corral/hunter_${h}/pose`)];
@@ -98,8 +60,7 @@ function until(cond, what) {
   const readers = new Map(a.seen.channels.map((c) => [c.id, readerFor(c)]));
   const subTopic = new Map();
   const got = new Map(subscribed.map((t) => [t, []]));
-  const times = [];
-  a.client.on("time", (t) => times.push(t.timestamp));
+  const times = a.seen.times;
   a.client.on("message", ({ subscriptionId, timestamp, data }) => {
     const topic = subTopic.get(subscriptionId);
     if (!topic) fail(`a message for subscription ${subscriptionId}, never made`);
@@ -114,6 +75,19 @@ function until(cond, what) {
   const b = connect(port, "B");
   await until(() => b.seen.channels.length >= wantTopics.length, "B's channel list");
   if (!b.seen.serverInfo) fail("B got no serverInfo");
+  // B subscribes to /clock, which keeps its history: ticks 0, 1, ... in order, then live.
+  const joinedAt = lastTick;
+  const bClock = [];
+  const bClockCh = b.seen.channels.find((c) => c.topic === "/clock");
+  const bReader = readerFor(bClockCh);
+  b.client.on("message", ({ data }) =>
+    bClock.push(bReader.readMessage(new Uint8Array(data.buffer, data.byteOffset, data.byteLength))));
+  b.client.subscribe(bClockCh.id);
+  await until(() => bClock.length > joinedAt + 1, "B's /clock history");
+  bClock.forEach((m, k) => {
+    if (BigInt(m.clock.sec) * 1000000000n + BigInt(m.clock.nanosec) !== BigInt(k) * DT)
+      fail(`B: /clock message ${k} is not tick ${k} (history first, in order)`);
+  });
   // 4. Garbage from B: a warning status back, nothing breaks.
   b.ws.send("this is not JSON");
   await until(() => b.seen.status.length > 0, "B's warning status");

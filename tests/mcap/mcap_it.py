@@ -9,10 +9,12 @@ timeouts and checks that /dev/shm is left clean.
 """
 import os
 import shutil
+import signal
 import struct
 import subprocess
 import sys
 import tempfile
+import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "integration"))
 from corral_it import claim_domain, fail, leftovers, run, shm_entries  # noqa: E402
@@ -153,6 +155,75 @@ def test_bad_input(corral, domain, node, scenario):
         if rc != 3 or "cannot create" not in out:
             fail("export to a missing folder: exit %d (want 3), output %r" % (rc, out[-500:]))
     print("ok: bad input to export --mcap exits 2 naming it, an unwritable output exits 3")
+
+
+def read_line_with(proc, prefix, timeout, what):
+    """The first line of proc's stdout starting with prefix, within timeout s."""
+    import select
+    deadline = time.monotonic() + timeout
+    buf = ""
+    while time.monotonic() < deadline:
+        r, _, _ = select.select([proc.stdout], [], [], max(0.0, deadline - time.monotonic()))
+        if not r:
+            break
+        line = proc.stdout.readline()
+        if not line:
+            break
+        buf += line
+        if line.startswith(prefix):
+            return line.strip()
+    fail("%s: no '%s' line within %d s; output:\n%s" % (what, prefix, timeout, buf[-2000:]))
+
+
+def test_foxglove_view(corral, domain, node, scenario):
+    """corral view --foxglove during a realtime run: a client built on @foxglove/ws-protocol
+    (foxglove_view_client.js) subscribes to /clock, the hunter poses and /corral/truth, sees
+    every tick of the run in order, equal to trajectory.csv; a second client joining at tick
+    100 gets the channel list."""
+    before = shm_entries()
+    view = subprocess.Popen([corral, "view", "--domain", str(domain), "--port", "0", "--foxglove", "0"],
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    client = None
+    try:
+        line = read_line_with(view, "corral view: foxglove ws://", 60, "corral view --foxglove")
+        port = line.rsplit(":", 1)[1].strip("/")
+        client = subprocess.Popen([node, os.path.join(HERE, "foxglove_view_client.js"), port],
+                                  stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        read_line_with(client, "connected", 120, "the Foxglove client")
+        with tempfile.TemporaryDirectory() as d:
+            out = os.path.join(d, "launch")
+            launch = subprocess.Popen([corral, "launch", scenario, "--clock", "realtime", "--rate", "2", "--domain",
+                                       str(domain), "--out", out, "-q"], stdout=subprocess.PIPE,
+                                      stderr=subprocess.STDOUT, text=True)
+            read_line_with(client, "subscribed", 120, "the Foxglove client")
+            log, _ = launch.communicate(timeout=300)
+            if launch.returncode != 0:
+                fail("launch exited %d:\n%s" % (launch.returncode, log[-2000:]))
+            client.stdin.write(out + "\n")
+            client.stdin.flush()
+            log, _ = client.communicate(timeout=300)
+            print(log.strip())
+            if client.returncode != 0:
+                fail("the Foxglove client failed")
+    finally:
+        if client and client.poll() is None:
+            client.kill()
+            client.wait()
+        view.send_signal(signal.SIGINT)
+        try:
+            rc = view.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            view.kill()
+            view.wait()
+            fail("corral view did not stop on SIGINT")
+    if rc != 130:
+        fail("corral view exited %d on SIGINT (want 130)" % rc)
+    if leftovers(domain):
+        fail("processes left: %s" % leftovers(domain))
+    extra = shm_entries() - before
+    if extra:
+        fail("left in /dev/shm: %s" % sorted(extra))
+    print("ok: corral view --foxglove served every tick of a realtime run to a Foxglove client")
 
 
 def main():

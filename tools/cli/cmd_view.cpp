@@ -2,8 +2,10 @@
 // corral view: the arena live in a browser (tools/view/).
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <thread>
 
 #include "common.h"
+#include "corral/view/foxglove_bridge.h"
 #include "corral/view/view.h"
 #include "dds_options.h"
 
@@ -12,6 +14,7 @@ namespace corral::cli {
 void add_view(CLI::App& app) {
   struct A {
     view::ViewArgs v;
+    int foxglove = -1;
   };
   auto a = std::make_shared<A>();
   auto* cmd = app.add_subcommand(
@@ -28,11 +31,38 @@ void add_view(CLI::App& app) {
   cmd->add_option("--bind", a->v.bind, "listen address (default 127.0.0.1: this host only)");
   cmd->add_option("--frame-ms", a->v.frame_ms, "milliseconds between frames sent (default 33)")
       ->check(CLI::Range(5, 10000));
+  cmd->add_option("--foxglove", a->foxglove,
+                  "also serve the Foxglove WebSocket protocol on PORT (0: any free port,\n"
+                  "printed): the standard ROS 2 views of every tick for Foxglove / Lichtblick")
+      ->check(CLI::Range(0, 65535));
   cmd->callback([a] {
     install_signal_handlers();
     a->v.stop = &g_stop;
     try {
+      std::unique_ptr<view::FoxgloveBridge> fox;
+      std::thread fox_thread;
+      if (a->foxglove >= 0) {
+        view::FoxgloveBridgeArgs f;
+        f.bus = a->v.bus;
+        f.stop = &g_stop;
+        f.server.bind = a->v.bind;
+        f.server.port = a->foxglove;
+        fox = std::make_unique<view::FoxgloveBridge>(f);
+        std::printf("corral view: foxglove ws://%s:%d/\n", a->v.bind.c_str(), fox->port());
+        std::fflush(stdout);
+        fox_thread = std::thread([&fox] { fox->run(); });
+      }
+      struct Join {
+        std::thread& t;
+        ~Join() {
+          g_stop = true;  // the bridge ends with the page, whatever ended it
+          if (t.joinable()) t.join();
+        }
+      } join{fox_thread};
       g_exit = view::run_view(a->v);
+    } catch (const foxglove::ServerError& e) {
+      std::cerr << "corral: --foxglove: " << e.what() << "\n";
+      g_exit = kBadInput;
     } catch (const bus::BusError& e) {
       std::cerr << "corral: " << e.what() << "\n";
       g_exit = e.bad_input ? kBadInput : kFault;

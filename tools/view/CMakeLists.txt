@@ -14,3 +14,10 @@ add_library(corral_foxglove foxglove.cpp)
 target_include_directories(corral_foxglove PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(corral_foxglove PUBLIC Boost::boost Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)
+
+# corral view --foxglove (foxglove_bridge.cpp): the run on the domain through the views
+# into the Foxglove server.
+add_library(corral_foxglove_bridge foxglove_bridge.cpp)
+target_link_libraries(corral_foxglove_bridge PUBLIC corral_foxglove corral_bus
+  PRIVATE corral_record corral_ros2_views corral_scenario)
+target_link_libraries(corral PRIVATE corral_foxglove_bridge)

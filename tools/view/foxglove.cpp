@@ -57,6 +57,17 @@ struct Frame {
   bool binary = false;
 };
 
+/// A message data frame: opcode, subscription, time, payload.
+Frame message_frame(std::uint32_t sub, std::uint64_t log_time_ns, const std::string& payload) {
+  auto f = std::make_shared<std::string>();
+  f->reserve(13 + payload.size());
+  f->push_back(static_cast<char>(kOpMessageData));
+  put_le(*f, sub);
+  put_le(*f, log_time_ns);
+  *f += payload;
+  return {std::move(f), true};
+}
+
 }  // namespace
 
 class Session;
@@ -71,6 +82,9 @@ struct Server::Impl {
   tcp::acceptor acc{io};
   std::atomic<std::uint32_t> next_channel{1};
   std::map<std::uint32_t, ChannelSpec> channels;  // network thread only
+  // Per channel its newest messages (ChannelSpec::history): time and payload.
+  using Kept = std::deque<std::pair<std::uint64_t, std::shared_ptr<const std::string>>>;
+  std::map<std::uint32_t, Kept> history;  // network thread only
   // Every connection, from accept (its upgrade may still be under way): network thread only.
   std::set<std::shared_ptr<Session>> sessions;
   std::thread thread;
@@ -215,6 +229,10 @@ class Session : public std::enable_shared_from_this<Session> {
     subs_[id] = channel;
     by_channel_[channel].push_back(id);
     ++impl_.subscriptions;
+    // What the channel kept, first, in order; the live messages follow.
+    const auto h = impl_.history.find(channel);
+    if (h != impl_.history.end())
+      for (const auto& [t, payload] : h->second) send(message_frame(id, t, *payload));
   }
 
   void unsubscribe(std::uint32_t id) {
@@ -318,6 +336,7 @@ std::uint32_t Server::add_channel(const ChannelSpec& c) {
 void Server::remove_channel(std::uint32_t id) {
   asio::post(impl_->io, [impl = impl_.get(), id] {
     if (!impl->channels.erase(id)) return;
+    impl->history.erase(id);
     const json msg = {{"op", "unadvertise"}, {"channelIds", json::array({id})}};
     for (const auto& s : impl->sessions) {
       s->drop_channel(id);
@@ -330,18 +349,17 @@ void Server::publish(std::uint32_t id, std::uint64_t log_time_ns, const std::uin
                      std::size_t size) {
   auto payload = std::make_shared<const std::string>(reinterpret_cast<const char*>(data), size);
   asio::post(impl_->io, [impl = impl_.get(), id, log_time_ns, payload] {
+    const auto c = impl->channels.find(id);
+    if (c == impl->channels.end()) return;
+    if (c->second.history > 0) {
+      auto& kept = impl->history[id];
+      kept.emplace_back(log_time_ns, payload);
+      while (kept.size() > c->second.history) kept.pop_front();
+    }
     for (const auto& s : impl->sessions) {
       const auto* subs = s->subscribers(id);
       if (!subs) continue;
-      for (std::uint32_t sub : *subs) {
-        auto f = std::make_shared<std::string>();
-        f->reserve(13 + payload->size());
-        f->push_back(static_cast<char>(kOpMessageData));
-        put_le(*f, sub);
-        put_le(*f, log_time_ns);
-        *f += *payload;
-        s->send({std::move(f), true});
-      }
+      for (std::uint32_t sub : *subs) s->send(message_frame(sub, log_time_ns, *payload));
     }
   });
 }

@@ -41,6 +41,10 @@ struct ChannelSpec {
   std::string schema_name;       ///< e.g. "geometry_msgs/msg/PoseStamped"
   std::string schema;            ///< e.g. the complete ros2msg definition
   std::string schema_encoding = "ros2msg";
+  /// Messages kept (the newest) and sent to each new subscription before the live ones,
+  /// in order: a late client still gets them, as a DDS transient-local reader gets a
+  /// writer's history (1 for a latched topic such as the markers; 0: none).
+  std::size_t history = 0;
 };
 
 class Server {
