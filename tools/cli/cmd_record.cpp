@@ -10,7 +10,9 @@
 
 #include "common.h"
 #include "corral/bus/bus.h"
+#include "corral/mcap/writer.h"
 #include "corral/record/db.h"
+#include "corral/record/mcap_export.h"
 #include "corral/record/record.h"
 #include "dds_options.h"
 
@@ -88,6 +90,14 @@ PlotInput plot_input(const fs::path& run) {
 
 std::string absolute(const std::string& p) {
   return fs::absolute(p).lexically_normal().string();
+}
+
+/// corral export --mcap: writes the file and says what it holds.
+void export_mcap_file(const std::string& run, const std::string& out) {
+  const auto r = record::export_mcap(run, out);
+  std::printf("wrote %s: %lld ticks, %llu messages on %u channels, %llu bytes\n", out.c_str(),
+              static_cast<long long>(r.ticks), static_cast<unsigned long long>(r.messages),
+              r.channels, static_cast<unsigned long long>(r.bytes));
 }
 
 }  // namespace
@@ -193,6 +203,7 @@ void add_record(CLI::App& app) {
       std::string run;
       std::string out;
       bool force = false;
+      std::string mcap;
     };
     auto a = std::make_shared<A>();
     auto* cmd = app.add_subcommand(
@@ -203,22 +214,32 @@ void add_record(CLI::App& app) {
         "trajectory.csv, run.json, result.json and, from corral sim, decision.csv, loaded into\n"
         "the same tables). Exit: 0, 2 bad RUN or --out, 3 fault.");
     cmd->add_option("RUN", a->run, "a recording (.db) or an output folder")->required();
-    cmd->add_option("--out", a->out, "output folder for the CSV files (required)");
+    cmd->add_option("--out", a->out, "output folder for the CSV files");
     // The option's first name, kept for scripts (hidden: --out is every command's word).
     cmd->add_option("--csv", a->out)->group("");
     cmd->add_flag("--force", a->force, "replace the output of another run in --out");
+    cmd->add_option("--mcap", a->mcap,
+                    "an MCAP file (Foxglove, Lichtblick, rosbag2) of a recording (.db): the\n"
+                    "standard ROS 2 views of every tick, corral's truth and decision");
     cmd->callback([a] {
-      if (a->out.empty()) throw BadInput("export: --out DIR is required");
       if (!fs::exists(a->run)) throw BadInput(a->run + ": no such file or folder");
+      if (a->out.empty() && a->mcap.empty())
+        throw BadInput("export: give --out DIR (CSV) or --mcap FILE");
       try {
-        std::string dir;
-        const auto files = record::export_csv(a->run, [&] {
-          return dir = prepare_out_dir(a->out, "export", "export", a->force, absolute(a->run));
-        });
-        std::printf("wrote %zu CSV files into %s:", files.size(), dir.c_str());
-        for (const auto& f : files) std::printf(" %s", f.c_str());
-        std::printf("\n");
+        if (!a->out.empty()) {
+          std::string dir;
+          const auto files = record::export_csv(a->run, [&] {
+            return dir = prepare_out_dir(a->out, "export", "export", a->force, absolute(a->run));
+          });
+          std::printf("wrote %zu CSV files into %s:", files.size(), dir.c_str());
+          for (const auto& f : files) std::printf(" %s", f.c_str());
+          std::printf("\n");
+        }
+        if (!a->mcap.empty()) export_mcap_file(a->run, a->mcap);
         g_exit = kOk;
+      } catch (const mcap::McapError& e) {
+        std::cerr << "corral: " << e.what() << "\n";
+        g_exit = kFault;
       } catch (const record::DbError& e) {
         throw BadInput(e.what());
       } catch (const fs::filesystem_error& e) {
