@@ -12,7 +12,7 @@ packages=(
   openssl libssl-dev
   libsqlite3-dev sqlite3 libboost-dev python3-matplotlib chromium iproute2
   libzstd-dev
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format universal-ctags
 )
 # node and npm for the browser test of `corral view` (tests/browser), unless a node is
 # already installed some other way (e.g. nodesource, whose nodejs conflicts with Debian's npm).

@@ -23,7 +23,9 @@ corral_unit_test(contract_test corral_agents_core)
 corral_unit_test(receiver_test corral_agents_core)
 corral_unit_test(link_test corral_decision_core)
 corral_unit_test(launch_test corral_launch_plan corral_bus)
-corral_unit_test(syscall_shim_test corral_syscall_shim)
+if(CORRAL_SYSCALL_SHIM)
+  corral_unit_test(syscall_shim_test corral_syscall_shim)
+endif()
 
 # Multi-process integration tests: each on its own DDS domain (so ctest -j is safe),
 # waiting on events with bounded timeouts; realtime ones hold a RESOURCE_LOCK so that
@@ -60,6 +62,8 @@ endforeach()
 foreach(f events directed-lossy)
   corral_it(lockstep_equals_oracle.${f}-contract_net equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/${f}.yaml --strategy contract_net)
 endforeach()
+# The syscall shim switched off (CORRAL_SYSCALL_SHIM=0) gives the same run.
+corral_it(lockstep_equals_oracle.paper-5.2-no-syscall-shim equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml --no-syscall-shim)
 corral_it(scenario_generate_captures generate 3 5 8 16)
 # Scale: 64 hunter processes (67 in all) at 10 Hz in realtime, through a discovery server.
 corral_it(realtime_64_hunters_capture scale 64)
@@ -255,3 +259,10 @@ if(CORRAL_NPM AND CORRAL_NODE)
   set_tests_properties(view_foxglove_client_sees_every_tick PROPERTIES FIXTURES_REQUIRED mcap_npm
     ENVIRONMENT "NODE_PATH=${CORRAL_MCAP_NPM_DIR}/node_modules" RESOURCE_LOCK realtime)
 endif()
+
+# The code itself: formatting (.clang-format) and function length (tests/code_checks.py).
+foreach(check format functions)
+  add_test(NAME code_${check} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/code_checks.py
+           ${PROJECT_SOURCE_DIR} ${check})
+  set_tests_properties(code_${check} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS code)
+endforeach()

@@ -37,8 +37,18 @@ set_property(SOURCE sim/src/result.cpp APPEND PROPERTY COMPILE_DEFINITIONS
 # gettid and SO_SNDTIMEO answered without the kernel (cli/syscall_shim.cpp): an object
 # library, so that its symbols are in every executable that links it (a static library's
 # object would be left out, since nothing references it by name).
-add_library(corral_syscall_shim OBJECT cli/syscall_shim.cpp)
-target_link_libraries(corral_syscall_shim PUBLIC ${CMAKE_DL_LIBS} Threads::Threads)
+# Checked on x86-64 Linux with glibc and Fast DDS 2.9 only (the file says #error elsewhere);
+# -DCORRAL_SYSCALL_SHIM=OFF leaves it out, CORRAL_SYSCALL_SHIM=0 turns it off at run time.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  set(corral_shim_default ON)
+else()
+  set(corral_shim_default OFF)
+endif()
+option(CORRAL_SYSCALL_SHIM "answer gettid and bad SO_SNDTIMEO without the kernel" ${corral_shim_default})
+if(CORRAL_SYSCALL_SHIM)
+  add_library(corral_syscall_shim OBJECT cli/syscall_shim.cpp)
+  target_link_libraries(corral_syscall_shim PUBLIC ${CMAKE_DL_LIBS} Threads::Threads fastrtps)
+endif()
 
 # What `corral launch` starts and its supervisor policy, pure (tests/unit/launch_test.cpp).
 add_library(corral_launch_plan cli/launch_plan.cpp)
@@ -61,7 +71,10 @@ add_executable(corral
   cli/cmd_security.cpp
   cli/dds_options.cpp
   cli/out_dir.cpp)
-target_link_libraries(corral PRIVATE corral_launch_plan corral_sim corral_scenario corral_syscall_shim)
+target_link_libraries(corral PRIVATE corral_launch_plan corral_sim corral_scenario)
+if(CORRAL_SYSCALL_SHIM)
+  target_link_libraries(corral PRIVATE corral_syscall_shim)
+endif()
 # CORRAL_BINARY_DIR: a binary there (the build tree) may find its data files in the
 # source tree; an installed one only in <exe dir>/../share/corral (cli/out_dir.cpp).
 target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}"

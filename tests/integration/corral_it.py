@@ -74,6 +74,9 @@ def test_equal(corral, domain, scenario, extra=()):
     """corral launch --clock lockstep equals corral sim: outcome keys and CSV bytes.
     `extra` (e.g. --strategy contract_net) is passed to both."""
     extra = list(extra)
+    if "--no-syscall-shim" in extra:  # the shim's off switch (tools/cli/syscall_shim.cpp)
+        extra.remove("--no-syscall-shim")
+        os.environ["CORRAL_SYSCALL_SHIM"] = "0"
     with tempfile.TemporaryDirectory() as d:
         a, b = os.path.join(d, "sim"), os.path.join(d, "launch")
         rc_sim, out_sim = run([corral, "sim", scenario, "--out", a] + extra, 300)
