@@ -2,6 +2,7 @@
 add_library(corral_common_core
   src/rng.cpp
   src/scenario.cpp
+  src/scenario_schema.cpp
   src/topology.cpp)
 target_include_directories(corral_common_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

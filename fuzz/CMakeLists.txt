@@ -36,7 +36,8 @@ add_custom_command(OUTPUT ${gen_out}
 # Texts compiled in, as corral_embed in the top CMakeLists.txt.
 set(embeds)
 foreach(pair "decision/rules/default.rules;default_rules_text;corral::decision"
-             "deploy/scenarios/paper-5.2.yaml;default_scenario_text;corral::scenario")
+             "deploy/scenarios/paper-5.2.yaml;default_scenario_text;corral::scenario"
+             "scenario/SCENARIO.md.in;reference_template_text;corral::scenario")
   list(GET pair 0 file)
   list(GET pair 1 fn)
   list(GET pair 2 ns)
@@ -50,12 +51,12 @@ endforeach()
 
 # The cores, the loader, the translators and the validation, instrumented.
 file(GLOB core_src ${ROOT}/common/src/*.cpp ${ROOT}/world/src/*.cpp ${ROOT}/agents/src/*.cpp
-     ${ROOT}/decision/src/*.cpp ${ROOT}/tools/scenario/src/*.cpp)
+     ${ROOT}/decision/src/*.cpp ${ROOT}/scenario/src/*.cpp)
 add_library(fuzz_corral STATIC ${core_src} ${ROOT}/bus/src/validate.cpp ${ROOT}/bus/src/convert.cpp
             ${gen}/corral.cxx ${gen}/corralPubSubTypes.cxx ${embeds})
 target_compile_options(fuzz_corral PRIVATE -fsanitize=fuzzer-no-link)
 target_include_directories(fuzz_corral PUBLIC ${gen} ${ROOT}/common/include ${ROOT}/world/include
-  ${ROOT}/agents/include ${ROOT}/decision/include ${ROOT}/tools/scenario/include ${ROOT}/bus/include)
+  ${ROOT}/agents/include ${ROOT}/decision/include ${ROOT}/scenario/include ${ROOT}/bus/include)
 target_link_libraries(fuzz_corral PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json fastrtps fastcdr)
 
 foreach(t scenario observation command state decision)

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Fuzz target: the strict scenario loader (tools/scenario), which also reads the
+// Fuzz target: the strict scenario loader (scenario/), which also reads the
 // resolved scenario every process takes from corral/scenario. Bad text must give a
 // ScenarioError, never a crash; a scenario it accepts must survive to_yaml and load again.
 #include "corral/bus/validate.h"

@@ -7,11 +7,19 @@ function(corral_unit_test name)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # Named PROGRAM.Suite.Test, so that `ctest -R loader` runs loader_test's tests.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}.")
 endfunction()
 
 corral_unit_test(fuzzy_test corral_decision_core)
 corral_unit_test(loader_test corral_scenario)
+corral_unit_test(schema_test corral_scenario corral_bus)
+corral_unit_test(sparse_ids_test corral_sim corral_scenario)
+# docs/SCENARIO.md is `corral scenario keys --markdown`: fails while they differ.
+add_test(NAME scenario_reference_current COMMAND ${CMAKE_COMMAND}
+  -DCORRAL=$<TARGET_FILE:corral> -DDOC=${PROJECT_SOURCE_DIR}/docs/SCENARIO.md
+  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/SCENARIO.generated.md
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/scenario_reference.cmake)
 corral_unit_test(kinematics_test corral_world_core)
 corral_unit_test(apf_test corral_agents_core)
 corral_unit_test(topology_test corral_world_core)
@@ -58,6 +66,7 @@ foreach(f events directed-lossy)
   corral_it(lockstep_equals_oracle.${f}-contract_net equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/${f}.yaml --strategy contract_net)
 endforeach()
 corral_it(scenario_generate_captures generate 3 5 8 16)
+corral_it(scenario_generate_scales generate_scales 470 500 2000 10000)
 # Scale: 64 hunter processes (67 in all) at 10 Hz in realtime, through a discovery server.
 corral_it(realtime_64_hunters_capture scale 64)
 # 66 realtime processes on 2 cores: alone, so that no other test (a fuzzer, a lockstep run)

@@ -1,14 +1,3 @@
-# The strict YAML loader: the one place yaml-cpp is used.
-add_library(corral_scenario
-  scenario/src/loader.cpp
-  scenario/src/emit.cpp)
-target_include_directories(corral_scenario PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/scenario/include>)
-target_link_libraries(corral_scenario PUBLIC corral_common_core corral_decision_core
-  PUBLIC nlohmann_json::nlohmann_json PRIVATE yaml-cpp)
-corral_embed(corral_scenario ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml
-  default_scenario_text corral::scenario)
-
 # The in-process reference simulator (the oracle) and result writing.
 add_library(corral_sim
   sim/src/sim.cpp

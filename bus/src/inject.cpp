@@ -3,6 +3,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
+
+#include "corral/common/scenario_schema.h"
 
 namespace corral::bus {
 
@@ -45,12 +48,15 @@ std::string check_event(const EventSpec& e, const Scenario& s) {
       const auto& p = e.edge.params;
       if (!p.delay_s && !p.loss && !p.jitter_s)
         return "nothing to change: give --delay, --jitter or --loss";
-      if (p.delay_s && !(std::isfinite(*p.delay_s) && *p.delay_s >= 0 && *p.delay_s <= 10))
-        return "delay must be in [0, 10] s";
-      if (p.jitter_s && !(std::isfinite(*p.jitter_s) && *p.jitter_s >= 0 && *p.jitter_s <= 10))
-        return "jitter must be in [0, 10] s";
-      if (p.loss && !(std::isfinite(*p.loss) && *p.loss >= 0 && *p.loss < 1))
-        return "loss must be in [0, 1)";
+      // The ranges are the scenario file's (the schema's events[].all_edges keys), so a
+      // change at run time is exactly one that an `events:` entry could make.
+      const auto& sec = schema::event_all_edges();
+      for (const auto& [key, v] : {std::pair{"delay", p.delay_s}, std::pair{"jitter", p.jitter_s},
+                                   std::pair{"loss", p.loss}}) {
+        if (!v) continue;
+        if (!std::isfinite(*v)) return std::string(key) + " must be finite";
+        if (std::string why = schema::check_number(sec, key, *v); !why.empty()) return why;
+      }
       return {};
     }
     case EventKind::cut:

@@ -88,7 +88,7 @@ int Scenario::hunter_index(int id) const {
 
 void derive_arena(Scenario& s) {
   if (s.arena.given) return;
-  constexpr double kMargin_m = 5.0;  // scenario-format.md: grown by 5 m on each side
+  constexpr double kMargin_m = 5.0;  // docs/SCENARIO.md: grown by 5 m on each side
   Vec2 lo(kInf, kInf), hi(-kInf, -kInf);
   auto add = [&](const Vec2& p) {
     lo = lo.cwiseMin(p);

@@ -294,6 +294,27 @@ def test_generate(corral, domain, sizes):
             print("ok: %s hunters: checked, captured at %.2f s, 0 collisions" % (n, o["capture_time"]))
 
 
+def test_generate_scales(corral, domain, sizes):
+    """corral scenario generate up to the schema's 10,000 hunters (issue 15: 470..500
+    failed on capture.radius): the capture radius, sensing range and arena grow with N
+    within their ranges, and the file passes `corral check --strict` (starts clear of each
+    other and of the obstacles). No run: checking the file is the point."""
+    with tempfile.TemporaryDirectory() as d:
+        for n in sizes:
+            path = os.path.join(d, "gen-%s.yaml" % n)
+            rc, out = run([corral, "scenario", "generate", "--hunters", n, "--obstacles", "3", "--seed", "7",
+                           "--out", path], 120)
+            if rc != 0:
+                fail("generate --hunters %s exited %d: %s" % (n, rc, out[-1000:]))
+            rc, out = run([corral, "check", "--strict", "-q", path], 120)
+            if rc != 0:
+                fail("corral check --strict rejects the generated %s-hunter scenario: %s" % (n, out[-1000:]))
+            print("ok: %s hunters: generated and checked" % n)
+        rc, out = run([corral, "scenario", "generate", "--hunters", "10001"], 60)
+        if rc != 2:
+            fail("generate --hunters 10001: exit %d, expected 2 (above the schema's limit)" % rc)
+
+
 def test_scale(corral, domain, hunters):
     """N hunter processes (a generated scenario, dt 0.1 s: 10 Hz control) capture in
     realtime through corral launch, with under 1 % of the commands late or missing."""
@@ -325,21 +346,132 @@ def test_scale(corral, domain, hunters):
                lat.get("p50", 0), lat.get("p99", 0), lat.get("max", 0)))
 
 
+def run_measured(cmd, timeout):
+    """Runs cmd to its end; returns (exit status, output, CPU seconds, peak RSS in MB) of
+    the child itself (os.wait4's rusage: user + system time, ru_maxrss). CPU time rather
+    than wall time: the host is shared, and a loaded machine must not fail the test; a
+    hang is still caught, by the wall-clock timeout that kills it."""
+    import threading
+    with tempfile.TemporaryFile() as out:
+        p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT)
+        timer = threading.Timer(timeout, p.kill)
+        timer.start()
+        try:
+            _, status, ru = os.wait4(p.pid, 0)
+        finally:
+            timer.cancel()
+        p.returncode = os.waitstatus_to_exitcode(status)  # reaped here, not by Popen
+        out.seek(0)
+        text = out.read().decode("utf-8", errors="replace")
+    return p.returncode, text, ru.ru_utime + ru.ru_stime, ru.ru_maxrss / 1024.0
+
+
+def expectation(path):
+    """The file's "# expect: [FILE:]LINE:COLUMN: fragment" as (prefix, fragment): the line
+    must start with prefix (PATH:LINE:COLUMN: , FILE relative to the scenario's folder)
+    and hold the fragment after it (tests/unit/loader_test.cpp reads the same lines)."""
+    import re
+    with open(path, "rb") as f:
+        first = f.readline().decode("utf-8", errors="replace").rstrip("\n")
+    tag = "# expect: "
+    if not first.startswith(tag):
+        fail("%s: first line is not '%s...'" % (path, tag))
+    body = first[len(tag):]
+    m = re.match(r"^(?:([^:\s]+):)?(\d+):(\d+): (.*)$", body)
+    if not m:
+        return path + ":", body
+    origin = os.path.join(os.path.dirname(path), m.group(1)) if m.group(1) else path
+    return "%s:%s:%s: " % (origin, m.group(2), m.group(3)), m.group(4)
+
+
+# The limits of the acceptance (issue 16): every bad input refused within these.
+BAD_CPU_S = 1.0
+BAD_RSS_MB = 100.0
+
+
+def special_inputs(d):
+    """Bad inputs that cannot be files in a repository, made in folder d: (path, exact
+    expected message). Each must be refused as `FILE: message` (or FILE:LINE:COLUMN)."""
+    cases = []
+    fifo = os.path.join(d, "fifo.yaml")
+    os.mkfifo(fifo)  # no writer: reading it would block forever
+    cases.append((fifo, fifo + ": cannot read the scenario file: not a regular file (a FIFO)"))
+    dev = "not a regular file (a character device)"
+    cases.append(("/dev/zero", "/dev/zero: cannot read the scenario file: " + dev))
+    link = os.path.join(d, "zero.yaml")
+    os.symlink("/dev/zero", link)
+    cases.append((link, link + ": cannot read the scenario file: " + dev))
+    folder = os.path.join(d, "folder.yaml")
+    os.mkdir(folder)
+    cases.append((folder, folder + ": cannot read the scenario file: a directory, not a file"))
+    missing = os.path.join(d, "missing.yaml")
+    cases.append((missing, missing + ": cannot read the scenario file: no such file"))
+    huge = os.path.join(d, "huge.yaml")
+    with open(huge, "wb") as f:  # sparse: 16 MiB + 1 byte, refused by its size unread
+        f.seek(16 << 20)
+        f.write(b"\n")
+    cases.append((huge, huge + ": cannot read the scenario file: larger than 16 MiB (%d bytes)" % ((16 << 20) + 1)))
+    head = "name: big\nseed: 1\nduration: 10.0\ndt: 0.05\nhunters:\n"
+    many = os.path.join(d, "160k-hunters.yaml")
+    with open(many, "w") as f:
+        f.write(head + "".join("  - {id: %d, pose: [0.0, 0.0, 0.0]}\n" % i for i in range(1, 160001)))
+        f.write("target:\n  pose: [0.0, 0.0, 0.0]\n")
+    cases.append((many, many + ":10006:5: hunters: more than 10000 hunters (the most a scenario may hold)"))
+    nodes = os.path.join(d, "nodes.yaml")
+    with open(nodes, "w") as f:
+        f.write("name: x\nseed: 1\nsomething: [" + "1," * 300000 + "1]\n")
+    cases.append((nodes, None))  # the column depends on where the millionth node is
+    return cases
+
+
 def test_bad_input(corral, domain, bad_dir):
-    """Every bad scenario: exit 2, one FILE:LINE:COLUMN line, and nothing written."""
+    """Every bad scenario (issue 16's corpus: tests/scenarios/bad/*.yaml, each carrying its
+    expected message, and the inputs made here that cannot be files in a repository):
+    `corral sim` exits 2 with that one `FILE:LINE:COLUMN: message` line (or `FILE:
+    message`), writes nothing, and is done within 1 s of CPU and 100 MB; `corral check`
+    says the same."""
     files = sorted(f for f in os.listdir(bad_dir) if f.endswith(".yaml"))
+    if len(files) < 60:
+        fail("only %d bad scenarios in %s (the corpus holds at least 60)" % (len(files), bad_dir))
+    worst_cpu, worst_rss = 0.0, 0.0
     with tempfile.TemporaryDirectory() as d:
-        for f in files:
-            out_dir = os.path.join(d, f)
-            rc, out = run([corral, "sim", os.path.join(bad_dir, f), "--out", out_dir], 60)
-            if rc != 2:
-                fail("%s: exit %d, expected 2" % (f, rc))
-            if os.path.exists(out_dir):
-                fail("%s: the output folder was created" % f)
-            line = out.strip().splitlines()[-1]
-            if ":" not in line or f not in line and "rules" not in line:
-                fail("%s: message does not name the file: %s" % (f, line))
-    print("ok: %d bad scenarios: exit 2, nothing written" % len(files))
+        cases = [(os.path.join(bad_dir, f),) + expectation(os.path.join(bad_dir, f)) for f in files]
+        for path, exact in special_inputs(d):
+            cases.append((path, exact, "") if exact else (path, path + ":3:", "more than 250000 YAML nodes"))
+        for path, prefix, fragment in cases:
+            name = os.path.basename(path)
+            for cmd in ("sim", "check"):
+                out_dir = os.path.join(d, "out-" + name)
+                args = [corral, cmd, path] + (["--out", out_dir] if cmd == "sim" else ["-q"])
+                rc, out, cpu, rss = run_measured(args, 60)
+                if rc != 2:
+                    fail("%s %s: exit %d, expected 2: %s" % (cmd, name, rc, out[-500:]))
+                if os.path.exists(out_dir):
+                    fail("%s: the output folder was created" % name)
+                lines = out.strip().splitlines()
+                line = lines[-1] if lines else ""
+                if not line.startswith(prefix) or fragment not in line[len(prefix):]:
+                    fail("%s %s: message\n  %s\nexpected\n  %s...%s" % (cmd, name, line, prefix, fragment))
+                if cpu > BAD_CPU_S or rss > BAD_RSS_MB:
+                    fail("%s %s: %.2f s of CPU, %.0f MB (limits %.0f s, %.0f MB)" % (cmd, name, cpu, rss, BAD_CPU_S,
+                                                                                  BAD_RSS_MB))
+                worst_cpu, worst_rss = max(worst_cpu, cpu), max(worst_rss, rss)
+        # A warning (an event after the end) runs, and `check --strict` refuses it.
+        late = os.path.join(d, "late.yaml")
+        with open(late, "w") as f:
+            f.write("name: late\nseed: 1\nduration: 1.0\ndt: 0.05\nhunters:\n  - {id: 1, pose: [-5, -5, 0]}\n"
+                    "  - {id: 2, pose: [5, -5, 0]}\n  - {id: 3, pose: [0, 5, 0]}\ntarget:\n  pose: [0, 0, 0]\n"
+                    "events:\n  - {at: 2.0, cut: 2}\n")
+        warning = late + ":12:10: warning: events[0].at: 2 s is after the run's end (duration 1 s): it never happens"
+        rc, out = run([corral, "check", late, "-q"], 60)
+        if rc != 0 or warning not in out:
+            fail("check of a late event: exit %d, expected 0 and the warning: %s" % (rc, out))
+        rc, out = run([corral, "check", "--strict", late, "-q"], 60)
+        if rc != 2 or warning + " (an error with --strict)" not in out:
+            fail("check --strict of a late event: exit %d, expected 2: %s" % (rc, out))
+    print("ok: %d bad inputs (%d files, %d made here): exit 2, their message, nothing written; "
+          "at most %.2f s of CPU and %.0f MB each" % (len(cases), len(files), len(cases) - len(files),
+                                                      worst_cpu, worst_rss))
 
 
 class Lines:
@@ -600,7 +732,8 @@ def main():
          "hunter_rejoin": lambda: test_hunter_loss(corral, domain, True),
          "capture": lambda: test_capture(corral, domain, args[0]),
          "determinism": lambda: test_determinism(corral, domain, args[0]),
-         "bad_input": lambda: test_bad_input(corral, domain, args[0])}[test]()
+         "bad_input": lambda: test_bad_input(corral, domain, args[0]),
+         "generate_scales": lambda: test_generate_scales(corral, domain, args)}[test]()
     finally:
         left = leftovers(domain)
         for l in left:

@@ -1,22 +1,26 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file loader_test.cpp
-/// The strict scenario loader against shared/docs/scenario-format.md: every bad file in
-/// tests/scenarios/bad/ fails with its expected FILE:LINE:COLUMN message, defaults are
-/// filled in, overrides apply (or fail naming the --set argument), and to_yaml reads back
-/// to an equal Scenario.
+/// The strict scenario loader against its reference (docs/SCENARIO.md): every bad file in
+/// tests/scenarios/bad/ fails with its expected FILE:LINE:COLUMN message, and so do the
+/// inputs that cannot be files in a repository (a FIFO, /dev/zero, 160,000 hunters, ...);
+/// defaults are filled in, overrides apply (or fail naming the --set argument), and a
+/// scenario with every key off its default survives to_yaml and to_json unchanged.
 #include "corral/scenario/loader.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "corral/common/scenario_schema.h"
 #include "corral/decision/fuzzy.h"
 #include "corral/scenario/json.h"
 
@@ -207,7 +211,9 @@ TEST(BadScenarios, EachFailsWithItsMessage) {
     if (e.is_regular_file() && e.path().extension() == ".yaml") files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
-  ASSERT_GE(files.size(), 24u);
+  // issue 16: at least 60, every kind of bad input among them (the ones that cannot be
+  // files in a repository are in SpecialFiles below).
+  ASSERT_GE(files.size(), 60u);
   for (const fs::path& file : files) {
     SCOPED_TRACE(file.filename().string());
     const Expectation want = expectation_of(file);
@@ -350,7 +356,7 @@ TEST(Load, ExactMessages) {
   EXPECT_EQ(error_of([] { load_string("- 1\n- 2\n", "list.yaml"); }),
             "list.yaml:1:1: a scenario must be a mapping of keys, got a sequence");
   EXPECT_EQ(error_of([] { load_file("/nonexistent/x.yaml"); }),
-            "/nonexistent/x.yaml: cannot read the scenario file (no such file)");
+            "/nonexistent/x.yaml: cannot read the scenario file: no such file");
 }
 
 TEST(Load, InfinityOnlyWhereAllowed) {
@@ -587,20 +593,24 @@ TEST(RoundTrip, MinimalScenarioWithDerivedArena) {
 TEST(RoundTrip, AwkwardValues) {
   // Numbers that need all 17 digits, a name that needs quoting, empty links.
   Scenario s = load_string(kMinimal, "m.yaml");
-  s.name = "a: \"b\" # c\n\tdé";
+  s.name = "a: \"b\" # c 'd' dé";
   s.duration_s = 1.0 / 3.0 * 100.0;
   s.hunters[0].pose.x = 0.1 + 0.2;
   s.hunters[1].pose.y = -1e-300;
   s.target.pose.theta = -kPi + 1e-15;
   s.seed = 18446744073709551615u;
   s.topology.links = std::vector<std::pair<int, int>>{};
-  s.hunters[2].pose.x = 1e21;
+  s.hunters[2].pose.x = 999.9999999999999;  // 16 digits, within the limits
+  s.arena.given = false;
+  derive_arena(s);  // the starts moved: the arena with them
   expect_round_trip(s);
 }
 
-TEST(RoundTrip, NumbersAreWrittenWith17Digits) {
+TEST(RoundTrip, NumbersAreWrittenInTheirShortestForm) {
+  // issue 15: `corral check` printed `dt: 0.050000000000000003`; the shortest text that
+  // reads back to the same double is "0.05" (RoundTrip.AwkwardValues: still exact).
   const std::string yaml = to_yaml(load_default());
-  EXPECT_NE(yaml.find("dt: 0.050000000000000003\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("dt: 0.05\n"), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("L: [8, 10, .inf, .inf]"), std::string::npos) << yaml;
   EXPECT_NE(yaml.find("arena:\n  min: [-15, -15]\n  max: [15, 15]\n"), std::string::npos);
 }
@@ -633,6 +643,378 @@ TEST(Json, SameKeysAndInfAsString) {
   EXPECT_EQ(ring, nlohmann::json::parse("[[1, 2], [2, 3], [3, 4], [4, 1]]"));
   // It is valid JSON (no NaN or infinity): dump and parse give it back.
   EXPECT_EQ(nlohmann::json::parse(j.dump()), j);
+}
+
+// ---------------------------------------------------------------------------------------
+// Every key through both emitters
+
+/// The schema paths (as docs/SCENARIO.md names them: "hunters[].pose") of every field
+/// that differs between a and b, written out by hand, member by member, independently
+/// of the schema table: the test below compares this list with the table's keys, so a
+/// member that one of them forgets fails it. Lists are compared entry by entry (and by
+/// length, reported as the list's own key).
+std::set<std::string> differences(const Scenario& a, const Scenario& b) {
+  std::set<std::string> d;
+  auto check = [&](bool same, const std::string& path) {
+    if (!same) d.insert(path);
+  };
+  check(a.name == b.name, "name");
+  check(a.seed == b.seed, "seed");
+  check(a.duration_s == b.duration_s, "duration");
+  check(a.dt_s == b.dt_s, "dt");
+  check(a.clock == b.clock, "clock");
+  check(a.strategy == b.strategy, "strategy");
+  check(a.arena.min == b.arena.min, "arena.min");
+  check(a.arena.max == b.arena.max, "arena.max");
+  auto pose = [](const Pose& p, const Pose& q) {
+    return p.x == q.x && p.y == q.y && p.theta == q.theta;
+  };
+  check(a.hunters.size() == b.hunters.size(), "hunters");
+  for (std::size_t i = 0; i < std::min(a.hunters.size(), b.hunters.size()); ++i) {
+    check(a.hunters[i].id == b.hunters[i].id, "hunters[].id");
+    check(pose(a.hunters[i].pose, b.hunters[i].pose), "hunters[].pose");
+  }
+  check(pose(a.target.pose, b.target.pose), "target.pose");
+  check(a.target.behavior == b.target.behavior, "target.behavior");
+  check(a.target.speed_mps == b.target.speed_mps, "target.speed");
+  check(a.target.waypoints == b.target.waypoints, "target.waypoints");
+  check(a.obstacles.size() == b.obstacles.size(), "obstacles");
+  for (std::size_t i = 0; i < std::min(a.obstacles.size(), b.obstacles.size()); ++i) {
+    const ObstacleSpec &p = a.obstacles[i], &q = b.obstacles[i];
+    check(p.center == q.center, "obstacles[].center");
+    check(p.radius_m == q.radius_m, "obstacles[].radius");
+    check(p.detection_radius_m == q.detection_radius_m, "obstacles[].detection_radius");
+    check(p.velocity_mps == q.velocity_mps, "obstacles[].velocity");
+  }
+  const TopologySpec &ta = a.topology, &tb = b.topology;
+  check(ta.delay_s == tb.delay_s, "topology.delay");
+  check(ta.loss == tb.loss, "topology.loss");
+  check(ta.jitter_s == tb.jitter_s, "topology.jitter");
+  check(ta.decision_delay_s == tb.decision_delay_s, "topology.decision_delay");
+  check(ta.links == tb.links, "topology.links");
+  auto edge = [&](const EdgeSpec& p, const EdgeSpec& q, const std::string& at) {
+    check(p.from == q.from, at + ".from");
+    check(p.to == q.to, at + ".to");
+    check(p.params.delay_s == q.params.delay_s, at + ".delay");
+    check(p.params.loss == q.params.loss, at + ".loss");
+    check(p.params.jitter_s == q.params.jitter_s, at + ".jitter");
+  };
+  check(ta.edges.size() == tb.edges.size(), "topology.edges");
+  for (std::size_t i = 0; i < std::min(ta.edges.size(), tb.edges.size()); ++i)
+    edge(ta.edges[i], tb.edges[i], "topology.edges[]");
+  check(a.capture.radius_m == b.capture.radius_m, "capture.radius");
+  check(a.capture.tolerance_m == b.capture.tolerance_m, "capture.tolerance");
+  check(a.capture.hold_s == b.capture.hold_s, "capture.hold");
+  check(a.randomize.position_jitter_m == b.randomize.position_jitter_m,
+        "randomize.position_jitter");
+  check(a.randomize.heading == b.randomize.heading, "randomize.heading");
+  check(a.randomize.target_heading == b.randomize.target_heading, "randomize.target_heading");
+  check(a.noise.position_m == b.noise.position_m, "noise.position");
+  check(a.noise.heading_rad == b.noise.heading_rad, "noise.heading");
+  check(a.noise.sighting_m == b.noise.sighting_m, "noise.sighting");
+  check(a.noise.wheel_mps == b.noise.wheel_mps, "noise.wheel");
+  check(a.events.size() == b.events.size(), "events");
+  for (std::size_t i = 0; i < std::min(a.events.size(), b.events.size()); ++i) {
+    const EventSpec &p = a.events[i], &q = b.events[i];
+    check(p.at_s == q.at_s, "events[].at");
+    // An action is the key of its kind: `kill: 3` differs in kind or in hunter.
+    if (q.kind == EventKind::edge) {
+      edge(p.edge, q.edge, "events[].edge");
+    } else if (q.kind == EventKind::all_edges) {
+      check(p.edge.params.delay_s == q.edge.params.delay_s, "events[].all_edges.delay");
+      check(p.edge.params.loss == q.edge.params.loss, "events[].all_edges.loss");
+      check(p.edge.params.jitter_s == q.edge.params.jitter_s, "events[].all_edges.jitter");
+    } else {
+      check(p.kind == q.kind && p.hunter == q.hunter, std::string("events[].") + to_string(q.kind));
+    }
+  }
+  const VehicleSpec &va = a.vehicle, &vb = b.vehicle;
+  check(va.wheel_base_m == vb.wheel_base_m, "vehicle.wheel_base");
+  check(va.radius_m == vb.radius_m, "vehicle.radius");
+  check(va.max_wheel_speed_mps == vb.max_wheel_speed_mps, "vehicle.max_wheel_speed");
+  check(va.max_turn_rate_radps == vb.max_turn_rate_radps, "vehicle.max_turn_rate");
+  check(va.sensing_range_m == vb.sensing_range_m, "vehicle.sensing_range");
+  check(va.line_of_sight == vb.line_of_sight, "vehicle.line_of_sight");
+  const ControllerSpec &ca = a.controller, &cb = b.controller;
+  check(ca.w_p == cb.w_p, "controller.w_p");
+  check(ca.w_c == cb.w_c, "controller.w_c");
+  check(ca.kappa == cb.kappa, "controller.kappa");
+  check(ca.phi == cb.phi, "controller.phi");
+  check(ca.d_goal_m == cb.d_goal_m, "controller.d_goal");
+  check(ca.mu == cb.mu, "controller.mu");
+  check(ca.c_m == cb.c_m, "controller.c");
+  check(ca.delta_m == cb.delta_m, "controller.delta");
+  check(ca.k_v_s == cb.k_v_s, "controller.k_v");
+  check(ca.k_eta_m == cb.k_eta_m, "controller.k_eta");
+  check(ca.vortex == cb.vortex, "controller.vortex");
+  check(ca.k_vehicle == cb.k_vehicle, "controller.k_vehicle");
+  check(ca.gap_safe_m == cb.gap_safe_m, "controller.gap_safe");
+  check(ca.lookahead_m == cb.lookahead_m, "controller.lookahead");
+  check(ca.delay_model == cb.delay_model, "controller.delay_model");
+  check(ca.predict_target == cb.predict_target, "controller.predict_target");
+  auto set = [](const FuzzySet& p, const FuzzySet& q) {
+    return p.a == q.a && p.b == q.b && p.c == q.c && p.d == q.d;
+  };
+  check(set(a.decision.S, b.decision.S), "decision.sets.S");
+  check(set(a.decision.M, b.decision.M), "decision.sets.M");
+  check(set(a.decision.L, b.decision.L), "decision.sets.L");
+  check(a.decision.hunt_hold == b.decision.hunt_hold, "decision.hunt_hold");
+  check(a.decision.rules == b.decision.rules, "decision.rules");
+  check(a.decision.rules_text == b.decision.rules_text, "decision.rules_text");
+  return d;
+}
+
+/// A valid scenario in which every key of the schema is off its default (and every
+/// list holds entries whose every field is off the entry's default).
+Scenario every_key_off_default() {
+  Scenario s;
+  s.name = "every key off its default, é";
+  s.seed = 123456789012345u;
+  s.duration_s = 77.5;
+  s.dt_s = 0.02;
+  s.clock = ClockMode::lockstep;
+  s.strategy = StrategyKind::contract_net;
+  s.arena = ArenaSpec{Vec2(-20, -18), Vec2(21, 19), true};
+  s.hunters = {{7, Pose{-6.5, -4.25, 0.3}},
+               {8, Pose{5.5, -6.0, 1.2}},
+               {9, Pose{6.0, 7.0, -2.0}},
+               {11, Pose{-3.0, 4.5, -0.5}}};
+  s.target.pose = Pose{0.5, 1.5, 0.25};
+  s.target.behavior = TargetBehavior::waypoints;
+  s.target.speed_mps = 0.3;
+  s.target.waypoints = {Vec2(1, 1), Vec2(2, -1.5)};
+  s.obstacles = {ObstacleSpec{Vec2(3, 3), 0.7, 3.0, Vec2(0.01, -0.02)}};
+  TopologySpec& t = s.topology;
+  t.delay_s = 0.2;
+  t.loss = 0.05;
+  t.jitter_s = 0.03;
+  t.decision_delay_s = 0.07;
+  t.links = std::vector<std::pair<int, int>>{{7, 8}, {8, 9}, {9, 11}, {11, 7}, {7, 9}};
+  t.edges = {EdgeSpec{7, 11, {0.3, 0.1, 0.02}}};
+  s.capture = CaptureSpec{1.1, 0.2, 0.7};
+  s.randomize = RandomizeSpec{0.4, false, false};
+  s.noise = NoiseSpec{0.01, 0.002, 0.03, 0.004};
+  auto ev = [](double at, EventKind k, int hunter, EdgeSpec edge = {}) {
+    EventSpec e;
+    e.at_s = at;
+    e.kind = k;
+    e.hunter = hunter;
+    e.edge = edge;
+    return e;
+  };
+  s.events = {ev(1, EventKind::kill, 8),
+              ev(2, EventKind::revive, 8),
+              ev(3, EventKind::edge, 0, EdgeSpec{7, 8, {0.4, 0.2, 0.05}}),
+              ev(4, EventKind::all_edges, 0, EdgeSpec{0, 0, {0.15, 0.01, 0.01}}),
+              ev(5, EventKind::cut, 9),
+              ev(6, EventKind::restore, 9)};
+  s.vehicle = VehicleSpec{0.3, 0.2, 0.9, 2.5, 7.5, true};
+  ControllerSpec& c = s.controller;
+  c.w_p = 0.9, c.w_c = 3.5, c.kappa = 3.0, c.phi = 0.6, c.d_goal_m = 1.5, c.mu = 0.6;
+  c.c_m = 0.4, c.delta_m = 0.12, c.k_v_s = 0.6, c.k_eta_m = 0.35, c.vortex = false;
+  c.k_vehicle = 0.06, c.gap_safe_m = 0.25, c.lookahead_m = 0.06;
+  c.delay_model = DelayModel::full, c.predict_target = true;
+  DecisionSpec& d = s.decision;
+  d.S = FuzzySet{0, 0.5, 2.5, 3.5};
+  d.M = FuzzySet{2.5, 3.5, 8.5, 10.5};
+  d.L = FuzzySet{8.5, 10.5, 30, kInf};
+  d.hunt_hold = 0.3;
+  d.rules = "tables/custom.rules";
+  d.rules_text = "all L -> search\nany M -> approach\n7 is S and 8 is S -> hunt\n";
+  return s;
+}
+
+/// Every key of the schema that holds a value (not a section or a list of sections), by
+/// its reference path.
+std::set<std::string> schema_leaves() {
+  const std::vector<schema::SectionDoc> ref = schema::reference();
+  std::set<std::string> sections, leaves;
+  for (const auto& sec : ref) sections.insert(sec.path);
+  for (const auto& sec : ref) {
+    for (const auto& k : sec.keys)
+      if (!sections.count(k.path) && !sections.count(k.path + "[]")) leaves.insert(k.path);
+  }
+  return leaves;
+}
+
+std::string listed(const std::set<std::string>& keys) {
+  std::string s;
+  for (const auto& k : keys) s += (s.empty() ? "" : ", ") + k;
+  return s.empty() ? "(none)" : s;
+}
+
+TEST(RoundTrip, EveryKeyOffItsDefaultSurvivesBothEmitters) {
+  // Given a scenario with every key of the schema off its default: the hand-written
+  // comparison sees every one of them changed, and knows no key the table lacks,
+  const Scenario off = every_key_off_default();
+  Scenario def;  // the defaults, with lists as long as off's (of default entries)
+  def.hunters.resize(off.hunters.size());
+  def.obstacles.resize(off.obstacles.size());
+  def.topology.edges.resize(off.topology.edges.size());
+  def.events.resize(off.events.size());
+  EXPECT_EQ(listed(differences(def, off)), listed(schema_leaves()));
+  // when it is written as YAML (how the scenario reaches every process) and as JSON
+  // (run.json) and read back, then every field is equal, and the kinds of its events.
+  //
+  // This fails when any key is dropped from either emitter: shown once by deleting
+  // `kappa` from to_yaml (a `key == "kappa"` skip in Yaml::fields): "YAML loses:
+  // controller.kappa"; and the `links` writer from to_json: "JSON loses: topology.links".
+  const std::string yaml = to_yaml(off);
+  Scenario back;
+  ASSERT_NO_THROW(back = load_string(yaml, "to_yaml", {}, ".")) << yaml;
+  EXPECT_EQ(listed(differences(off, back)), "(none)") << "YAML loses them:\n" << yaml;
+  const std::string json = to_json(off).dump(2);
+  Scenario jback;
+  ASSERT_NO_THROW(jback = load_string(json, "to_json", {}, ".")) << json;
+  EXPECT_EQ(listed(differences(off, jback)), "(none)") << "JSON loses them:\n" << json;
+  for (const Scenario* r : {&back, &jback}) {
+    ASSERT_EQ(r->events.size(), off.events.size());
+    for (std::size_t i = 0; i < off.events.size(); ++i)
+      EXPECT_EQ(r->events[i].kind, off.events[i].kind);
+  }
+  // And the YAML is a fixed point of to_yaml.
+  EXPECT_EQ(to_yaml(back), yaml);
+}
+
+// ---------------------------------------------------------------------------------------
+// Inputs that cannot be files in a repository (issue 16)
+
+/// A temporary folder for one test.
+class SpecialFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("corral_loader_special_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+/// The header of a valid scenario up to `hunters:` (5 lines).
+const char* const kHead = "name: big\nseed: 1\nduration: 10.0\ndt: 0.05\nhunters:\n";
+
+TEST_F(SpecialFiles, NotARegularFileIsRefusedWithoutReadingIt) {
+  // A FIFO with no writer: opening it for reading would block forever.
+  ASSERT_EQ(::mkfifo(path("fifo.yaml").c_str(), 0600), 0);
+  EXPECT_EQ(error_of([&] { load_file(path("fifo.yaml")); }),
+            path("fifo.yaml") + ": cannot read the scenario file: not a regular file (a FIFO)");
+  // /dev/zero, and a symlink to it: reading would never end.
+  EXPECT_EQ(error_of([] { load_file("/dev/zero"); }),
+            "/dev/zero: cannot read the scenario file: not a regular file (a character device)");
+  fs::create_symlink("/dev/zero", dir_ / "zero.yaml");
+  EXPECT_EQ(error_of([&] { load_file(path("zero.yaml")); }),
+            path("zero.yaml") +
+                ": cannot read the scenario file: not a regular file (a character device)");
+  // A directory, and a path that does not exist: "FILE: message".
+  EXPECT_EQ(error_of([&] { load_file(dir_.string()); }),
+            dir_.string() + ": cannot read the scenario file: a directory, not a file");
+  EXPECT_EQ(error_of([&] { load_file(path("missing.yaml")); }),
+            path("missing.yaml") + ": cannot read the scenario file: no such file");
+}
+
+TEST_F(SpecialFiles, LargerThanTheCapIsRefusedUnread) {
+  // A sparse file of 16 MiB + 1 byte: refused by its size, before any byte is read.
+  {
+    std::ofstream f(path("huge.yaml"), std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(schema::kMaxFileBytes));
+    f.put('\n');
+  }
+  EXPECT_EQ(error_of([&] { load_file(path("huge.yaml")); }),
+            path("huge.yaml") + ": cannot read the scenario file: larger than 16 MiB (" +
+                std::to_string(schema::kMaxFileBytes + 1) + " bytes)");
+}
+
+TEST_F(SpecialFiles, TooManyHuntersIsRefusedAtTheFirstOneTooMany) {
+  // 160,000 hunters (issue 16: 41 s and gigabytes once): refused at entry 10,001, so the
+  // rest of the file is never parsed.
+  std::string text = kHead;
+  for (int i = 1; i <= 160000; ++i)
+    text += "  - {id: " + std::to_string(i) + ", pose: [0.0, 0.0, 0.0]}\n";
+  text += "target:\n  pose: [0.0, 0.0, 0.0]\n";
+  std::ofstream(path("many.yaml"), std::ios::binary) << text;
+  EXPECT_EQ(error_of([&] { load_file(path("many.yaml")); }),
+            path("many.yaml") + ":" + std::to_string(5 + 10001) +
+                ":5: hunters: more than 10000 hunters (the most a scenario may hold)");
+}
+
+TEST_F(SpecialFiles, TheMostHuntersLoadWithEveryCheck) {
+  // 10,000 hunters on a grid 0.5 m apart (clear of each other): they load, the overlap
+  // and the duplicate checks linear, and a duplicate id among them is still found.
+  std::string text = kHead;
+  for (int i = 0; i < 10000; ++i) {
+    text += "  - {id: " + std::to_string(i + 1) + ", pose: [" +
+            std::to_string(-25 + (i % 100) * 0.5) + ", " + std::to_string(-25 + (i / 100) * 0.5) +
+            ", 0.0]}\n";
+  }
+  text += "target:\n  pose: [30.0, 30.0, 0.0]\n";
+  const Scenario s = load_string(text, "grid.yaml");
+  EXPECT_EQ(s.hunters.size(), schema::kMaxHunters);
+  std::string dup = text;
+  dup.replace(dup.find("{id: 9999,"), 10, "{id: 17,  ");
+  EXPECT_EQ(error_of([&] { load_string(dup, "grid.yaml"); }),
+            "grid.yaml:10004:10: hunters[9998].id: duplicate id 17 (first at line 22)");
+  // Two of them moved onto each other: found among 10,000 without comparing every pair.
+  std::string overlap = text;
+  overlap.replace(overlap.find("{id: 5000, pose: [24.500000"), 27, "{id: 5000, pose: [24.200000");
+  const std::string what = error_of([&] { load_string(overlap, "grid.yaml"); });
+  EXPECT_EQ(what.rfind("grid.yaml:5005:", 0), 0u) << what;
+  EXPECT_NE(what.find(": hunters[4999].pose: starts 0.1999"), std::string::npos) << what;
+  EXPECT_NE(what.find(" m from hunter 4999: their bodies overlap"), std::string::npos) << what;
+}
+
+TEST_F(SpecialFiles, TooManyNodesIsRefusedBeforeATreeIsBuilt) {
+  // A million numbers in a flow list, under an unknown key: counted by the first pass
+  // and refused there, long before yaml-cpp's tree (some 460 bytes a node) is built.
+  std::string text = "name: x\nseed: 1\nsomething: [";
+  for (std::size_t i = 0; i <= schema::kMaxNodes; ++i) text += "1,";
+  text += "1]\n";
+  const std::string what = error_of([&] { load_string(text, "nodes.yaml"); });
+  EXPECT_EQ(what.rfind("nodes.yaml:3:", 0), 0u) << what;
+  EXPECT_NE(what.find(": more than " + std::to_string(schema::kMaxNodes) + " YAML nodes"),
+            std::string::npos)
+      << what;
+}
+
+TEST(Warnings, AnEventAfterTheEndIsAWarningNotAnError) {
+  // Given an event after the run's end (a user may mean it: a shorter --set duration),
+  const std::string text = std::string(kMinimal) + "events:\n  - {at: 25.0, cut: 2}\n";
+  std::vector<std::string> warnings;
+  // when loaded, then it loads, with one warning at the event's `at`;
+  ASSERT_NO_THROW(load_string(text, "late.yaml", {}, ".", &warnings));
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0],
+            "late.yaml:12:10: warning: events[0].at: 25 s is after the run's end (duration 20 s): "
+            "it never happens");
+  // one that an override put there names the override;
+  warnings.clear();
+  load_string(kMinimal, "m.yaml", {parse_override("events=[{at: 30, kill: 1}]")}, ".", &warnings);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].rfind("--set events=[{at: 30, kill: 1}]: warning: events[0].at: 30 s", 0),
+            0u)
+      << warnings[0];
+  // and an event within the run gives none.
+  warnings.clear();
+  load_string(std::string(kMinimal) + "events:\n  - {at: 20.0, cut: 2}\n", "ok.yaml", {}, ".",
+              &warnings);
+  EXPECT_TRUE(warnings.empty());
+}
+
+TEST(Load, JsonOfTheResolvedScenarioLoadsBack) {
+  // run.json's scenario (issue 15: `decision.sets.L[2]: must be a number, got 'inf'`).
+  const Scenario s = load_default();
+  const Scenario back = load_string(to_json(s).dump(2), "run.json");
+  EXPECT_EQ(back.decision.L.c, kInf);
+  EXPECT_EQ(back.decision.L.d, kInf);
+  // "inf" as a string is for c and d only, and only quoted the way JSON writes it.
+  const std::string bad =
+      std::string(kMinimal) + "decision:\n  sets:\n    L: [\"inf\", 10, .inf, .inf]\n";
+  EXPECT_NE(error_of([&] {
+              load_string(bad, "x.yaml");
+            }).find("decision.sets.L[0]: must be a number, got 'inf' (a quoted string)"),
+            std::string::npos);
 }
 
 }  // namespace

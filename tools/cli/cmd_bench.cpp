@@ -371,9 +371,7 @@ void add_bench(CLI::App& app) {
       "capture_times.png (needs /usr/bin/python3 with matplotlib). --distributed runs every\n"
       "trial through `corral launch --clock lockstep` instead of the oracle (slow; same\n"
       "outcomes). Exit: 0 finished, 2 bad input, 130 interrupted (what ran is written).");
-  cmd->add_option("SCENARIO", a->scenarios, "scenario YAML files")
-      ->required()
-      ->check(CLI::ExistingFile);
+  cmd->add_option("SCENARIO", a->scenarios, "scenario YAML files")->required();
   cmd->add_option("--trials", a->trials,
                   "randomized trials per scenario and strategy (default 100)")
       ->check(CLI::Range(1, 1000000));

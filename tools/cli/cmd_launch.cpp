@@ -508,7 +508,7 @@ void add_launch(CLI::App& app) {
       "output; wait for the outcome; stop everything on Ctrl-C or when any child dies.\n"
       "With no SCENARIO, the compiled-in default (paper-5.2). Exit: the world's (0 captured\n"
       "without collision, 1 not), 2 bad input, 3 a process died, 130 interrupted.");
-  cmd->add_option("SCENARIO", a->scenario, "scenario YAML file")->check(CLI::ExistingFile);
+  cmd->add_option("SCENARIO", a->scenario, "scenario YAML file");
   cmd->add_option("--clock", a->clock, "lockstep | realtime (default: the scenario's clock:)");
   cmd->add_option("--lease", a->lease_s,
                   "every process's DDS lease (s; default: 3 in lockstep, 0.6 in realtime, where a\n"

@@ -5,6 +5,7 @@
 
 #include "common.h"
 #include "corral/bus/process.h"
+#include "corral/common/scenario_schema.h"
 #include "dds_options.h"
 
 namespace corral::cli {
@@ -118,7 +119,7 @@ void add_roles(CLI::App& app) {
     common_options(cmd, *r, false);
     cmd->add_option("--id", r->p.id, "the hunter's id in the scenario")
         ->required()
-        ->check(CLI::Range(1, 1000000));
+        ->check(CLI::Range(1, schema::kMaxHunterId));  // the loader's range (scenario_schema.h)
     // Hidden: a restart at a scenario revive event, started by `corral launch`.
     cmd->add_option("--rejoin-tick", r->p.rejoin_tick, "ignore observations before TICK")
         ->group("");

@@ -9,8 +9,12 @@
 //            sets' breakpoints (S = [0, 0, 2, 3] + shift on c, d; M and L likewise) and the
 //            sensing range (6 + shift), so that "near" still means "near the ring" and a
 //            hunter on the ring still sees the target.
-//   starts = hunter q at bearing 2 pi q / N (+- a quarter spacing) and distance
-//            R_c + 4 m (+- 1 m) from the target, heading drawn; all within sensing range.
+//   starts = hunter q at bearing 2 pi q / N (+- a quarter spacing, less for large N so
+//            that neighbours never touch) and distance R_c + 4 m (+- 1 m) from the target,
+//            heading drawn; all within sensing range.
+//   duration = max(60, 60 + 4 R_c rounded up to 10 s), at most the schema's 3600 s.
+//   Scaled this way any N up to the schema's limit (10,000 hunters) gives a valid file:
+//   R_c, the sensing range and the arena grow with N within their ranges.
 //   obstacles: radius in [0.3, 0.6] m, centre between the capture ring and the starts,
 //            every point of it at least R_u + 1 m outside the ring swept by the target's
 //            path, and r + R_u + 1 m (+ the batch jitter) from every start.
@@ -22,6 +26,7 @@
 
 #include "common.h"
 #include "corral/common/rng.h"
+#include "corral/common/scenario_schema.h"
 #include "corral/scenario/loader.h"
 #include "corral/sim/result.h"
 
@@ -66,7 +71,8 @@ std::string generate(const GenArgs& g) {
   const double R_c = round_up(std::max(0.8, 1.2 * need), 0.05);
   const double shift = R_c - 0.8;
   const double sensing = 6.0 + shift;
-  const double duration = std::max(60.0, round_up(60.0 + 4.0 * R_c, 10.0));
+  const double duration =
+      std::min(schema::kMaxDuration_s, std::max(60.0, round_up(60.0 + 4.0 * R_c, 10.0)));
   auto u = [&](const char* stream, std::int64_t a, std::int64_t b = 0) {
     return rng::uniform(rng::Key(g.seed, stream).with(a).with(b));
   };
@@ -79,13 +85,20 @@ std::string generate(const GenArgs& g) {
   // Hunters around it.
   const double R_start = R_c + 4.0;
   const double spacing = 2 * kPi / N;
+  // Bearings move by up to +- f spacing (f = 1/4); neighbours are then at least
+  // (1 - 2 f) spacing apart, at radii >= R_start - 1, hence at least
+  // 2 (R_start - 1) sin((1 - 2 f) spacing / 2) apart: f shrinks (only for large N; up to
+  // 16 hunters it is 1/4) so that this stays above two bodies and 0.1 m.
+  const double min_angle = 2 * std::asin(std::min(1.0, (2 * R_u + 0.1) / (2 * (R_start - 1.0))));
+  const double f = std::clamp((1.0 - min_angle / spacing) / 2, 0.0, 0.25);
   std::vector<Pose> starts;
   for (int q = 0; q < N; ++q) {
-    const double bearing = q * spacing + (u("generate hunter", q, 0) - 0.5) * 0.5 * spacing;
+    const double bearing = q * spacing + (u("generate hunter", q, 0) - 0.5) * (2 * f) * spacing;
     const double r = R_start + (u("generate hunter", q, 1) - 0.5) * 2.0;
     const double th = -kPi + 2 * kPi * u("generate hunter", q, 2);
     starts.push_back(Pose{T0.x() + r * std::cos(bearing), T0.y() + r * std::sin(bearing), th});
   }
+  // Every pair (N^2 / 2 distances: 0.1 s at the 10,000-hunter limit, once per file).
   double min_gap = kInf;
   for (int i = 0; i < N; ++i)
     for (int j = i + 1; j < N; ++j)
@@ -161,9 +174,37 @@ std::string generate(const GenArgs& g) {
 
 }  // namespace
 
+/// `corral scenario keys`: every key of the schema, one per line (plain), or the whole
+/// reference page (--markdown, committed as docs/SCENARIO.md).
+void add_keys(CLI::App* sc) {
+  auto markdown = std::make_shared<bool>(false);
+  auto* cmd = sc->add_subcommand(
+      "keys",
+      "Every scenario key with its type, default, range, unit and meaning, from the schema\n"
+      "the loader itself reads. --markdown prints the whole scenario reference\n"
+      "(docs/SCENARIO.md is this output).");
+  cmd->add_flag("--markdown", *markdown, "the reference page in Markdown");
+  cmd->callback([markdown] {
+    if (*markdown) {
+      std::fputs(scenario::reference_markdown().c_str(), stdout);
+    } else {
+      for (const schema::SectionDoc& sec : schema::reference()) {
+        for (const schema::KeyDoc& k : sec.keys) {
+          std::printf("%-34s %-16s default %-12s %s%s%s  %s\n", k.path.c_str(), k.type.c_str(),
+                      k.default_text.c_str(), k.range.empty() ? "" : "range ", k.range.c_str(),
+                      k.unit.empty() ? "" : (" " + k.unit).c_str(), k.doc.c_str());
+        }
+      }
+    }
+    g_exit = kOk;
+  });
+}
+
 void add_scenario(CLI::App& app) {
-  auto* sc = app.add_subcommand("scenario", "Scenario tools: `corral scenario generate --help`.");
+  auto* sc = app.add_subcommand(
+      "scenario", "Scenario tools: `corral scenario generate --help`, `corral scenario keys`.");
   sc->require_subcommand(1);
+  add_keys(sc);
   auto g = std::make_shared<GenArgs>();
   auto* cmd = sc->add_subcommand(
       "generate",
@@ -173,9 +214,10 @@ void add_scenario(CLI::App& app) {
       "margin), the fuzzy sets and the sensing range shifted with R_c, the quantified default\n"
       "rule table. The same options give the same file. Checked by the strict loader before\n"
       "it is written.");
-  cmd->add_option("--hunters", g->hunters, "number of hunters N (3..500)")
+  cmd->add_option("--hunters", g->hunters,
+                  "number of hunters N (3.." + std::to_string(schema::kMaxHunters) + ")")
       ->required()
-      ->check(CLI::Range(3, 500));
+      ->check(CLI::Range(3, static_cast<int>(schema::kMaxHunters)));
   cmd->add_option("--obstacles", g->obstacles, "number of obstacles M (default 2)")
       ->check(CLI::Range(0, 200));
   cmd->add_option("--seed", g->seed, "seed of the placement and of the scenario (default 1)");

@@ -508,8 +508,7 @@ void add_security(CLI::App& app) {
         "Refuses a non-empty DIR unless --force. Exit 0 made, 2 bad arguments, 3 openssl failed.");
     cmd->add_option("DIR", a->dir, "the key store folder to make")->required();
     cmd->add_option("--scenario", a->scenario,
-                    "scenario whose hunters get identities (default: the compiled-in paper-5.2)")
-        ->check(CLI::ExistingFile);
+                    "scenario whose hunters get identities (default: the compiled-in paper-5.2)");
     cmd->add_option("--days", a->days,
                     "validity of certificates and permissions, days (default 365)")
         ->check(CLI::Range(1, 36500));
@@ -536,8 +535,7 @@ void add_security(CLI::App& app) {
         "certificate signed by the identity CA, its key, and permissions for its subject; the\n"
         "governance and permissions verify against the permissions CA. Exit 0 good, 2 not.");
     cmd->add_option("DIR", *dir, "the key store")->required();
-    cmd->add_option("--scenario", *scen, "scenario (default: the compiled-in paper-5.2)")
-        ->check(CLI::ExistingFile);
+    cmd->add_option("--scenario", *scen, "scenario (default: the compiled-in paper-5.2)");
     cmd->callback([=] {
       const Scenario s = load_scenario(*scen, {});
       check_key_store(*dir, s, {"inject", "observer"});

@@ -34,9 +34,11 @@ void install_signal_handlers();
 extern std::vector<std::string> g_argv;
 std::string command_line();
 
-/// Loads SCENARIO (or the compiled-in default when empty) with the --set overrides.
+/// Loads SCENARIO (or the compiled-in default when empty) with the --set overrides. Its
+/// warnings (docs/SCENARIO.md "Warnings") go to `warnings` when given, else to stderr.
 /// @throws scenario::ScenarioError
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets);
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets,
+                       std::vector<std::string>* warnings = nullptr);
 
 /// A fresh output folder: `out` when given (created), else runs/NAME-YYYYmmdd-HHMMSS.
 std::string make_out_dir(const std::string& out, const std::string& name);

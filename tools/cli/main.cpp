@@ -39,10 +39,15 @@ std::string command_line() {
   return s;
 }
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets,
+                       std::vector<std::string>* warnings) {
   std::vector<scenario::Override> ov;
   for (const auto& s : sets) ov.push_back(scenario::parse_override(s));
-  return path.empty() ? scenario::load_default(ov) : scenario::load_file(path, ov);
+  std::vector<std::string> own;
+  std::vector<std::string>* w = warnings ? warnings : &own;
+  Scenario s = path.empty() ? scenario::load_default(ov, w) : scenario::load_file(path, ov, w);
+  for (const auto& line : own) std::fprintf(stderr, "%s\n", line.c_str());
+  return s;
 }
 
 std::string make_out_dir(const std::string& out, const std::string& name) {
@@ -120,7 +125,8 @@ int main(int argc, char** argv) {
     app.exit(e);
     return kBadInput;  // a bad option is bad input (status 2)
   } catch (const corral::scenario::ScenarioError& e) {
-    std::cerr << "corral: " << e.what() << "\n";
+    // Bare, as `FILE:LINE:COLUMN: message` (docs/SCENARIO.md): what editors jump to.
+    std::cerr << e.what() << "\n";
     return kBadInput;
   } catch (const BadInput& e) {
     std::cerr << "corral: " << e.what() << "\n";

@@ -1,4 +1,4 @@
-# expect: 13:10: events[0].at: must be >= 0, got -1.0
+# expect: 13:10: events[0].at: must be in [0, 3600], got -1.0
 name: bad
 seed: 1
 duration: 30.0

@@ -1,4 +1,4 @@
-# expect: 7:10: hunters[0].id: must be >= 1, got 0
+# expect: 7:10: hunters[0].id: must be in [1, 1000000], got 0
 name: bad
 seed: 1
 duration: 30.0

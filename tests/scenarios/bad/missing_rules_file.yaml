@@ -1,4 +1,4 @@
-# expect: 13:3: decision.rules: cannot read rule file
+# expect: 13:3: decision.rules: cannot read the rule file (no such file)
 name: bad
 seed: 1
 duration: 30.0

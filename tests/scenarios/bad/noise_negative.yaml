@@ -1,4 +1,4 @@
-# expect: 13:13: noise.sighting: must be >= 0, got -0.1
+# expect: 13:13: noise.sighting: must be in [0, 5000], got -0.1
 name: bad
 seed: 1
 duration: 30.0

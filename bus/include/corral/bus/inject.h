@@ -30,7 +30,8 @@ EventSpec event_from_msg(const msg::ControlMsg& m);
 /// Fills the event fields of `m` (kind, tick and reason are the caller's).
 void event_to_msg(const EventSpec& e, msg::ControlMsg& m);
 /// What is wrong with a run-time event for scenario `s` (empty: nothing): only edge,
-/// all_edges, cut and restore; hunters that exist; the ranges of scenario-format.md.
+/// all_edges, cut and restore; hunters that exist; the ranges of the scenario schema's
+/// `events[].all_edges` keys (scenario_schema.h), as a scenario's `events:` entry.
 std::string check_event(const EventSpec& e, const Scenario& s);
 /// One line, e.g. "edge 1->2 delay=0.5 s", "cut 3".
 std::string describe(const EventSpec& e);

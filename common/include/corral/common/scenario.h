@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 /// @file scenario.h
-/// The resolved scenario: every key of shared/docs/scenario-format.md as a plain struct
-/// with its default filled in. No YAML here (style.md: pure cores); the strict loader
-/// lives in tools/scenario. Every field carries its unit.
+/// The resolved scenario: every key of a scenario file (docs/SCENARIO.md) as a plain
+/// struct with its default filled in. The defaults here are the file's: the schema
+/// (scenario_schema.h) reads them from these structs for the reference page. No YAML
+/// here (style.md: pure cores); the strict loader lives in scenario/. Every field carries
+/// its unit; its range is the schema's.
 #pragma once
 
 #include <cstdint>
@@ -176,10 +178,10 @@ struct Scenario {
 };
 
 /// Fills `arena` from the starts, obstacles and waypoints when it was not given
-/// (scenario-format.md: the box grown by 5 m on each side).
+/// (docs/SCENARIO.md: the box grown by 5 m on each side).
 void derive_arena(Scenario& s);
 
-/// Trial k of a batch (scenario-format.md `randomize`): seed + k, start positions moved
+/// Trial k of a batch (docs/SCENARIO.md `randomize`): seed + k, start positions moved
 /// uniformly within +-position_jitter, headings drawn when asked. Pure function of
 /// (scenario, k), stream "batch jitter" (hunting-model.md section 7).
 Scenario randomized_trial(const Scenario& base, int trial);

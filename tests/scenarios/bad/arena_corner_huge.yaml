@@ -1,0 +1,14 @@
+# expect: 13:9: arena.min[0]: must be in [-10000, 10000], got -1e12
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+arena:
+  min: [-1e12, -10.0]
+  max: [10.0, 10.0]

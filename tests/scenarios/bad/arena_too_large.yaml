@@ -1,0 +1,14 @@
+# expect: 14:8: arena.max: the arena is [12000, 20] m; each side may be at most 5000 m (every hunter keeps a 3 m search grid of the arena)
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+arena:
+  min: [-6000.0, -10.0]
+  max: [6000.0, 10.0]

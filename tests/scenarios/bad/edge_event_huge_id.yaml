@@ -1,0 +1,13 @@
+# expect: 13:21: events[0].kill: unknown hunter 99999999999 (hunters: 1, 2, 3)
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+events:
+  - {at: 1.0, kill: 99999999999}

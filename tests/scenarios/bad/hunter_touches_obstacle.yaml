@@ -1,0 +1,13 @@
+# expect: 9:19: hunters[2].pose: hunter 3 starts inside obstacles[0] (centre 0.5999999999999996 m away, under radius 0.5 + body 0.18 m): a collision at the start
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+obstacles:
+  - {center: [0.0, 5.6], radius: 0.5, detection_radius: 2.5}

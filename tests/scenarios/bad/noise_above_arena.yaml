@@ -1,0 +1,16 @@
+# expect: 16:13: noise.sighting: must be at most the arena's longer side (20 m), got 50.0
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+arena:
+  min: [-10.0, -10.0]
+  max: [10.0, 10.0]
+noise:
+  sighting: 50.0

@@ -1,0 +1,13 @@
+# expect: 13:73: obstacles[0].velocity[0]: must be in [-20, 20], got 1e6
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+obstacles:
+  - {center: [3.0, 3.0], radius: 0.5, detection_radius: 2.5, velocity: [1e6, 0.0]}

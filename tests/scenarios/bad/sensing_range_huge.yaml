@@ -1,0 +1,13 @@
+# expect: 13:18: vehicle.sensing_range: must be in (0, 10000], got 1e9
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+vehicle:
+  sensing_range: 1e9

@@ -1,0 +1,12 @@
+# expect: 12:13: controller: must be a mapping, got a mapping tagged !!map (corral reads no YAML tags: write the value plainly)
+name: bad
+seed: 1
+duration: 30.0
+dt: 0.05
+hunters:
+  - {id: 1, pose: [-5.0, -5.0, 0.0]}
+  - {id: 2, pose: [5.0, -5.0, 0.0]}
+  - {id: 3, pose: [0.0, 5.0, 0.0]}
+target:
+  pose: [0.0, 0.0, 0.0]
+controller: !!map {kappa: 1.0}
