@@ -72,14 +72,6 @@ Hunter::Hunter(const Scenario& s, int id)
   vortex_.side.assign(s.obstacles.size(), 0);
 }
 
-// A negative id (never a hunter's) is not in neighbour_index_: searched as before.
-int Hunter::search_neighbour(int id) const {
-  auto it = std::lower_bound(neighbours_.begin(), neighbours_.end(), id,
-                             [](const SharedState& a, int i) { return a.id < i; });
-  return (it != neighbours_.end() && it->id == id) ? static_cast<int>(it - neighbours_.begin())
-                                                   : -1;
-}
-
 void Hunter::receive(const SharedState& st) {
   if (const int n = neighbour_index(st.id); n >= 0) {
     SharedState& newest = neighbours_[static_cast<std::size_t>(n)];
@@ -102,14 +94,10 @@ void Hunter::forget(int neighbour) {
 }
 
 void Hunter::reindex_neighbours() {
-  std::fill(neighbour_index_.begin(), neighbour_index_.end(), -1);
-  for (std::size_t n = 0; n < neighbours_.size(); ++n) {
-    const int id = neighbours_[n].id;
-    if (id < 0) continue;  // searched, not tabled
-    if (static_cast<std::size_t>(id) >= neighbour_index_.size())
-      neighbour_index_.resize(static_cast<std::size_t>(id) + 1, -1);
-    neighbour_index_[static_cast<std::size_t>(id)] = static_cast<int>(n);
-  }
+  std::vector<int> ids;
+  ids.reserve(neighbours_.size());
+  for (const SharedState& n : neighbours_) ids.push_back(n.id);
+  neighbour_index_ = IdIndex(ids);
 }
 
 std::optional<Vec2> Hunter::own_xhat_at(std::int64_t tick) const {

@@ -15,9 +15,7 @@ Topology::Topology(const Scenario& s)
       decision_delay_ticks_(corral::delay_ticks(s.topology.decision_delay_s, s.dt_s)) {
   ids_ = s.hunter_ids();
   std::sort(ids_.begin(), ids_.end());
-  const int max_id = ids_.empty() ? 0 : ids_.back();
-  index_of_.assign(static_cast<std::size_t>(max_id) + 1, -1);
-  for (std::size_t k = 0; k < ids_.size(); ++k) index_of_[ids_[k]] = static_cast<int>(k);
+  index_of_ = IdIndex(ids_);
   live_.assign(ids_.size(), 1);
   cut_.assign(ids_.size(), 0);
   cut_saved_.assign(ids_.size(), {});

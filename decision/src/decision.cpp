@@ -46,10 +46,7 @@ Decision::Decision(const Scenario& s)
   std::sort(ids_.begin(), ids_.end());
   pending_.resize(ids_.size());
   current_.resize(ids_.size());
-  const int max_id = ids_.empty() ? 0 : std::max(0, ids_.back());
-  index_of_.assign(static_cast<std::size_t>(max_id) + 1, -1);
-  for (std::size_t k = 0; k < ids_.size(); ++k)
-    if (ids_[k] >= 0) index_of_[static_cast<std::size_t>(ids_[k])] = static_cast<int>(k);
+  index_of_ = IdIndex(ids_);
 }
 
 void Decision::Pending::push(const Reported& r) {
@@ -64,8 +61,7 @@ void Decision::Pending::push(const Reported& r) {
 }
 
 int Decision::slot_index(int id) const {
-  if (id < 0 || id >= static_cast<int>(index_of_.size())) return -1;
-  return index_of_[static_cast<std::size_t>(id)];
+  return index_of_.find(id);
 }
 
 void Decision::receive(const SharedState& st) {

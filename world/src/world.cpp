@@ -22,7 +22,6 @@ World::World(const Scenario& s) : s_(s) {
   std::vector<HunterSpec> hs = s.hunters;
   std::sort(hs.begin(), hs.end(),
             [](const HunterSpec& a, const HunterSpec& b) { return a.id < b.id; });
-  int max_id = 0;
   for (const auto& h : hs) {
     Vehicle v;
     v.id = h.id;
@@ -32,11 +31,10 @@ World::World(const Scenario& s) : s_(s) {
     v.heading = cos_sin(v.pose.theta);
     v.radius_m = s.vehicle.radius_m;
     vehicles_.push_back(v);
-    max_id = std::max(max_id, h.id);
   }
-  index_of_.assign(static_cast<std::size_t>(max_id) + 1, -1);
-  for (std::size_t i = 0; i < vehicles_.size(); ++i)
-    index_of_[vehicles_[i].id] = static_cast<int>(i);
+  std::vector<int> ids;
+  for (const Vehicle& v : vehicles_) ids.push_back(v.id);
+  index_of_ = IdIndex(ids);
   inv_dt_ = 1.0 / s.dt_s;
   update_centres();
   range_sq_ = sq_at_most(s.vehicle.sensing_range_m);
@@ -233,6 +231,22 @@ void World::step(const std::vector<const WheelCommand*>& cmds) {
   }
   ++tick_;
   update_centres();
+}
+
+bool all_finite(const World& w) {
+  auto finite = [](const Pose& p) {
+    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta);
+  };
+  for (const Vehicle& v : w.vehicles()) {
+    if (!finite(v.pose) || !finite(v.prev) || !std::isfinite(v.heading.c) ||
+        !std::isfinite(v.heading.s))
+      return false;
+  }
+  for (std::size_t i = 0; i < w.scenario().obstacles.size(); ++i) {
+    const Vec2 c = w.obstacle_center(i, w.tick());
+    if (!std::isfinite(c.x()) || !std::isfinite(c.y())) return false;
+  }
+  return true;
 }
 
 }  // namespace corral::world

@@ -87,13 +87,6 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
   // decision's last output until dec.step(k) replaces it, so it is read in place rather
   // than copied every tick; everything of tick k that needs it runs before that call.
   const decision::DecisionOutput& steering = dec.last();
-  // Vehicle index by id, for the receivers of each sample.
-  std::vector<int> index_of;
-  for (std::size_t i = 0; i < nv; ++i) {
-    const auto id = static_cast<std::size_t>(vs[i].id);
-    if (id >= index_of.size()) index_of.resize(id + 1, -1);
-    index_of[id] = static_cast<int>(i);
-  }
   SimResult res;
 
   for (std::int64_t k = 0;; ++k) {
@@ -184,7 +177,8 @@ SimResult run_oracle(const Scenario& s, const SimOptions& opt) {
       std::int64_t due;
       for (const Topology::Edge* e : topo.out_edges(vs[i].id))
         if (topo.arrives(*e, k, due)) {
-          const auto r = static_cast<std::size_t>(index_of[static_cast<std::size_t>(e->to)]);
+          // The receiver's vehicle index: ids are mapped, never indexes (id_index.h).
+          const auto r = static_cast<std::size_t>(w.index_of(e->to));
           inbox[r].post(due, hs.shared);
           if (contract) cinbox[r].emplace_back(due, hs.contract);
         }

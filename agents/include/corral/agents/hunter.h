@@ -13,6 +13,7 @@
 
 #include "corral/agents/contract.h"
 #include "corral/agents/strategy.h"
+#include "corral/common/id_index.h"
 #include "corral/common/messages.h"
 #include "corral/common/scenario.h"
 #include "corral/common/topology.h"
@@ -84,13 +85,9 @@ class Hunter {
  private:
   std::optional<Vec2> own_xhat_at(std::int64_t tick) const;
   /// Index into neighbours_ of a neighbour's newest sample, or -1. Looked up once per
-  /// delivery and once per consensus term: a table instead of a search.
-  int neighbour_index(int id) const {
-    if (id >= 0 && id < static_cast<int>(neighbour_index_.size()))
-      return neighbour_index_[static_cast<std::size_t>(id)];
-    return id >= 0 ? -1 : search_neighbour(id);
-  }
-  int search_neighbour(int id) const;
+  /// delivery and once per consensus term: a table over the neighbours' ids when they
+  /// are dense, a search otherwise (id_index.h), never a table sized by the largest id.
+  int neighbour_index(int id) const { return neighbour_index_.find(id); }
   void reindex_neighbours();
 
   Scenario s_;
@@ -100,7 +97,7 @@ class Hunter {
   bool consensus_;                     // the hunt goal is Eq 15 (improved / classic APF)
   std::optional<TargetEstimate> estimate_;
   std::vector<SharedState> neighbours_;  // newest delivered sample per neighbour, id order
-  std::vector<int> neighbour_index_;     // neighbour id -> index in neighbours_, -1 when none
+  IdIndex neighbour_index_;              // neighbour id -> index in neighbours_, -1 when none
   SearchGrid grid_;
   VortexMemory vortex_;
   // Own error state by tick, for delay_model full (oldest first).

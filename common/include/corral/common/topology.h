@@ -12,6 +12,7 @@
 #include <optional>
 #include <vector>
 
+#include "corral/common/id_index.h"
 #include "corral/common/scenario.h"
 
 namespace corral {
@@ -112,7 +113,7 @@ class Topology {
   std::vector<std::vector<Edge>> cut_saved_;  // per hunter: its edges as they were at the cut
   std::vector<std::int64_t> revived_;
   std::vector<int> live_ids_;
-  std::vector<int> index_of_;  // id -> slot, -1 when not a hunter
+  IdIndex index_of_;  // id -> slot, -1 when not a hunter
 };
 
 inline const Topology::EdgeTicks* Topology::ticks_of(const Edge& e) const {
@@ -135,8 +136,7 @@ inline bool Topology::arrives(const Edge& e, std::int64_t send_tick, std::int64_
 }
 
 inline int Topology::slot(int id) const {
-  if (id < 0 || id >= static_cast<int>(index_of_.size())) return -1;
-  return index_of_[static_cast<std::size_t>(id)];
+  return index_of_.find(id);
 }
 
 inline bool Topology::live(int id) const {

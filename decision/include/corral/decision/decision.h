@@ -10,6 +10,7 @@
 #include <optional>
 #include <vector>
 
+#include "corral/common/id_index.h"
 #include "corral/common/messages.h"
 #include "corral/common/scenario.h"
 #include "corral/decision/fuzzy.h"
@@ -65,8 +66,8 @@ class Decision {
   Scenario s_;
   RuleTable table_;
   std::int64_t d_dec_;
-  std::vector<int> ids_;       // all hunter ids, id order
-  std::vector<int> index_of_;  // id -> slot in ids_, -1 when none
+  std::vector<int> ids_;  // all hunter ids, id order
+  IdIndex index_of_;      // id -> slot in ids_, -1 when none
   /// What the decision reads of a shared state (section 3: the reported position and
   /// target estimate), held without std::optional so that queueing and taking it are
   /// plain copies (they run for every hunter and tick).

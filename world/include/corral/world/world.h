@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "corral/common/heading.h"
+#include "corral/common/id_index.h"
 #include "corral/common/messages.h"
 #include "corral/common/scenario.h"
 
@@ -35,10 +36,7 @@ class World {
   std::int64_t tick() const { return tick_; }
   const std::vector<Vehicle>& vehicles() const { return vehicles_; }
   /// Index into vehicles() of a vehicle id, or -1.
-  int index_of(int id) const {
-    if (id < 0 || id >= static_cast<int>(index_of_.size())) return -1;
-    return index_of_[static_cast<std::size_t>(id)];
-  }
+  int index_of(int id) const { return index_of_.find(id); }
 
   /// Centre of obstacle `i` at tick k: centre + k dt velocity (never accumulated).
   Vec2 obstacle_center(std::size_t i, std::int64_t k) const;
@@ -72,7 +70,7 @@ class World {
   Scenario s_;
   std::int64_t tick_ = 0;
   std::vector<Vehicle> vehicles_;
-  std::vector<int> index_of_;  // id -> index
+  IdIndex index_of_;           // id -> index
   double inv_dt_ = 0.0;        // 1 / dt, for the velocities over the last tick
   std::vector<Vec2> centres_;  // obstacle_center(i, tick_), once per tick for every observer
   // Squared-length forms of the observation's range tests (length_bound.h): the same
@@ -80,5 +78,14 @@ class World {
   double range_sq_ = 0.0;          // |q - p| > sensing_range  <=>  squared > range_sq_
   std::vector<double> detect_sq_;  // per obstacle, likewise for detection_radius
 };
+
+/// True when every number of the world's state is finite: each vehicle's pose, pose of
+/// the tick before and carried heading, and the obstacles' centres of the current tick.
+/// A scenario within the schema's ranges should never make one non-finite; a run that
+/// does anyway must stop as a named run-time fault (exit 3) rather than go on with NaN
+/// (issue 16: the oracle once ran to the end on NaN while a distributed run stalled).
+/// Meant for the oracle's and the world process's loops, once per tick after step():
+/// O(vehicles + obstacles), no allocation.
+bool all_finite(const World& w);
 
 }  // namespace corral::world
