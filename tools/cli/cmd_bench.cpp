@@ -420,8 +420,7 @@ void add_bench(CLI::App& app) {
       "trial through `corral launch --clock lockstep` instead of the oracle (slow; same\n"
       "outcomes). Exit: 0 finished, 2 bad input, 130 interrupted (what ran is written).");
   cmd->add_option("SCENARIO", a->scenarios,
-                  "scenario YAML files (default: the compiled-in paper-5.2)")
-      ->check(CLI::ExistingFile);
+                  "scenario YAML files (default: the compiled-in paper-5.2)");
   cmd->add_option("--trials", a->trials,
                   "randomized trials per scenario and strategy (default 100)")
       ->check(CLI::Range(1, 1000000));

@@ -42,7 +42,8 @@ namespace {
 /// launch` record), or a bare scenario object. Loaded by the same strict loader, so it
 /// is validated as a file would be (JSON is YAML's flow form); messages name the
 /// lines of the scenario object as printed with two-space indentation.
-Scenario load_json_scenario(const std::string& path, const std::vector<scenario::Override>& ov) {
+Scenario load_json_scenario(const std::string& path, const std::vector<scenario::Override>& ov,
+                            std::vector<std::string>* warnings) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw BadInput(path + ": cannot read");
   const nlohmann::json j = nlohmann::json::parse(f, nullptr, false);
@@ -51,17 +52,23 @@ Scenario load_json_scenario(const std::string& path, const std::vector<scenario:
   const nlohmann::json& sj = run_json ? j["scenario"] : j;
   const std::string origin = run_json ? path + " (its scenario)" : path;
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  return scenario::load_string(sj.dump(2) + "\n", origin, ov, dir.empty() ? "." : dir);
+  return scenario::load_string(sj.dump(2) + "\n", origin, ov, dir.empty() ? "." : dir, warnings);
 }
 
 }  // namespace
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets,
+                       std::vector<std::string>* warnings) {
   std::vector<scenario::Override> ov;
   for (const auto& s : sets) ov.push_back(scenario::parse_override(s));
-  if (path.empty()) return scenario::load_default(ov);
-  if (std::filesystem::path(path).extension() == ".json") return load_json_scenario(path, ov);
-  return scenario::load_file(path, ov);
+  std::vector<std::string> own;
+  std::vector<std::string>* w = warnings ? warnings : &own;
+  Scenario s = path.empty() ? scenario::load_default(ov, w)
+               : std::filesystem::path(path).extension() == ".json"
+                   ? load_json_scenario(path, ov, w)
+                   : scenario::load_file(path, ov, w);
+  for (const auto& line : own) std::fprintf(stderr, "%s\n", line.c_str());
+  return s;
 }
 
 std::string make_out_dir(const std::string& out, const std::string& name) {
@@ -139,7 +146,8 @@ int main(int argc, char** argv) {
     app.exit(e);
     return kBadInput;  // a bad option is bad input (status 2)
   } catch (const corral::scenario::ScenarioError& e) {
-    std::cerr << "corral: " << e.what() << "\n";
+    // Bare, as `FILE:LINE:COLUMN: message` (docs/SCENARIO.md): what editors jump to.
+    std::cerr << e.what() << "\n";
     return kBadInput;
   } catch (const BadInput& e) {
     std::cerr << "corral: " << e.what() << "\n";

@@ -21,6 +21,8 @@
 /// Fast DDS 2.9 (checked when built and, by the library actually loaded, at the first call).
 /// Off switches: CORRAL_SYSCALL_SHIM=0 in the environment (every call goes straight to the
 /// C library), or -DCORRAL_SYSCALL_SHIM=OFF when configuring (not built in).
+#include <features.h>  // defines __GLIBC__, which the check below needs before anything else
+
 #if !(defined(__x86_64__) && defined(__linux__) && defined(__GLIBC__))
 #error \
     "syscall_shim.cpp was checked on x86-64 Linux with glibc only: configure with -DCORRAL_SYSCALL_SHIM=OFF"
