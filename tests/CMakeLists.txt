@@ -15,6 +15,7 @@ corral_unit_test(fuzzy_test corral_decision_core)
 corral_unit_test(loader_test corral_scenario)
 corral_unit_test(schema_test corral_scenario corral_bus)
 corral_unit_test(sparse_ids_test corral_sim corral_scenario)
+corral_unit_test(consensus_test corral_eval_core corral_scenario)
 # docs/SCENARIO.md is `corral scenario keys --markdown`: fails while they differ.
 add_test(NAME scenario_reference_current COMMAND ${CMAKE_COMMAND}
   -DCORRAL=$<TARGET_FILE:corral> -DDOC=${PROJECT_SOURCE_DIR}/docs/SCENARIO.md

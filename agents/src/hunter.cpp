@@ -116,6 +116,66 @@ std::optional<Vec2> Hunter::own_xhat_at(std::int64_t tick) const {
   return std::nullopt;
 }
 
+// delay_model full: its own error states of the last ticks, for the ages of Eq 15's terms.
+void Hunter::remember_xhat(std::int64_t k, const std::optional<Vec2>& xhat, const Topology& topo) {
+  xhat_history_.emplace_back(k, xhat);
+  const std::int64_t keep = topo.max_age_ticks() + 1;
+  while (!xhat_history_.empty() && xhat_history_.front().first < k - keep)
+    xhat_history_.pop_front();
+}
+
+// Eq 15 bracket: sum over in-neighbours j with a delivered xhat_j, in id order, plus the
+// pinning term. Inlined: it runs for every hunter in hunt (callgrind, docs/BENCHMARKS.md).
+[[gnu::always_inline]] inline Vec2 Hunter::consensus_bracket(const Topology& topo, std::int64_t k,
+                                                             const Vec2& xhat) const {
+  Vec2 sum(0, 0);
+  const bool full = s_.controller.delay_model == DelayModel::full;
+  std::int64_t d_min = -1;  // delay_model full only
+  for (const Topology::Edge* e : topo.in_edges(id_)) {
+    if (!topo.sender_live(*e)) continue;
+    if (full) {
+      const std::int64_t d = topo.delay_ticks(*e);
+      d_min = d_min < 0 ? d : std::min(d_min, d);
+    }
+    const int n = neighbour_index(e->from);
+    if (n < 0) continue;
+    const SharedState* it = &neighbours_[static_cast<std::size_t>(n)];
+    if (!it->xhat) continue;
+    Vec2 mine = xhat;
+    if (full) {
+      // One age per term: its own error state at the sample's source tick.
+      if (auto old = own_xhat_at(it->tick); old) mine = *old;
+    }
+    sum += mine - *it->xhat;
+  }
+  Vec2 pin = xhat;  // b_i = 1: it holds an estimate
+  if (full) {
+    if (auto old = own_xhat_at(k - (d_min < 0 ? 1 : d_min)); old) pin = *old;
+  }
+  return sum + pin;
+}
+
+// The wheel speeds of the planar command u, and the state it shares, into out.
+[[gnu::always_inline]] inline void Hunter::write_output(const Observation& obs, const Vec2& u,
+                                                        const std::optional<Vec2>& xhat,
+                                                        HunterStep& out) const {
+  const Wheels w = planar_to_wheels(u, obs.heading.c, obs.heading.s, s_.controller.lookahead_m,
+                                    s_.vehicle.wheel_base_m, s_.vehicle.max_wheel_speed_mps,
+                                    s_.vehicle.max_turn_rate_radps, s_.vehicle.max_wheel_speed_mps);
+  // Field by field: built whole, the command would be copied in through the stack, its
+  // two wheel speeds read back as one 16-byte load right behind two 8-byte stores.
+  out.command.tick = obs.tick;
+  out.command.id = id_;
+  out.command.v_r_mps = w.v_r_mps;
+  out.command.v_l_mps = w.v_l_mps;
+  out.command.u = u;
+  out.shared.tick = obs.tick;
+  out.shared.id = id_;
+  out.shared.pose = obs.pose;
+  out.shared.estimate = estimate_;
+  out.shared.xhat = xhat;
+}
+
 HunterStep Hunter::step(const Observation& obs, const Steering& steer, const Topology& topo) {
   HunterStep out;
   step(obs, steer, topo, out);
@@ -174,12 +234,7 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
     const double R = s_.capture.radius_m;
     xhat = xi - (target_pos + R * *slot_dir);
   }
-  if (c.delay_model == DelayModel::full) {
-    xhat_history_.emplace_back(k, xhat);
-    const std::int64_t keep = topo.max_age_ticks() + 1;
-    while (!xhat_history_.empty() && xhat_history_.front().first < k - keep)
-      xhat_history_.pop_front();
-  }
+  if (c.delay_model == DelayModel::full) remember_xhat(k, xhat, topo);
 
   switch (in.mode) {
     case Mode::search: in.goal_point = grid_.centre(grid_.next_goal(p)); break;
@@ -189,53 +244,14 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
         in.goal_point = target_pos + s_.capture.radius_m * *slot_dir;
         break;
       }
-      // Eq 15 bracket: sum over in-neighbours j with a delivered xhat_j, in id order.
-      Vec2 sum(0, 0);
-      const bool full = c.delay_model == DelayModel::full;
-      std::int64_t d_min = -1;  // delay_model full only
-      for (const Topology::Edge* e : topo.in_edges(id_)) {
-        if (!topo.live(e->from)) continue;
-        if (full) {
-          const std::int64_t d = topo.delay_ticks(*e);
-          d_min = d_min < 0 ? d : std::min(d_min, d);
-        }
-        const int n = neighbour_index(e->from);
-        if (n < 0) continue;
-        const SharedState* it = &neighbours_[static_cast<std::size_t>(n)];
-        if (!it->xhat) continue;
-        Vec2 mine = *xhat;
-        if (full) {
-          // One age per term: its own error state at the sample's source tick.
-          if (auto old = own_xhat_at(it->tick); old) mine = *old;
-        }
-        sum += mine - *it->xhat;
-      }
-      Vec2 pin = *xhat;  // b_i = 1: it holds an estimate
-      if (full) {
-        if (auto old = own_xhat_at(k - (d_min < 0 ? 1 : d_min)); old) pin = *old;
-      }
-      in.consensus = sum + pin;
+      in.consensus = consensus_bracket(topo, k, *xhat);
       break;
     }
   }
 
   out.mode = in.mode;
   const Vec2 u = strategy_->command(in, vortex_);
-  const Wheels w = planar_to_wheels(u, cos_th, sin_th, b, s_.vehicle.wheel_base_m,
-                                    s_.vehicle.max_wheel_speed_mps, s_.vehicle.max_turn_rate_radps,
-                                    s_.vehicle.max_wheel_speed_mps);
-  // Field by field: built whole, the command would be copied in through the stack, its
-  // two wheel speeds read back as one 16-byte load right behind two 8-byte stores.
-  out.command.tick = k;
-  out.command.id = id_;
-  out.command.v_r_mps = w.v_r_mps;
-  out.command.v_l_mps = w.v_l_mps;
-  out.command.u = u;
-  out.shared.tick = k;
-  out.shared.id = id_;
-  out.shared.pose = obs.pose;
-  out.shared.estimate = estimate_;
-  out.shared.xhat = xhat;
+  write_output(obs, u, xhat, out);
 }
 
 }  // namespace corral::agents

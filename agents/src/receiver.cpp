@@ -77,24 +77,6 @@ bool Receiver::forgotten_since(int from, std::int64_t tick) const {
   return f != forgotten_before_.end() && tick < f->second;
 }
 
-void Receiver::put(Pending& p, const SharedState& st) {
-  if (p.flags & kState) {
-    ++stats_.dropped;  // the same sample again
-    return;
-  }
-  p.state = st;
-  p.flags |= kState;
-}
-
-void Receiver::put(Pending& p, const ContractPacket& cp) {
-  if (p.flags & kPacket) {
-    ++stats_.dropped;
-    return;
-  }
-  p.packet = cp;
-  p.flags |= kPacket;
-}
-
 void Receiver::offer(const SharedState& st) {
   if (Pending* p = entry_for(st.id, st.tick))
     put(*p, st);
@@ -123,8 +105,8 @@ std::int64_t Receiver::newest_used(int from) const {
 }
 
 void Receiver::use(Pending& p, std::int64_t k) {
-  hunter_->receive(p.state);
-  if (contract_) hunter_->receive_contract(p.packet);
+  hunter_->receive(p.state_used());
+  if (contract_) hunter_->receive_contract(p.packet_used());
   if (!track_ages_) return;
   const std::int64_t age = k - p.tick;
   ++ages_.histogram[p.from][age];

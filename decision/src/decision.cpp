@@ -64,8 +64,7 @@ int Decision::slot_index(int id) const {
   return index_of_.find(id);
 }
 
-void Decision::receive(const SharedState& st) {
-  const int k = slot_index(st.id);
+void Decision::receive_at(int k, const SharedState& st) {
   if (k < 0) return;
   Reported r;
   r.tick = st.tick;

@@ -5,29 +5,10 @@
 
 namespace corral::decision {
 
-namespace {
-/// Ids up to this (and up to 4 x the team) are looked up in a table, others by search.
-constexpr int kTableIds = 4096;
-}  // namespace
-
 Link::Link(const Scenario& s) : dec_(s), ids_(s.hunter_ids()) {
   std::sort(ids_.begin(), ids_.end());
   track_.resize(ids_.size());
-  const int top = ids_.empty() ? 0 : ids_.back();
-  if (top >= 0 && top <= std::max<int>(kTableIds, 4 * static_cast<int>(ids_.size()))) {
-    index_of_.assign(static_cast<std::size_t>(top) + 1, -1);
-    for (std::size_t h = 0; h < ids_.size(); ++h)
-      if (ids_[h] >= 0) index_of_[static_cast<std::size_t>(ids_[h])] = static_cast<int>(h);
-  }
-}
-
-int Link::slot(int id) const {
-  if (!index_of_.empty())
-    return id >= 0 && id < static_cast<int>(index_of_.size())
-               ? index_of_[static_cast<std::size_t>(id)]
-               : -1;
-  const auto it = std::lower_bound(ids_.begin(), ids_.end(), id);
-  return it != ids_.end() && *it == id ? static_cast<int>(it - ids_.begin()) : -1;
+  index_of_ = IdIndex(ids_);
 }
 
 void Link::apply(const EventSpec& e, std::int64_t t) {
@@ -60,7 +41,7 @@ bool Link::offer(const SharedState& st) {
     return false;
   }
   tr.got = st.tick;
-  dec_.receive(st);
+  dec_.receive_at(h, st);  // the same ids in the same order: the same slot
   return true;
 }
 

@@ -57,6 +57,53 @@ double consensus_disagreement(const World& w, const Topology& topo,
   return s.controller.w_p * s.controller.w_p * sum * s.dt_s;
 }
 
+void ConsensusMeter::plan(const World& w, const Topology& topo) {
+  rows_.clear();
+  from_.clear();
+  for (int i : topo.live_ids()) {
+    Row r;
+    r.self = w.index_of(i);
+    r.first = from_.size();
+    for (const Topology::Edge* e : topo.in_edges(i))
+      if (topo.live(e->from)) from_.push_back(w.index_of(e->from));
+    r.count = from_.size() - r.first;
+    rows_.push_back(r);
+  }
+  xhat_.assign(w.vehicles().size(), Vec2(0, 0));
+  has_.assign(w.vehicles().size(), 0);
+  planned_ = true;
+}
+
+double ConsensusMeter::operator()(const World& w, const Topology& topo,
+                                  const decision::DecisionOutput& steering, const Scenario& s) {
+  const auto& live = topo.live_ids();
+  if (steering.slots.size() != live.size() || live.empty()) return 0.0;
+  if (!planned_) plan(w, topo);
+  const Vec2 target = w.vehicles()[0].pose.position();
+  const double b = s.controller.lookahead_m, R = s.capture.radius_m;
+  std::fill(has_.begin(), has_.end(), 0);
+  for (const auto& slot : steering.slots) {
+    const int idx = w.index_of(slot.id);
+    if (idx <= 0) continue;
+    const Pose& p = w.vehicles()[idx].pose;
+    const CosSin heading = w.vehicles()[idx].heading;
+    const Vec2 xi(p.x + b * heading.c, p.y + b * heading.s);
+    xhat_[idx] = xi - (target + R * slot.dir);
+    has_[idx] = 1;
+  }
+  double sum = 0.0;
+  for (const Row& r : rows_) {
+    if (!has_[r.self]) return 0.0;
+    Vec2 acc(0, 0);
+    for (std::size_t n = r.first; n < r.first + r.count; ++n) {
+      const int jj = from_[n];
+      if (has_[jj]) acc += xhat_[r.self] - xhat_[jj];
+    }
+    sum += acc.squaredNorm();
+  }
+  return s.controller.w_p * s.controller.w_p * sum * s.dt_s;
+}
+
 void TickHasher::add(double v) {
   std::uint64_t bits;
   std::memcpy(&bits, &v, sizeof bits);
@@ -94,8 +141,10 @@ Referee::Referee(const Scenario& s, std::ostream* csv)
   if (csv) csv_.emplace(*csv);
 }
 
+// The world's live flags and the topology's follow the same kills and revives.
 void Referee::apply(const EventSpec& e, std::int64_t k) {
   topo_.apply(e, k);
+  consensus_.reset();
   world_.apply_event(e);
 }
 
@@ -123,9 +172,9 @@ void Referee::commit(std::int64_t k, const std::vector<const WheelCommand*>& cmd
   hunter_cmds_.clear();
   const auto& vs = world_.vehicles();
   for (std::size_t i = 1; i < vs.size(); ++i)
-    if (topo_.live(vs[i].id) && cmd[i]) hunter_cmds_.push_back(*cmd[i]);
+    if (vs[i].live && cmd[i]) hunter_cmds_.push_back(*cmd[i]);  // as topo_.live (apply())
   tracker_.add_commands(hunter_cmds_, static_cast<int>(steering.stage));
-  tracker_.add_disagreement(consensus_disagreement(world_, topo_, steering, s_));
+  tracker_.add_disagreement(consensus_(world_, topo_, steering, s_));
   rows(k, &cmd, steering.stage);
 }
 

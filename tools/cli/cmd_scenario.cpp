@@ -62,6 +62,59 @@ std::string num(double v) {
   return b;
 }
 
+struct Obs {
+  Vec2 c;
+  double r;
+};
+
+/// A uniform draw of the generator's stream `stream` at (a, b) for seed g.seed.
+double draw(const GenArgs& g, const char* stream, std::int64_t a, std::int64_t b = 0) {
+  return rng::uniform(rng::Key(g.seed, stream).with(a).with(b));
+}
+
+/// g.obstacles obstacles clear of the starts (with their batch jitter), of each other,
+/// and of the capture ring all along the target's path T0 -> T1.
+std::vector<Obs> place_obstacles(const GenArgs& g, const std::vector<Pose>& starts, const Vec2& T0,
+                                 const Vec2& T1, double R_c, double R_start, double jitter) {
+  const double R_u = VehicleSpec{}.radius_m;
+  std::vector<Obs> obs;
+  for (int m = 0; m < g.obstacles; ++m) {
+    bool placed = false;
+    for (int attempt = 0; attempt < 5000 && !placed; ++attempt) {
+      const double r = 0.3 + 0.3 * draw(g, "generate obstacle", m, 4 * attempt);
+      const double bearing = 2 * kPi * draw(g, "generate obstacle", m, 4 * attempt + 1);
+      const double dist = R_c + r + R_u + 1.0 +
+                          (R_start + 3.0 - R_c) * draw(g, "generate obstacle", m, 4 * attempt + 2);
+      const Vec2 c = T0 + dist * Vec2(std::cos(bearing), std::sin(bearing));
+      if (to_segment(c, T0, T1) < R_c + r + R_u + 1.0)
+        continue;  // clear of the capture ring, all along
+      bool ok = true;
+      for (const Pose& p : starts)
+        if ((p.position() - c).norm() < r + R_u + 1.0 + std::sqrt(2.0) * jitter) ok = false;
+      for (const Obs& o : obs)
+        if ((o.c - c).norm() < o.r + r + 2 * R_u + 0.5) ok = false;
+      if (!ok) continue;
+      obs.push_back({c, r});
+      placed = true;
+    }
+    if (!placed)
+      throw BadInput("--obstacles " + std::to_string(g.obstacles) + ": found room for only " +
+                     std::to_string(m) + " obstacles clear of the starts and the capture ring");
+  }
+  return obs;
+}
+
+/// Batch jitter that can never make two starts overlap: each coordinate moves +-j, so a
+/// distance shrinks by at most 2 sqrt(2) j. Every pair (N^2 / 2 distances: 0.1 s at the
+/// 10,000-hunter limit, once per file).
+double start_jitter(const std::vector<Pose>& starts, double R_u) {
+  double min_gap = kInf;
+  for (std::size_t i = 0; i < starts.size(); ++i)
+    for (std::size_t j = i + 1; j < starts.size(); ++j)
+      min_gap = std::min(min_gap, (starts[i].position() - starts[j].position()).norm());
+  return std::clamp((min_gap - 2 * R_u - 0.1) / (2 * std::sqrt(2.0)), 0.0, 1.0);
+}
+
 std::string generate(const GenArgs& g) {
   const int N = g.hunters;
   const VehicleSpec veh;     // defaults: R_u 0.18, 0.7 m/s
@@ -74,7 +127,7 @@ std::string generate(const GenArgs& g) {
   const double duration =
       std::min(schema::kMaxDuration_s, std::max(60.0, round_up(60.0 + 4.0 * R_c, 10.0)));
   auto u = [&](const char* stream, std::int64_t a, std::int64_t b = 0) {
-    return rng::uniform(rng::Key(g.seed, stream).with(a).with(b));
+    return draw(g, stream, a, b);
   };
 
   // The target: at the origin, heading drawn, constant velocity.
@@ -98,44 +151,9 @@ std::string generate(const GenArgs& g) {
     const double th = -kPi + 2 * kPi * u("generate hunter", q, 2);
     starts.push_back(Pose{T0.x() + r * std::cos(bearing), T0.y() + r * std::sin(bearing), th});
   }
-  // Every pair (N^2 / 2 distances: 0.1 s at the 10,000-hunter limit, once per file).
-  double min_gap = kInf;
-  for (int i = 0; i < N; ++i)
-    for (int j = i + 1; j < N; ++j)
-      min_gap = std::min(min_gap, (starts[i].position() - starts[j].position()).norm());
-  // Batch jitter that can never make two starts overlap: each coordinate moves +-j, so a
-  // distance shrinks by at most 2 sqrt(2) j.
-  const double jitter = std::clamp((min_gap - 2 * R_u - 0.1) / (2 * std::sqrt(2.0)), 0.0, 1.0);
+  const double jitter = start_jitter(starts, R_u);
 
-  // Obstacles.
-  struct Obs {
-    Vec2 c;
-    double r;
-  };
-  std::vector<Obs> obs;
-  for (int m = 0; m < g.obstacles; ++m) {
-    bool placed = false;
-    for (int attempt = 0; attempt < 5000 && !placed; ++attempt) {
-      const double r = 0.3 + 0.3 * u("generate obstacle", m, 4 * attempt);
-      const double bearing = 2 * kPi * u("generate obstacle", m, 4 * attempt + 1);
-      const double dist =
-          R_c + r + R_u + 1.0 + (R_start + 3.0 - R_c) * u("generate obstacle", m, 4 * attempt + 2);
-      const Vec2 c = T0 + dist * Vec2(std::cos(bearing), std::sin(bearing));
-      if (to_segment(c, T0, T1) < R_c + r + R_u + 1.0)
-        continue;  // clear of the capture ring, all along
-      bool ok = true;
-      for (const Pose& p : starts)
-        if ((p.position() - c).norm() < r + R_u + 1.0 + std::sqrt(2.0) * jitter) ok = false;
-      for (const Obs& o : obs)
-        if ((o.c - c).norm() < o.r + r + 2 * R_u + 0.5) ok = false;
-      if (!ok) continue;
-      obs.push_back({c, r});
-      placed = true;
-    }
-    if (!placed)
-      throw BadInput("--obstacles " + std::to_string(g.obstacles) + ": found room for only " +
-                     std::to_string(m) + " obstacles clear of the starts and the capture ring");
-  }
+  const std::vector<Obs> obs = place_obstacles(g, starts, T0, T1, R_c, R_start, jitter);
 
   std::ostringstream y;
   y << "# Generated by: corral scenario generate --hunters " << N << " --obstacles " << g.obstacles

@@ -277,6 +277,59 @@ fs::path store_path(const std::string& arg) {
   return dir;
 }
 
+/// Each role's key, certificate (signed by the identity CA) and signed permissions.
+void issue_identities(const fs::path& tmp, const std::vector<Identity>& ids, int days,
+                      std::time_t now, std::time_t from, std::time_t until) {
+  long serial = static_cast<long>(now % 100000000) * 1000;
+  for (const auto& id : ids) {
+    const fs::path d = tmp / id.name;
+    fs::create_directories(d);
+    ec_key(d / "key.pem");
+    openssl({"req", "-new", "-key", (d / "key.pem").string(), "-subj",
+             sec::subject_openssl(id.name), "-out", (d / "cert.csr").string()});
+    openssl({"x509", "-req", "-in", (d / "cert.csr").string(), "-CA",
+             (tmp / "identity_ca.pem").string(), "-CAkey",
+             (tmp / "ca" / "identity_ca.key").string(), "-set_serial", std::to_string(++serial),
+             "-days", std::to_string(days), "-sha256", "-out", (d / "cert.pem").string()});
+    fs::remove(d / "cert.csr");
+    write_text(d / "permissions.xml", permissions_xml(id, from, until));
+    smime_sign(d / "permissions.xml", d / "permissions.p7s", tmp / "permissions_ca.pem",
+               tmp / "ca" / "permissions_ca.key");
+  }
+}
+
+const char* const kStoreReadme =
+    "corral DDS Security key store (corral security init; docs/SECURITY.md)\n"
+    "identity_ca.pem       identity CA certificate (trust anchor of every participant's "
+    "certificate)\n"
+    "permissions_ca.pem    permissions CA certificate (signs governance and permissions)\n"
+    "governance.xml/.p7s   domain governance, and its S/MIME-signed form (the one used)\n"
+    "NAME/cert.pem         NAME's identity certificate (subject CN=corral-NAME,O=corral)\n"
+    "NAME/key.pem          NAME's private key: copy it only to the host that runs NAME\n"
+    "NAME/permissions.*    NAME's permissions, and the signed form (the one used)\n"
+    "ca/*.key              the two CA private keys: keep them offline, off every vehicle\n";
+
+void print_store(const fs::path& dir, const Scenario& s, int days,
+                 const std::vector<Identity>& ids) {
+  std::printf("corral security init: key store %s (scenario '%s', valid %d days)\n", dir.c_str(),
+              s.name.c_str(), days);
+  std::printf("  identity CA      identity_ca.pem     (key ca/identity_ca.key)\n");
+  std::printf("  permissions CA   permissions_ca.pem  (key ca/permissions_ca.key)\n");
+  std::printf(
+      "  governance       governance.p7s      (authentication required, unauthenticated refused,\n"
+      "                                        discovery and liveliness encrypted, data "
+      "encrypted)\n");
+  for (const auto& id : ids) {
+    std::string pub;
+    for (const auto& t : id.publish) pub += (pub.empty() ? "" : " ") + t;
+    std::printf("  %-16s %s/{cert,key,permissions.p7s}  %s  publishes: %s\n", id.name.c_str(),
+                id.name.c_str(), sec::subject_rfc2253(id.name).c_str(), pub.c_str());
+  }
+  std::printf("Use: corral launch --security %s   (or --security %s on each process)\n",
+              dir.c_str(), dir.c_str());
+  std::printf("Move ca/ off the machines that run corral; docs/SECURITY.md says how to rotate.\n");
+}
+
 int init(const InitArgs& a) {
   const Scenario s = load_scenario(a.scenario, {});
   const fs::path dir = store_path(a.dir);
@@ -315,35 +368,10 @@ int init(const InitArgs& a) {
              tmp / "ca" / "permissions_ca.key");
 
   const auto ids = identities(s);
-  long serial = static_cast<long>(now % 100000000) * 1000;
-  for (const auto& id : ids) {
-    const fs::path d = tmp / id.name;
-    fs::create_directories(d);
-    ec_key(d / "key.pem");
-    openssl({"req", "-new", "-key", (d / "key.pem").string(), "-subj",
-             sec::subject_openssl(id.name), "-out", (d / "cert.csr").string()});
-    openssl({"x509", "-req", "-in", (d / "cert.csr").string(), "-CA",
-             (tmp / "identity_ca.pem").string(), "-CAkey",
-             (tmp / "ca" / "identity_ca.key").string(), "-set_serial", std::to_string(++serial),
-             "-days", std::to_string(a.days), "-sha256", "-out", (d / "cert.pem").string()});
-    fs::remove(d / "cert.csr");
-    write_text(d / "permissions.xml", permissions_xml(id, from, until));
-    smime_sign(d / "permissions.xml", d / "permissions.p7s", tmp / "permissions_ca.pem",
-               tmp / "ca" / "permissions_ca.key");
-  }
+  issue_identities(tmp, ids, a.days, now, from, until);
   // What corral's processes will check, checked now.
   for (const auto& id : ids) sec::precheck(sec::files_for(tmp.string(), id.name));
-  write_text(
-      tmp / "README.txt",
-      "corral DDS Security key store (corral security init; docs/SECURITY.md)\n"
-      "identity_ca.pem       identity CA certificate (trust anchor of every participant's "
-      "certificate)\n"
-      "permissions_ca.pem    permissions CA certificate (signs governance and permissions)\n"
-      "governance.xml/.p7s   domain governance, and its S/MIME-signed form (the one used)\n"
-      "NAME/cert.pem         NAME's identity certificate (subject CN=corral-NAME,O=corral)\n"
-      "NAME/key.pem          NAME's private key: copy it only to the host that runs NAME\n"
-      "NAME/permissions.*    NAME's permissions, and the signed form (the one used)\n"
-      "ca/*.key              the two CA private keys: keep them offline, off every vehicle\n");
+  write_text(tmp / "README.txt", kStoreReadme);
 
   if (fs::exists(dir, ec)) {
     const fs::path old = parent / (dir.filename().string() + ".old-" + std::to_string(::getpid()));
@@ -355,23 +383,7 @@ int init(const InitArgs& a) {
   }
   cleanup.p.clear();
 
-  std::printf("corral security init: key store %s (scenario '%s', valid %d days)\n", dir.c_str(),
-              s.name.c_str(), a.days);
-  std::printf("  identity CA      identity_ca.pem     (key ca/identity_ca.key)\n");
-  std::printf("  permissions CA   permissions_ca.pem  (key ca/permissions_ca.key)\n");
-  std::printf(
-      "  governance       governance.p7s      (authentication required, unauthenticated refused,\n"
-      "                                        discovery and liveliness encrypted, data "
-      "encrypted)\n");
-  for (const auto& id : ids) {
-    std::string pub;
-    for (const auto& t : id.publish) pub += (pub.empty() ? "" : " ") + t;
-    std::printf("  %-16s %s/{cert,key,permissions.p7s}  %s  publishes: %s\n", id.name.c_str(),
-                id.name.c_str(), sec::subject_rfc2253(id.name).c_str(), pub.c_str());
-  }
-  std::printf("Use: corral launch --security %s   (or --security %s on each process)\n",
-              dir.c_str(), dir.c_str());
-  std::printf("Move ca/ off the machines that run corral; docs/SECURITY.md says how to rotate.\n");
+  print_store(dir, s, a.days, ids);
   return kOk;
 }
 
@@ -384,6 +396,42 @@ struct IntrudeArgs {
   int target = 2;
   double seconds = 10;
 };
+
+/// What the intruder's endpoints matched at most, and how many samples each writer wrote.
+struct Matched {
+  int cmd = 0, state = 0, obs = 0, obs_read = 0;
+  long written = 0;
+};
+
+/// The intruder's loop: plausible samples (not garbage), what a compromised peer would
+/// send to steer, every 20 ms for a.seconds or until Ctrl-C.
+template <class CmdW, class StateW, class ObsW, class ObsR>
+Matched write_as_peer(const IntrudeArgs& a, CmdW& cmd_w, StateW& state_w, ObsW& obs_w,
+                      ObsR& obs_r) {
+  using namespace msg;
+  Matched m;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.seconds);
+  for (std::int64_t k = 0; !g_stop.load() && std::chrono::steady_clock::now() < until; ++k) {
+    WheelCommandMsg c;
+    c.tick_k(k);
+    c.vid(a.target);
+    c.v_r(0.5);
+    c.v_l(-0.5);
+    SharedStateMsg st;
+    st.tick_k(k);
+    st.vid(a.target);
+    ObservationMsg ob;
+    ob.tick_k(k);
+    ob.vid(0);
+    if (cmd_w) cmd_w->write(c), m.cmd = std::max(m.cmd, cmd_w->matched());
+    if (state_w) state_w->write(st), m.state = std::max(m.state, state_w->matched());
+    if (obs_w) obs_w->write(ob), m.obs = std::max(m.obs, obs_w->matched());
+    if (obs_r) m.obs_read = std::max(m.obs_read, obs_r->matched());
+    ++m.written;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return m;
+}
 
 int intrude(const IntrudeArgs& a) {
   install_signal_handlers();
@@ -440,29 +488,9 @@ int intrude(const IntrudeArgs& a) {
       out["identity"].get<std::string>().c_str(), out["guid_prefix"].get<std::string>().c_str(),
       a.domain, cmd_t.c_str(), state_t.c_str(), obs_t.c_str(), obs_read_t.c_str());
   std::fflush(stderr);
-  int cmd_m = 0, state_m = 0, obs_m = 0, obs_rm = 0;
-  long written = 0;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.seconds);
-  for (std::int64_t k = 0; !g_stop.load() && std::chrono::steady_clock::now() < until; ++k) {
-    // Plausible samples (not garbage): what a compromised peer would send to steer.
-    WheelCommandMsg c;
-    c.tick_k(k);
-    c.vid(a.target);
-    c.v_r(0.5);
-    c.v_l(-0.5);
-    SharedStateMsg st;
-    st.tick_k(k);
-    st.vid(a.target);
-    ObservationMsg ob;
-    ob.tick_k(k);
-    ob.vid(0);
-    if (cmd_w) cmd_w->write(c), cmd_m = std::max(cmd_m, cmd_w->matched());
-    if (state_w) state_w->write(st), state_m = std::max(state_m, state_w->matched());
-    if (obs_w) obs_w->write(ob), obs_m = std::max(obs_m, obs_w->matched());
-    if (obs_r) obs_rm = std::max(obs_rm, obs_r->matched());
-    ++written;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  const Matched m = write_as_peer(a, cmd_w, state_w, obs_w, obs_r);
+  const long written = m.written;
+  const int cmd_m = m.cmd, state_m = m.state, obs_m = m.obs, obs_rm = m.obs_read;
   auto wj = [&](auto& w, int m) {
     return json{{"created", true}, {"matched_max", m}, {"written", written}};
   };

@@ -5,6 +5,7 @@
 // so that a lockstep run of the processes equals it byte for byte.
 #include "corral/sim/sim.h"
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <vector>
@@ -37,6 +38,13 @@ void write_decision_row(std::ostream& os, const decision::DecisionOutput& o, dou
 
 namespace {
 
+// Rows of the oracle's ring of hunter steps: every sample the topology in force at the
+// start delivers is due within max_age ticks of its sending (a later change of an edge
+// only makes the receivers copy what is due after that).
+std::size_t ring_depth(const Topology& topo) {
+  return static_cast<std::size_t>(std::clamp<std::int64_t>(topo.max_age_ticks() + 2, 2, 64));
+}
+
 class Oracle {
  public:
   Oracle(const Scenario& s, const SimOptions& opt);
@@ -61,7 +69,10 @@ class Oracle {
   // By vehicle index (index 0 is the target, which has none).
   std::vector<std::optional<agents::Receiver>> rx_;
   std::vector<Observation> obs_;
-  std::vector<agents::HunterStep> steps_;  // each hunter's output of the tick, read in place
+  // Each hunter's output of tick k, read in place: in ring_[k % ring_.size()], kept until
+  // its samples are due (the receivers use them from there instead of copying them).
+  std::vector<std::vector<agents::HunterStep>> ring_;
+  std::vector<agents::HunterStep>* steps_ = nullptr;  // the tick's row of ring_
   std::vector<const WheelCommand*> cmd_;
   std::vector<WheelCommand> missed_;  // a hunter that misses the tick: wheels stopped
   WheelCommand target_cmd_;
@@ -80,7 +91,7 @@ Oracle::Oracle(const Scenario& s, const SimOptions& opt)
       target_(s),
       rx_(nv_),
       obs_(nv_),
-      steps_(nv_),
+      ring_(ring_depth(ref_.topology()), std::vector<agents::HunterStep>(nv_)),
       cmd_(nv_, nullptr),
       missed_(nv_) {
   for (std::size_t i = 1; i < nv_; ++i) rx_[i].emplace(s_, vs_[i].id);
@@ -116,6 +127,8 @@ void Oracle::observe(std::int64_t k) {
 void Oracle::step_hunters(std::int64_t k) {
   const decision::DecisionOutput& steering = link_.last();
   const Topology& topo = ref_.topology();
+  steps_ = &ring_[static_cast<std::size_t>(k) % ring_.size()];
+  std::vector<agents::HunterStep>& steps = *steps_;
   for (std::size_t i = 1; i < nv_; ++i) {
     cmd_[i] = nullptr;
     agents::Receiver& r = *rx_[i];
@@ -125,8 +138,8 @@ void Oracle::step_hunters(std::int64_t k) {
       cmd_[i] = &missed_[i];
       continue;
     }
-    r.hunter().step(obs_[i], agents::Steering::of(steering, vs_[i].id), topo, steps_[i]);
-    cmd_[i] = &steps_[i].command;
+    r.hunter().step(obs_[i], agents::Steering::of(steering, vs_[i].id), topo, steps[i]);
+    cmd_[i] = &steps[i].command;
     ++res_.stats.hunter_steps;
   }
   target_cmd_ = target_.step(obs_[0]);
@@ -138,14 +151,19 @@ void Oracle::step_hunters(std::int64_t k) {
 void Oracle::send(std::int64_t k) {
   const Topology& topo = ref_.topology();
   const bool contract = s_.strategy == StrategyKind::contract_net;
+  const std::vector<agents::HunterStep>& steps = *steps_;
+  // The row of tick k is written again at step 2 of tick k + depth, after that tick's
+  // deliveries (step 1): valid through k + depth - 1 with a margin of one.
+  const std::int64_t valid_through = k + static_cast<std::int64_t>(ring_.size()) - 1;
   const auto sent = [&](int from) {
     const std::size_t j = static_cast<std::size_t>(w_.index_of(from));
     if (!rx_[j]->alive() || rx_[j]->misses(k)) return agents::Receiver::Sent{};
-    return agents::Receiver::Sent{&steps_[j].shared, contract ? &steps_[j].contract : nullptr};
+    return agents::Receiver::Sent{&steps[j].shared, contract ? &steps[j].contract : nullptr,
+                                  valid_through};
   };
   for (std::size_t i = 1; i < nv_; ++i) rx_[i]->expect(k, topo, sent);
   for (std::size_t i = 1; i < nv_; ++i)
-    if (rx_[i]->alive() && !rx_[i]->misses(k)) link_.offer(steps_[i].shared);
+    if (rx_[i]->alive() && !rx_[i]->misses(k)) link_.offer(steps[i].shared);
 }
 
 // Step 3: the decision's output of tick k steers tick k+1.

@@ -88,6 +88,10 @@ class Hunter {
 
  private:
   std::optional<Vec2> own_xhat_at(std::int64_t tick) const;
+  void remember_xhat(std::int64_t k, const std::optional<Vec2>& xhat, const Topology& topo);
+  Vec2 consensus_bracket(const Topology& topo, std::int64_t k, const Vec2& xhat) const;
+  void write_output(const Observation& obs, const Vec2& u, const std::optional<Vec2>& xhat,
+                    HunterStep& out) const;
   /// Index into neighbours_ of a neighbour's newest sample, or -1. Looked up once per
   /// delivery and once per consensus term: a table over the neighbours' ids when they
   /// are dense, a search otherwise (id_index.h), never a table sized by the largest id.

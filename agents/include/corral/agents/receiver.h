@@ -75,17 +75,26 @@ class Receiver {
   struct Sent {
     const SharedState* state = nullptr;
     const ContractPacket* packet = nullptr;
+    /// The caller keeps `state` and `packet` unchanged through deliver(valid_through),
+    /// and calls deliver() every tick: a sample due by then is used from there, not
+    /// copied (the oracle keeps each tick's steps for a few ticks). -1: copied.
+    std::int64_t valid_through = -1;
   };
   /// expect(t, topo) with `sent(from)` giving each in-neighbour's samples of tick t that
   /// are at hand, which go in at once, as offer() would put them.
   template <class Source>
   void expect(std::int64_t t, const Topology& topo, Source&& sent) {
     if (t > expected_to_) expected_to_ = t;
-    if (!hunter_ || !topo.live(id_)) return;
-    for (const Topology::Edge* e : topo.in_edges(id_)) {
-      if (!topo.live(e->from)) continue;
+    if (&topo != slot_topo_) {  // the slot of this hunter, once per topology object
+      slot_topo_ = &topo;
+      topo_slot_ = topo.slot_of(id_);
+    }
+    if (!hunter_ || !topo.live_at(topo_slot_)) return;
+    for (const Topology::Edge* e : topo.in_edges_at(topo_slot_)) {
       std::int64_t due;
-      if (!topo.arrives(*e, t, due)) {
+      const Topology::Send sends = topo.send(*e, t, due);
+      if (sends == Topology::Send::none) continue;  // a sender not live sends nothing
+      if (sends == Topology::Send::lost) {
         ++stats_.lost_by_rule;
         continue;
       }
@@ -99,8 +108,9 @@ class Receiver {
       last_due_ = due;
       --early_;
       const Sent x = sent(e->from);
-      if (x.state) put(*p, *x.state);
-      if (x.packet) put(*p, *x.packet);
+      const bool by_ref = due <= x.valid_through;
+      if (x.state) put(*p, *x.state, by_ref);
+      if (x.packet) put(*p, *x.packet, by_ref);
     }
     if (early_ > 0) drop_unexpected();
   }
@@ -153,6 +163,10 @@ class Receiver {
     std::int64_t due = 0;
     SharedState state;
     ContractPacket packet;
+    const SharedState* state_ref = nullptr;  // the state where the caller keeps it (Sent)
+    const ContractPacket* packet_ref = nullptr;
+    const SharedState& state_used() const { return state_ref ? *state_ref : state; }
+    const ContractPacket& packet_used() const { return packet_ref ? *packet_ref : packet; }
   };
   bool here(const Pending& p) const { return (p.flags & need_) == need_; }
   // The per-sample steps, inline: they run for every sample of every hunter and tick.
@@ -175,13 +189,36 @@ class Receiver {
     p.from = from;
     p.tick = tick;
     p.flags = 0;
+    p.state_ref = nullptr;
+    p.packet_ref = nullptr;
     ++live_;
     ++early_;
     return p;
   }
   void make_room();
-  void put(Pending& p, const SharedState& st);
-  void put(Pending& p, const ContractPacket& cp);
+  /// Holds a sample in p: a copy, or with `by_ref` where the caller keeps it (Sent).
+  void put(Pending& p, const SharedState& st, bool by_ref = false) {
+    if (p.flags & kState) {
+      ++stats_.dropped;  // the same sample again
+      return;
+    }
+    if (by_ref)
+      p.state_ref = &st;
+    else
+      p.state = st;
+    p.flags |= kState;
+  }
+  void put(Pending& p, const ContractPacket& cp, bool by_ref = false) {
+    if (p.flags & kPacket) {
+      ++stats_.dropped;
+      return;
+    }
+    if (by_ref)
+      p.packet_ref = &cp;
+    else
+      p.packet = cp;
+    p.flags |= kPacket;
+  }
   void drop_unexpected();
   bool refused(int from, std::int64_t tick) const {
     if (!hunter_ || tick < revived_at_) return true;
@@ -226,6 +263,8 @@ class Receiver {
   std::int64_t expected_to_ = -1;  // last tick expect() ran for
   std::int64_t revived_at_ = -1;   // samples sent before it are not for this hunter
   std::int64_t miss_tick_ = -1;
+  const Topology* slot_topo_ = nullptr;  // the topology topo_slot_ is of
+  int topo_slot_ = -1;
   std::map<int, std::int64_t> forgotten_before_;  // sender -> tick of its last kill
   std::map<int, std::int64_t> newest_used_;       // realtime: sender -> newest send tick used
   DeliveryStats stats_;

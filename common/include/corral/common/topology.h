@@ -55,6 +55,12 @@ class Topology {
   /// arrival(e, send_tick) without the optional, for per-sample loops: true and `due`
   /// set when the sample arrives, false when it does not.
   bool arrives(const Edge& e, std::int64_t send_tick, std::int64_t& due) const;
+  /// An in-edge at its sender's tick, as a receiver asks it: `none` when the sender is
+  /// not live (it sends nothing), else arrives() as `lost` or `due` (and `due` set).
+  enum class Send { none, lost, due };
+  /// live(e.from), read from the edge's own slot when it is one of ours.
+  bool sender_live(const Edge& e) const;
+  Send send(const Edge& e, std::int64_t send_tick, std::int64_t& due) const;
 
   /// Ticks of the hunters -> decision link: max(1, ticks(decision_delay)).
   std::int64_t decision_delay_ticks() const { return decision_delay_ticks_; }
@@ -72,6 +78,13 @@ class Topology {
 
   /// Edges into i (a_ij = 1), in sender id order; for the consensus sum.
   const std::vector<const Edge*>& in_edges(int i) const;
+  /// A hunter's slot (-1: not one), fixed for the topology's life: a caller that asks
+  /// every tick keeps it and calls live_at / in_edges_at (one id lookup the less each).
+  int slot_of(int id) const { return slot(id); }
+  bool live_at(int slot) const { return slot >= 0 && live_[static_cast<std::size_t>(slot)]; }
+  const std::vector<const Edge*>& in_edges_at(int slot) const {
+    return slot >= 0 ? in_[static_cast<std::size_t>(slot)] : no_edges();
+  }
   /// Edges out of j, in receiver id order.
   const std::vector<const Edge*>& out_edges(int j) const;
   const Edge* find(int from, int to) const;
@@ -133,6 +146,26 @@ inline bool Topology::arrives(const Edge& e, std::int64_t send_tick, std::int64_
   if (!live_[kf] || !live_[kt] || cut_[kf] || cut_[kt]) return false;
   due = send_tick + t->delay;
   return true;
+}
+
+inline Topology::Send Topology::send(const Edge& e, std::int64_t send_tick,
+                                     std::int64_t& due) const {
+  const EdgeTicks* t = ticks_of(e);
+  if (!t || e.params.loss > 0.0 || t->jitter > 0) {
+    if (!live(e.from)) return Send::none;
+    return arrives_general(e, send_tick, due) ? Send::due : Send::lost;
+  }
+  // arrives()'s usual edge, with the sender's liveness read from its slot.
+  const auto kf = static_cast<std::size_t>(t->from_slot), kt = static_cast<std::size_t>(t->to_slot);
+  if (!live_[kf]) return Send::none;
+  if (!live_[kt] || cut_[kf] || cut_[kt]) return Send::lost;
+  due = send_tick + t->delay;
+  return Send::due;
+}
+
+inline bool Topology::sender_live(const Edge& e) const {
+  const EdgeTicks* t = ticks_of(e);
+  return t ? live_[static_cast<std::size_t>(t->from_slot)] != 0 : live(e.from);
 }
 
 inline int Topology::slot(int id) const {

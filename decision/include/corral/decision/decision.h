@@ -49,7 +49,10 @@ class Decision {
   explicit Decision(const Scenario& s);
 
   /// A hunter's shared state, as sent at its tick (the d_dec delay is applied in step).
-  void receive(const SharedState& st);
+  void receive(const SharedState& st) { receive_at(slot_index(st.id), st); }
+  /// The same for a caller that knows the hunter's slot: its place among the hunter ids
+  /// in ascending order (decision::Link's), -1 for none.
+  void receive_at(int slot, const SharedState& st);
   /// Forgets everything of a hunter (kill).
   void forget(int id);
 

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "corral/common/id_index.h"
 #include "corral/common/messages.h"
 #include "corral/common/scenario.h"
 #include "corral/decision/decision.h"
@@ -56,13 +57,13 @@ class Link {
   long dropped() const { return dropped_; }
 
  private:
-  int slot(int id) const;
+  int slot(int id) const { return index_of_.find(id); }
   /// The first state tick k waits for from hunter slot h and does not have, or -1.
   std::int64_t first_missing(std::size_t h, std::int64_t k) const;
 
   Decision dec_;
-  std::vector<int> ids_;       // id order
-  std::vector<int> index_of_;  // id -> slot, when the ids are few enough for a table
+  std::vector<int> ids_;  // id order
+  IdIndex index_of_;      // id -> slot
   struct Track {
     bool live = true;
     std::int64_t first = 0;              // first tick expected in its current live period

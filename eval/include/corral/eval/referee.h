@@ -28,6 +28,30 @@ namespace corral::eval {
 double consensus_disagreement(const world::World& w, const Topology& topo,
                               const decision::DecisionOutput& steering, const Scenario& s);
 
+/// consensus_disagreement(w, topo, steering, s), equal to it to the bit, with the part
+/// that depends only on the topology (which hunters are live, their in-edges from live
+/// senders, as vehicle indexes) worked out once per change of it: the Referee says when
+/// (reset() after each event). The reference above says what it computes; a unit test
+/// compares the two (the metric runs every tick: callgrind, docs/BENCHMARKS.md).
+class ConsensusMeter {
+ public:
+  void reset() { planned_ = false; }
+  double operator()(const world::World& w, const Topology& topo,
+                    const decision::DecisionOutput& steering, const Scenario& s);
+
+ private:
+  void plan(const world::World& w, const Topology& topo);
+  struct Row {
+    int self = 0;                      // vehicle index of a live hunter
+    std::size_t first = 0, count = 0;  // its live senders in from_
+  };
+  std::vector<Row> rows_;  // live hunters in topo.live_ids() order
+  std::vector<int> from_;  // vehicle indexes of senders, in in_edges order
+  std::vector<Vec2> xhat_;
+  std::vector<char> has_;
+  bool planned_ = false;
+};
+
 /// Hash of the state of one tick: every vehicle's pose bits and every command's bits,
 /// FNV-1a; what --trace-hash prints so that a divergence names its first tick.
 class TickHasher {
@@ -83,6 +107,7 @@ class Referee {
   world::OutcomeTracker tracker_;
   std::optional<world::TrajectoryWriter> csv_;
   std::vector<WheelCommand> hunter_cmds_;
+  ConsensusMeter consensus_;
 };
 
 }  // namespace corral::eval
