@@ -251,6 +251,11 @@ if(CORRAL_NPM AND CORRAL_NODE)
   corral_mcap_it(mcap_export_read_by_foxglove_libraries export)
   set_tests_properties(mcap_export_read_by_foxglove_libraries PROPERTIES FIXTURES_REQUIRED mcap_npm
     ENVIRONMENT "NODE_PATH=${CORRAL_MCAP_NPM_DIR}/node_modules")
+  # corral launch --record --format both | mcap: the live MCAP file validates and equals the
+  # export of the SQLite recording (tests/mcap/compare_mcap.js, decoded messages).
+  corral_mcap_it(mcap_direct_recording_equals_export direct)
+  set_tests_properties(mcap_direct_recording_equals_export PROPERTIES FIXTURES_REQUIRED mcap_npm
+    ENVIRONMENT "NODE_PATH=${CORRAL_MCAP_NPM_DIR}/node_modules")
 else()
   message(STATUS "npm or node not found: the MCAP validation test is not registered")
 endif()

@@ -119,6 +119,77 @@ def test_export(corral, domain, node, scenario):
     print("ok: MCAP export read by the tools' own libraries; damaged copies rejected")
 
 
+def compare(node, a, b, *opts):
+    p = subprocess.run([node, os.path.join(HERE, "compare_mcap.js"), a, b] + list(opts), stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=300)
+    return p.returncode, p.stdout.strip()
+
+
+def launch_recorded(corral, scenario, domain, out, fmt):
+    rc, log = run([corral, "launch", scenario, "--clock", "lockstep", "--record", "--format", fmt, "--domain",
+                   str(domain), "--out", out, "-q"], 600)
+    if rc != 0:
+        fail("launch --record --format %s exited %d:\n%s" % (fmt, rc, log[-3000:]))
+    want = {"sqlite": ["run.db"], "mcap": ["run.mcap"], "both": ["run.db", "run.mcap"]}[fmt]
+    for f in ("run.db", "run.mcap"):
+        if os.path.exists(os.path.join(out, f)) != (f in want):
+            fail("launch --record --format %s: %s %s" % (fmt, f, "missing" if f in want else "written"))
+        if os.path.exists(os.path.join(out, f + ".part")):
+            fail("launch --record --format %s left %s.part" % (fmt, f))
+
+
+def test_direct(corral, domain, node, scenario):
+    """Direct MCAP recording of a lockstep run of paper-5.2: `corral launch --record
+    --format both` writes run.db and run.mcap from the same samples; run.mcap validates
+    like an export (validate_mcap.js) and its decoded messages equal those of `corral
+    export run.db --mcap` (compare_mcap.js: decoded, not bytes). `--format mcap` (no
+    database) of a second run of the same scenario gives the same messages but for the
+    wall-clock stamps (lockstep runs are deterministic)."""
+    before = shm_entries()
+    with tempfile.TemporaryDirectory() as d:
+        both = os.path.join(d, "both")
+        launch_recorded(corral, scenario, domain, both, "both")
+        direct = os.path.join(both, "run.mcap")
+        rc, log = validate(node, direct, both)
+        print(log.strip())
+        if rc != 0:
+            fail("the direct MCAP recording does not validate")
+        exported = os.path.join(d, "exported.mcap")
+        rc, log = run([corral, "export", os.path.join(both, "run.db"), "--mcap", exported], 300)
+        if rc != 0:
+            fail("export --mcap exited %d:\n%s" % (rc, log[-2000:]))
+        rc, log = compare(node, exported, direct)
+        print("export of run.db vs run.mcap of the same run: " + log)
+        if rc != 0:
+            fail("the export of the SQLite recording differs from the direct MCAP recording")
+        alone = os.path.join(d, "mcap")
+        launch_recorded(corral, scenario, domain, alone, "mcap")
+        rc, log = validate(node, os.path.join(alone, "run.mcap"), alone)
+        print(log.strip())
+        if rc != 0:
+            fail("the --format mcap recording does not validate")
+        rc, log = compare(node, exported, os.path.join(alone, "run.mcap"), "--other-run")
+        print("export of run 1 vs --format mcap of run 2: " + log)
+        if rc != 0:
+            fail("a second lockstep run recorded as MCAP differs from the first's export")
+        # The comparison can fail: another run's file (a different scenario) differs.
+        other = os.path.join(d, "other")
+        rc, log = run([corral, "launch", scenario, "--clock", "lockstep", "--record", "--format", "mcap",
+                       "--domain", str(domain), "--out", other, "-q", "--set", "target.speed=0.11"], 600)
+        if rc not in (0, 1):
+            fail("launch of another run exited %d:\n%s" % (rc, log[-2000:]))
+        rc, log = compare(node, exported, os.path.join(other, "run.mcap"), "--other-run")
+        if rc == 0:
+            fail("compare_mcap.js found another scenario's run equal")
+        print("another scenario's run: differs (%s)" % log.splitlines()[-1])
+    if leftovers(domain):
+        fail("processes left: %s" % leftovers(domain))
+    extra = shm_entries() - before
+    if extra:
+        fail("left in /dev/shm: %s" % sorted(extra))
+    print("ok: direct MCAP recording equals the export of the SQLite recording")
+
+
 def test_bad_input(corral, domain, node, scenario):
     """export --mcap of something that is not a recording: exit 2 naming it, nothing
     written; a file that cannot be created: exit 3, nothing left."""
@@ -135,6 +206,10 @@ def test_bad_input(corral, domain, node, scenario):
             ([corral, "export", junk, "--mcap", target], 2, "junk.db"),
             ([corral, "export", sim, "--mcap", target], 2, "needs a recording"),
             ([corral, "export", junk], 2, "--mcap"),
+            ([corral, "record", "--format", "mcap", "--out", os.path.join(d, "x.db")], 2, "--format mcap"),
+            ([corral, "record", "--format", "sqlite", "--out", target], 2, "--format sqlite"),
+            ([corral, "record", "--format", "parquet", "--out", target], 2, "--format"),
+            ([corral, "launch", scenario, "--format", "mcap", "--out", os.path.join(d, "l")], 2, "--record"),
         ]
         for cmd, want, word in cases:
             rc, out = run(cmd, 60)

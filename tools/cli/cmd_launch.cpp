@@ -61,6 +61,7 @@ struct LaunchArgs {
   int startup_s = 60;
   bool quiet = false;
   bool record = false;
+  std::string record_format;  // --format: sqlite | mcap | both ("" : sqlite)
   int nice = 0;
   std::string on_failure = "stop";
   int max_missed = -1;
@@ -147,6 +148,8 @@ void Launcher::check_input() {
   if (!a_.strategy.empty()) a_.sets.push_back("strategy=" + a_.strategy);
   if (a_.seed) a_.sets.push_back("seed=" + std::to_string(*a_.seed));
   if (!a_.scenario.empty()) scenario_path_ = fs::absolute(a_.scenario).string();
+  if (!a_.record_format.empty() && !a_.record)
+    throw BadInput("--format " + a_.record_format + " is the recording's: give --record too");
   s_ = load_scenario(a_.scenario, a_.sets);
   if (!a_.clock.empty() && !clock_from_string(a_.clock))
     throw BadInput("--clock " + a_.clock + ": expected realtime or lockstep");
@@ -206,6 +209,7 @@ void Launcher::prepare() {
     o.discovery_server = "127.0.0.1:" + std::to_string(o.server_port);
   }
   o.record = a_.record;
+  o.record_format = a_.record_format.empty() ? "sqlite" : a_.record_format;
   o.max_missed = a_.max_missed;
   o.cut_obs = a_.cut_obs;
   o.startup_s = a_.startup_s;
@@ -539,6 +543,10 @@ void add_launch(CLI::App& app) {
                 "print result.json's object as one line on stdout (everything else on stderr)");
   cmd->add_flag("--record", a->record,
                 "record every topic into OUT/run.db (a `corral record` child; docs/RECORDING.md)");
+  cmd->add_option("--format", a->record_format,
+                  "with --record: sqlite (OUT/run.db, the default), mcap (OUT/run.mcap, the\n"
+                  "file Foxglove, Lichtblick and rosbag2 open), both")
+      ->check(CLI::IsMember({"sqlite", "mcap", "both"}));
   cmd->add_flag("-q,--quiet", a->quiet,
                 "do not echo the processes' output (it is still in the logs; the outcome is "
                 "printed)");

@@ -13,6 +13,7 @@
 #include "corral/mcap/writer.h"
 #include "corral/record/db.h"
 #include "corral/record/mcap_export.h"
+#include "corral/record/mcap_record.h"
 #include "corral/record/record.h"
 #include "dds_options.h"
 
@@ -30,6 +31,9 @@ int guarded(F f) {
     std::cerr << "corral: " << e.what() << "\n";
     return e.bad_input ? kBadInput : (g_stop.load() ? kInterrupted : kFault);
   } catch (const record::DbError& e) {
+    std::cerr << "corral: " << e.what() << "\n";
+    return kFault;
+  } catch (const mcap::McapError& e) {
     std::cerr << "corral: " << e.what() << "\n";
     return kFault;
   }
@@ -100,6 +104,28 @@ void export_mcap_file(const std::string& run, const std::string& out) {
               r.channels, static_cast<unsigned long long>(r.bytes));
 }
 
+/// corral record's files from --out and --format: a folder (OUT/run.db, OUT/run.mcap),
+/// or a file name ending in .db or .mcap (the other format's file, with --format both,
+/// is the same name with the other extension).
+void record_paths(const std::string& out, const std::string& format, bool force,
+                  record::RecordArgs& r) {
+  const fs::path o(out);
+  const bool db = format != "mcap", mcap = format != "sqlite";
+  fs::path base;
+  if (o.extension() == ".db" || o.extension() == ".mcap") {
+    if ((o.extension() == ".db" && !db) || (o.extension() == ".mcap" && !mcap))
+      throw BadInput("--out " + out + " with --format " + format +
+                     ": give a folder, or a file name ending in ." +
+                     (db ? std::string("db") : std::string("mcap")));
+    base = o;
+    base.replace_extension();
+  } else {
+    base = fs::path(prepare_out_dir(out, "record", "record", force)) / "run";
+  }
+  if (db) r.out = base.string() + ".db";
+  if (mcap) r.mcap = base.string() + ".mcap";
+}
+
 }  // namespace
 
 void add_record(CLI::App& app) {
@@ -120,11 +146,19 @@ void add_record(CLI::App& app) {
         "states, the decision, control, status, reports and the result), commits what\n"
         "arrived every 100 ms, and ends once the world's result is in (or on Ctrl-C, keeping\n"
         "everything received). Query it with sqlite3 or pandas; schema: docs/RECORDING.md.\n"
-        "`corral launch --record` runs this for you. Exit: 0, 2 bad input, 3 fault, 130 signal.");
+        "--format mcap writes an MCAP file instead (Foxglove, Lichtblick, rosbag2: the ROS 2\n"
+        "views of every tick, corral's truth and decision), both: the two from the same\n"
+        "samples. `corral launch --record` runs this for you. Exit: 0, 2 bad input, 3 fault,\n"
+        "130 signal.");
     add_dds_options(cmd, a->b, {"observer", false, true});
     cmd->add_option("--out", a->out,
-                    "output folder: OUT/run.db (default: a new folder under runs/); a name\n"
-                    "ending in .db is the database file itself, which must not exist");
+                    "output folder: OUT/run.db, OUT/run.mcap (default: a new folder under\n"
+                    "runs/); a name ending in .db or .mcap is the file itself, which must not\n"
+                    "exist (with --format both, the other file takes the other extension)");
+    cmd->add_option("--format", a->format,
+                    "sqlite (the default: every topic, for SQL), mcap (the file robotics tools\n"
+                    "open; docs/RECORDING.md), both")
+        ->check(CLI::IsMember({"sqlite", "mcap", "both"}));
     cmd->add_flag("--force", a->force, "replace the output of another run in --out");
     cmd->add_option("--startup-timeout", a->startup_s, "seconds to wait for a world (default 60)")
         ->check(CLI::Range(1, 86400));
@@ -140,18 +174,16 @@ void add_record(CLI::App& app) {
       r.nice = a->nice;
       r.bus = a->b;
       r.bus.name = "corral recorder";
-      // A folder as every command's --out (OUT/run.db); a .db name is the file itself
-      // (the form `corral launch --record` passes, and older scripts use).
-      if (fs::path(a->out).extension() == ".db")
-        r.out = a->out;
-      else
-        r.out =
-            (fs::path(prepare_out_dir(a->out, "record", "record", a->force)) / "run.db").string();
+      // A folder as every command's --out (OUT/run.db); a .db or .mcap name is the file
+      // itself (the form `corral launch --record` passes, and older scripts use).
+      record_paths(a->out, a->format, a->force, r);
       r.startup_timeout = std::chrono::seconds(a->startup_s);
       r.commit_period = std::chrono::milliseconds(a->commit_ms);
       r.progress = stderr_is_tty();
       r.stop = &g_stop;
-      g_exit = guarded([&] { return record::run_record(r); });
+      g_exit = guarded([&] {
+        return r.out.empty() ? record::run_record_mcap(r) : record::run_record(r);
+      });
     });
   }
   {

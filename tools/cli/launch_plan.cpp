@@ -75,10 +75,12 @@ LaunchPlan make_plan(const LaunchOptions& o, const Scenario& s) {
     srv.echo = false;
     p.server = srv;
   }
-  if (o.record)  // the recorder first; the world waits for it before tick 0
-    p.children.push_back(
-        child("recorder", "recorder", -1,
-              {"record", "--nice", "10", "--out", o.out_dir + "/run.db", "--force"}, common));
+  if (o.record) {  // the recorder first; the world waits for it before tick 0
+    const std::string file = o.out_dir + (o.record_format == "mcap" ? "/run.mcap" : "/run.db");
+    p.children.push_back(child(
+        "recorder", "recorder", -1,
+        {"record", "--nice", "10", "--format", o.record_format, "--out", file, "--force"}, common));
+  }
   p.children.push_back(child("world", "world", -1, world_args(o), common));
   p.children.back().supervised = true;
   p.children.push_back(child("decision", "decision", -1, {"decision"}, common));

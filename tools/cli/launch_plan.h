@@ -33,6 +33,7 @@ struct LaunchOptions {
   std::string server_program, server_profile;
   int server_port = 0;
   bool record = false;
+  std::string record_format = "sqlite";  ///< the recorder's --format: sqlite | mcap | both
   int max_missed = -1;  ///< -1: the world's default
   std::vector<std::string> cut_obs;
   int startup_s = 60;

@@ -15,5 +15,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/tools/plot/corral_plot.py ${PROJECT_SOURCE_D
 # corral export --mcap (src/mcap_export.cpp): the standard ROS 2 views and corral's truth and
 # decision in an MCAP file; corral.idl compiled in as the omgidl schema of corral's topics.
 target_sources(corral_record PRIVATE src/mcap_export.cpp)
+# corral record --format mcap|both (src/mcap_record.cpp): the same file, written live.
+target_sources(corral_record PRIVATE src/mcap_record.cpp)
 target_link_libraries(corral_record PUBLIC corral_mcap_run)
 corral_embed(corral_record ${PROJECT_SOURCE_DIR}/idl/corral.idl corral_idl_text corral::record)

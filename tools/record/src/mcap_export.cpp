@@ -179,6 +179,35 @@ ros2::TickView truth_view(const msg::TruthMsg& m, const std::vector<msg::SlotMsg
   return t;
 }
 
+McapRunFile::McapRunFile(const std::string& path, const Scenario& s, std::uint64_t start_wall_ns)
+    : path_(path),
+      w_(s),
+      rw_(path, ros2::view_params(s), start_wall_ns),
+      truth_ch_(corral_topic<msg::TruthMsgPubSubType>(rw_, "/corral/truth")),
+      dec_ch_(corral_topic<msg::DecisionMsgPubSubType>(rw_, "/corral/decision")) {}
+
+void McapRunFile::tick(const msg::TruthMsg& m, const std::vector<msg::SlotMsg>& slots) {
+  rw_.write_tick(truth_view(m, slots, w_));
+  ros2::to_cdr<msg::TruthMsgPubSubType>(m, cdr_);
+  rw_.write(truth_ch_, m.tick_k(), cdr_);
+  ++ticks_;
+}
+
+void McapRunFile::decision(const msg::DecisionMsg& m) {
+  ros2::to_cdr<msg::DecisionMsgPubSubType>(m, cdr_);
+  rw_.write(dec_ch_, m.tick_k(), cdr_);
+}
+
+McapExportResult McapRunFile::close() {
+  McapExportResult r;
+  r.ticks = ticks_;
+  r.messages = rw_.writer().statistics().message_count;
+  r.channels = rw_.writer().statistics().channel_count;
+  rw_.close();
+  r.bytes = fs::file_size(path_);
+  return r;
+}
+
 McapExportResult export_mcap(const std::string& run, const std::string& out) {
   if (fs::is_directory(run))
     throw std::runtime_error(run + ": a folder; --mcap needs a recording (corral launch --record)");
@@ -187,39 +216,24 @@ McapExportResult export_mcap(const std::string& run, const std::string& out) {
   if (!db.has_table("truth") || !db.has_table("scenario"))
     throw std::runtime_error(run + ": not a corral recording (no truth / scenario table)");
   const Scenario s = recorded_scenario(db, run);
-  const world::World w(s);
   const RunEnd end = run_end(db);
-  mcap::RunWriter rw(out, ros2::view_params(s), start_wall_ns(db));
-  const std::uint16_t truth_ch = corral_topic<msg::TruthMsgPubSubType>(rw, "/corral/truth");
-  const std::uint16_t dec_ch = corral_topic<msg::DecisionMsgPubSubType>(rw, "/corral/decision");
-
+  McapRunFile file(out, s, start_wall_ns(db));
   Cursor truth(db,
                "SELECT tick, t, vid, x, y, theta, live, v_r, v_l, u_x, u_y, stage, src_wall_ns "
                "FROM truth ORDER BY tick, rowid");
   DecisionCursors decisions(db);
   msg::DecisionMsg dm;
   std::vector<msg::SlotMsg> slots;  // of the decision that steers the next tick
-  std::vector<std::uint8_t> cdr;
-  McapExportResult r;
   while (truth.has) {
     const std::int64_t k = truth.tick();
-    const msg::TruthMsg tm = read_truth(truth, k, end);
-    rw.write_tick(truth_view(tm, slots, w));
-    ros2::to_cdr<msg::TruthMsgPubSubType>(tm, cdr);
-    rw.write(truth_ch, k, cdr);
+    file.tick(read_truth(truth, k, end), slots);
     slots.clear();
     if (decisions.read(k, dm)) {
-      ros2::to_cdr<msg::DecisionMsgPubSubType>(dm, cdr);
-      rw.write(dec_ch, k, cdr);
+      file.decision(dm);
       slots = dm.slots();
     }
-    ++r.ticks;
   }
-  r.messages = rw.writer().statistics().message_count;
-  r.channels = rw.writer().statistics().channel_count;
-  rw.close();
-  r.bytes = fs::file_size(out);
-  return r;
+  return file.close();
 }
 
 }  // namespace corral::record

@@ -22,6 +22,7 @@
 #include "corral/bus/process.h"
 #include "corral/bus/session.h"
 #include "corral/record/db.h"
+#include "corral/record/mcap_record.h"
 #include "corral/record/record.h"
 #include "corral/scenario/json.h"
 #include "corral/scenario/loader.h"
@@ -93,6 +94,8 @@ int run_record(const RecordArgs& a) {
   const std::string who = "recorder";
   if (fs::exists(a.out))
     throw bus::BusError(a.out + ": already exists (choose another --out)", true);
+  if (!a.mcap.empty() && fs::exists(a.mcap))
+    throw bus::BusError(a.mcap + ": already exists (choose another --out)", true);
   {
     const fs::path parent = fs::path(a.out).parent_path();
     if (!parent.empty() && !fs::is_directory(parent))
@@ -178,6 +181,9 @@ int run_record(const RecordArgs& a) {
     st.t(sm.yaml()).t(scenario::to_json(s).dump()).i(bus::wall_ns()).exec();
   }
   db.commit();
+  // --format both: the MCAP file from the same samples (LiveMcap), in the same order.
+  std::optional<LiveMcap> live;
+  if (!a.mcap.empty()) live.emplace(a.mcap, s, static_cast<std::uint64_t>(bus::wall_ns()));
 
   // Ready once every topic's writer is matched (bounded: a standalone recorder joining a
   // run whose processes are not all up yet goes on after 10 s and records what comes).
@@ -241,6 +247,10 @@ int run_record(const RecordArgs& a) {
     rep.clear();
     rx_rep.clear();
     r.report->drain(rep, rx_rep);
+    if (live) {
+      for (const auto& m : truth) live->truth(m);
+      for (const auto& m : dec) live->decision(m);
+    }
     if (truth.empty() && obs.empty() && cmd.empty() && st.empty() && dec.empty() && clk.empty() &&
         ctl.empty() && sts.empty() && rep.empty())
       return;
@@ -495,6 +505,10 @@ int run_record(const RecordArgs& a) {
   // participant's teardown (Fast DDS 2.9.1's lease-timer race, docs/FAULTS.md) ends the
   // recorder with its status and leaves run.db complete on its own.
   db.exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  if (live) {
+    const McapExportResult m = live->close();
+    bus::log_line(who, "recorded " + std::to_string(m.ticks) + " ticks into " + a.mcap);
+  }
   bus::mark_run_over(who, rc);
   if (!have_result && rc == bus::kExitOk)
     bus::log_line(who, "the world's result did not arrive; recording incomplete");

@@ -5,10 +5,12 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "corral.h"
+#include "corral/mcap/run_writer.h"
 #include "corral/ros2/views.h"
 #include "corral/world/world.h"
 
@@ -19,6 +21,32 @@ struct McapExportResult {
   std::uint64_t messages = 0;
   std::uint64_t bytes = 0;  ///< size of the file
   std::uint32_t channels = 0;
+};
+
+/// One run's MCAP file as corral writes it, from a recording (export_mcap) or live
+/// (`corral record --format mcap|both`, mcap_record.h): both give the same messages in
+/// the same order for the same samples. Per tick k: the standard ROS 2 views, then
+/// /corral/truth (the world's TruthMsg), then /corral/decision of tick k if there is one.
+class McapRunFile {
+ public:
+  /// Opens `path` (as PATH.part until close()) for a run of `s` whose tick 0 is at
+  /// `start_wall_ns` (ns since the epoch). @throws mcap::McapError
+  McapRunFile(const std::string& path, const Scenario& s, std::uint64_t start_wall_ns);
+  /// Tick m.tick_k(): its views, with the slots of the decision that steers it (the
+  /// decision of the tick written before; empty when none), and its truth sample.
+  void tick(const msg::TruthMsg& m, const std::vector<msg::SlotMsg>& slots);
+  /// The decision of the tick written last, as the sample that went on the wire.
+  void decision(const msg::DecisionMsg& m);
+  /// Summary, footer, PATH.part renamed to PATH. @throws mcap::McapError
+  McapExportResult close();
+
+ private:
+  std::string path_;
+  world::World w_;
+  mcap::RunWriter rw_;
+  std::uint16_t truth_ch_, dec_ch_;
+  std::int64_t ticks_ = 0;
+  std::vector<std::uint8_t> cdr_;
 };
 
 /// Writes OUT from the recording RUN (a .db of `corral record` / `corral launch --record`):

@@ -17,6 +17,9 @@ namespace corral::record {
 struct RecordArgs {
   bus::BusOptions bus;
   std::string out;                               ///< the database file (must not exist)
+  /// An MCAP file (must not exist) written beside the database (`--format both`), or
+  /// alone with run_record_mcap (mcap_record.h); "" : none.
+  std::string mcap;
   std::chrono::seconds startup_timeout{60};      ///< for the world's scenario
   std::chrono::milliseconds commit_period{100};  ///< one transaction per period
   bool progress = false;                         ///< a status line on stderr (a terminal)
@@ -27,7 +30,9 @@ struct RecordArgs {
 /// Records one run: waits for the world's scenario, subscribes to every topic, says
 /// `ready` on corral/status (a world started with --wait-recorder waits for it), commits
 /// what arrived every commit_period, and ends once the world's result is in (or on a
-/// signal). Returns an exit status (0, 3 fault, 130 signal). @throws bus::BusError, DbError
+/// signal). With a.mcap, the truth and decision samples also go into that MCAP file as they
+/// are drained (LiveMcap, mcap_record.h). Returns an exit status (0, 3 fault, 130 signal).
+/// @throws bus::BusError, DbError, mcap::McapError
 int run_record(const RecordArgs& a);
 
 struct ReplayArgs {
