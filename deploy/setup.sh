@@ -32,3 +32,13 @@ fi
 jobs=$(nproc 2>/dev/null || echo 2)
 cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build build -j "$jobs"
+
+# The JavaScript test tools, exactly as the committed package-lock.json files pin them
+# (npm registry only), into the build tree where the tests look for them:
+# tests/browser (playwright-core) and tests/mcap (@mcap/core, @mcap/support,
+# @foxglove/rosmsg*, @foxglove/omgidl-*, @foxglove/ws-protocol). The ctest fixtures
+# browser_npm_ci and mcap_npm_ci do the same when they are missing.
+if command -v npm >/dev/null 2>&1; then
+  cmake -DSRC="$PWD/tests/browser" -DDST="$PWD/build/tests/browser" -DNPM="$(command -v npm)" -P tests/browser/npm_ci.cmake
+  cmake -DSRC="$PWD/tests/mcap" -DDST="$PWD/build/tests/mcap-npm" -DNPM="$(command -v npm)" -P tests/mcap/npm_ci.cmake
+fi

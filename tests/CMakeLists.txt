@@ -228,6 +228,8 @@ set_tests_properties(layering_check_fails_on_a_bad_link PROPERTIES TIMEOUT 300)
 # read back by the specification.
 corral_unit_test(ros2_views_test corral_ros2_views corral_decision_core)
 corral_unit_test(mcap_writer_test corral_mcap)
+# The live MCAP recording's order (LiveMcap) against the export's, any interleaving.
+corral_unit_test(mcap_live_test corral_record corral_scenario)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CORRAL_TEST_ZSTD REQUIRED IMPORTED_TARGET libzstd)
 target_link_libraries(mcap_writer_test PRIVATE PkgConfig::CORRAL_TEST_ZSTD)

@@ -137,6 +137,7 @@ void add_record(CLI::App& app) {
       int commit_ms = 100;
       int nice = 0;
       bool force = false;
+      std::string format = "sqlite";
     };
     auto a = std::make_shared<A>();
     auto* cmd = app.add_subcommand(
@@ -181,9 +182,8 @@ void add_record(CLI::App& app) {
       r.commit_period = std::chrono::milliseconds(a->commit_ms);
       r.progress = stderr_is_tty();
       r.stop = &g_stop;
-      g_exit = guarded([&] {
-        return r.out.empty() ? record::run_record_mcap(r) : record::run_record(r);
-      });
+      g_exit = guarded(
+          [&] { return r.out.empty() ? record::run_record_mcap(r) : record::run_record(r); });
     });
   }
   {

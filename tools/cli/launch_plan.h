@@ -34,7 +34,7 @@ struct LaunchOptions {
   int server_port = 0;
   bool record = false;
   std::string record_format = "sqlite";  ///< the recorder's --format: sqlite | mcap | both
-  int max_missed = -1;  ///< -1: the world's default
+  int max_missed = -1;                   ///< -1: the world's default
   std::vector<std::string> cut_obs;
   int startup_s = 60;
   bool progress = false;  ///< the world reports its progress (a terminal is watching)

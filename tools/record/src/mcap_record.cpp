@@ -110,8 +110,7 @@ struct McapReaders {
 };
 
 /// The world's scenario, waited for up to a.startup_timeout; nullopt on a signal.
-std::optional<ScenarioMsg> await_scenario(bus::Session& ses, McapReaders& r,
-                                          const RecordArgs& a) {
+std::optional<ScenarioMsg> await_scenario(bus::Session& ses, McapReaders& r, const RecordArgs& a) {
   std::vector<ScenarioMsg> scen;
   const auto deadline = steady_clock::now() + a.startup_timeout;
   while (scen.empty()) {
@@ -172,14 +171,15 @@ int record_loop(bus::Session& ses, McapReaders& r, LiveMcap& live, const RecordA
     if (drain_into(r, live, pr)) last_new = steady_clock::now();
     if (a.progress) {
       std::fprintf(stderr, "\rrecording: tick %" PRId64 " (t = %.2f s), %lld samples   ",
-                   pr.last_tick, static_cast<double>(std::max<std::int64_t>(pr.last_tick, 0)) * dt_s,
-                   pr.samples);
+                   pr.last_tick,
+                   static_cast<double>(std::max<std::int64_t>(pr.last_tick, 0)) * dt_s, pr.samples);
       std::fflush(stderr);
     }
     if (a.stop->load()) break;
     const auto now = steady_clock::now();
-    if (pr.finished && ((pr.have_result && pr.have_last_truth && now - last_new > milliseconds(500)) ||
-                        now - pr.finish_at > seconds(8)))
+    if (pr.finished &&
+        ((pr.have_result && pr.have_last_truth && now - last_new > milliseconds(500)) ||
+         now - pr.finish_at > seconds(8)))
       break;
   }
   drain_into(r, live, pr);
@@ -215,7 +215,8 @@ int run_record_mcap(const RecordArgs& a) {
   if (!ses.signal().wait_until(steady_clock::now() + seconds(10), [&] {
         return (r.truth->matched() >= 1 && r.decision->matched() >= 1) || a.stop->load();
       }))
-    bus::log_line(who, "the truth or the decision is not matched after 10 s; recording what arrives");
+    bus::log_line(who,
+                  "the truth or the decision is not matched after 10 s; recording what arrives");
   ses.status(bus::kReady);
   bus::log_line(who, "recording '" + s.name + "' (" + std::to_string(s.hunter_ids().size()) +
                          " hunters) to " + a.mcap);

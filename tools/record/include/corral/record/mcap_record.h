@@ -52,10 +52,10 @@ class LiveMcap {
   std::unique_ptr<McapRunFile> file_;  // opened at the first tick written (its wall time)
   std::map<std::int64_t, msg::TruthMsg> truths_;        // pending, by tick
   std::map<std::int64_t, msg::DecisionMsg> decisions_;  // pending, by tick, the first
-  std::optional<std::int64_t> last_;  // the truth tick written last
-  bool settled_ = true;               // its decision: written or never coming
-  std::vector<msg::SlotMsg> slots_;   // of that decision (empty: none)
-  std::int64_t last_decision_ = -1;   // the decision tick written last
+  std::optional<std::int64_t> last_;                    // the truth tick written last
+  bool settled_ = true;                                 // its decision: written or never coming
+  std::vector<msg::SlotMsg> slots_;                     // of that decision (empty: none)
+  std::int64_t last_decision_ = -1;                     // the decision tick written last
   std::int64_t ticks_ = 0;
 };
 

@@ -16,7 +16,7 @@ namespace corral::record {
 
 struct RecordArgs {
   bus::BusOptions bus;
-  std::string out;                               ///< the database file (must not exist)
+  std::string out;  ///< the database file (must not exist)
   /// An MCAP file (must not exist) written beside the database (`--format both`), or
   /// alone with run_record_mcap (mcap_record.h); "" : none.
   std::string mcap;
