@@ -33,7 +33,7 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-struct Run {
+struct Samples {
   Scenario s = scenario::load_default();
   std::map<std::int64_t, msg::TruthMsg> truth;
   std::map<std::int64_t, msg::DecisionMsg> decision;
@@ -41,8 +41,8 @@ struct Run {
 
 /// Ticks 0 .. n-1 of truth, and a decision for every tick not in `no_decision`, each with
 /// its own slots (so that a wrong pairing shows in the markers).
-Run make_run(std::int64_t n, const std::vector<std::int64_t>& no_decision) {
-  Run r;
+Samples make_run(std::int64_t n, const std::vector<std::int64_t>& no_decision) {
+  Samples r;
   for (std::int64_t k = 0; k < n; ++k) {
     msg::TruthMsg t;
     t.tick_k(k);
@@ -75,7 +75,7 @@ Run make_run(std::int64_t n, const std::vector<std::int64_t>& no_decision) {
 }
 
 /// The export's order, as mcap_export.cpp writes a recording.
-void write_reference(const Run& r, const fs::path& out) {
+void write_reference(const Samples& r, const fs::path& out) {
   McapRunFile f(out.string(), r.s, kStart);
   std::vector<msg::SlotMsg> slots;
   for (const auto& [k, t] : r.truth) {
@@ -93,7 +93,7 @@ void write_reference(const Run& r, const fs::path& out) {
 /// One arrival order of the run's samples: (is_truth, tick).
 using Arrival = std::vector<std::pair<bool, std::int64_t>>;
 
-void write_live(const Run& r, const Arrival& order, const fs::path& out) {
+void write_live(const Samples& r, const Arrival& order, const fs::path& out) {
   LiveMcap live(out.string(), r.s, 1);
   for (const auto& [is_truth, k] : order) {
     if (is_truth)
@@ -106,7 +106,7 @@ void write_live(const Run& r, const Arrival& order, const fs::path& out) {
 
 /// Truth k and decision k each delivered in tick order on its own topic, merged with the
 /// decision's topic `lead` ticks ahead (negative: behind).
-Arrival merged(const Run& r, int lead) {
+Arrival merged(const Samples& r, int lead) {
   Arrival a;
   std::vector<std::int64_t> dec;
   for (const auto& d : r.decision) dec.push_back(d.first);
@@ -125,7 +125,7 @@ class LiveMcapTest : public ::testing::Test {
   void SetUp() override { fs::create_directories(dir); }
   void TearDown() override { fs::remove_all(dir); }
 
-  void expect_same(const Run& r, const Arrival& order, const std::string& what) {
+  void expect_same(const Samples& r, const Arrival& order, const std::string& what) {
     write_reference(r, dir / "ref.mcap");
     write_live(r, order, dir / "live.mcap");
     EXPECT_EQ(slurp(dir / "ref.mcap"), slurp(dir / "live.mcap")) << what;
@@ -135,18 +135,18 @@ class LiveMcapTest : public ::testing::Test {
 };
 
 TEST_F(LiveMcapTest, EveryInterleavingGivesTheExportsFile) {
-  const Run r = make_run(40, {});
+  const Samples r = make_run(40, {});
   for (int lead : {-5, -1, 0, 1, 2, 7, 100})
     expect_same(r, merged(r, lead), "lead " + std::to_string(lead));
 }
 
 TEST_F(LiveMcapTest, MissingDecisionsAndALastOneThatNeverCame) {
-  const Run r = make_run(30, {4, 5, 17, 29});
+  const Samples r = make_run(30, {4, 5, 17, 29});
   for (int lead : {-3, 0, 1, 4}) expect_same(r, merged(r, lead), "lead " + std::to_string(lead));
 }
 
 TEST_F(LiveMcapTest, RandomInterleavingsOfTwoInOrderTopics) {
-  const Run r = make_run(50, {9, 30});
+  const Samples r = make_run(50, {9, 30});
   std::mt19937 rng(7);
   for (int trial = 0; trial < 20; ++trial) {
     Arrival a;
@@ -164,7 +164,7 @@ TEST_F(LiveMcapTest, RandomInterleavingsOfTwoInOrderTopics) {
 }
 
 TEST_F(LiveMcapTest, DuplicatesAreIgnoredAsTheExportKeepsTheFirst) {
-  const Run r = make_run(10, {});
+  const Samples r = make_run(10, {});
   Arrival a = merged(r, 1);
   Arrival dup;
   for (const auto& x : a) {
@@ -175,7 +175,7 @@ TEST_F(LiveMcapTest, DuplicatesAreIgnoredAsTheExportKeepsTheFirst) {
 }
 
 TEST_F(LiveMcapTest, NothingArrivedStillGivesAValidEmptyFile) {
-  const Run r = make_run(0, {});
+  const Samples r = make_run(0, {});
   LiveMcap live((dir / "empty.mcap").string(), r.s, kStart);
   const McapExportResult res = live.close();
   EXPECT_EQ(res.ticks, 0);
