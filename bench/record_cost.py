@@ -6,7 +6,7 @@ F asked for, alternated round by round (so that the shared machine's load hits e
 variant alike), and the bytes each format takes per tick and hunter.
 
   /usr/bin/python3 bench/record_cost.py build/bin/corral [--hunters 64] [--rounds 5]
-      [--formats mcap,sqlite] [--duration 15]
+      [--formats mcap,sqlite] [--duration 20]
 
 Prints the CPU model (lscpu), the load average, each run's ticks/s (result.json
 run.ticks_per_s), the medians, the ratio of each format's median to the median without
@@ -37,17 +37,19 @@ def cpu_model():
 def launch(corral, scenario, fmt, duration):
     """One lockstep run: (ticks/s, ticks, {file: bytes})."""
     with tempfile.TemporaryDirectory() as d:
+        # capture.hold 60 s: the run lasts `duration` whatever the hunt does (a capture would
+        # end it after a few seconds, too short to time).
         cmd = [corral, "launch", scenario, "--clock", "lockstep", "--discovery-server", "auto", "--out", d, "-q",
-               "--set", "duration=%g" % duration]
+               "--set", "duration=%g" % duration, "--set", "capture.hold=60"]
         if fmt:
             cmd += ["--record", "--format", fmt]
         p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=1800)
         if p.returncode not in (0, 1):
             sys.exit("record_cost: %s exited %d:\n%s" % (" ".join(cmd), p.returncode, p.stdout[-3000:]))
         with open(os.path.join(d, "result.json")) as f:
-            run = json.load(f)["run"]
+            result = json.load(f)
         sizes = {f: os.path.getsize(os.path.join(d, f)) for f in FILES.get(fmt, [])}
-        return run["ticks_per_s"], run["ticks"], sizes
+        return result["run"]["ticks_per_s"], result["ticks"], sizes
 
 
 def main():
@@ -56,7 +58,7 @@ def main():
     ap.add_argument("--hunters", type=int, default=64)
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--formats", default="mcap,sqlite")
-    ap.add_argument("--duration", type=float, default=15.0, help="the run's duration, s (dt 0.1 s)")
+    ap.add_argument("--duration", type=float, default=20.0, help="the run's duration, s (dt 0.1 s)")
     a = ap.parse_args()
     formats = [f for f in a.formats.split(",") if f]
     with tempfile.TemporaryDirectory() as d:
@@ -91,9 +93,9 @@ def main():
                   (v, m, " ".join("%.1f" % x for x in rate[v]), m / base, (m / base - 1) * 100))
             for f in FILES[v]:
                 b = statistics.median(s[f] for s in sizes[v])
-                # ticks + 1 states are recorded (tick 0 .. the last tick).
+                # result.json's ticks: the states recorded (tick 0 .. the last tick).
                 print("  %s: %d bytes, %.1f bytes per tick and hunter (%d ticks, %d hunters)" %
-                      (f, b, b / ((ticks + 1) * a.hunters), ticks + 1, a.hunters))
+                      (f, b, b / (ticks * a.hunters), ticks, a.hunters))
 
 
 if __name__ == "__main__":

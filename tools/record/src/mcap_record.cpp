@@ -88,6 +88,16 @@ McapExportResult LiveMcap::close() {
   return file_->close();
 }
 
+std::string cpu_time_text() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  const double s = static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+                   static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f s CPU", s);
+  return buf;
+}
+
 namespace {
 
 /// What run_record_mcap reads: the scenario, the ticks' truth and decision, and what tells
@@ -225,7 +235,7 @@ int run_record_mcap(const RecordArgs& a) {
   bus::mark_run_over(who, rc);
   bus::log_line(who, "recorded " + std::to_string(res.ticks) + " ticks, " +
                          std::to_string(res.messages) + " messages, " + std::to_string(res.bytes) +
-                         " bytes: " + a.mcap);
+                         " bytes, " + cpu_time_text() + ": " + a.mcap);
   ses.status(bus::kFinished);
   return rc;
 }

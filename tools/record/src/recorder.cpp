@@ -514,7 +514,7 @@ int run_record(const RecordArgs& a) {
     bus::log_line(who, "the world's result did not arrive; recording incomplete");
   bus::log_line(who, "recorded " + std::to_string(rows) + " samples up to tick " +
                          std::to_string(last_tick) + " in " + std::to_string(commits) +
-                         " commits: " + a.out);
+                         " commits, " + cpu_time_text() + ": " + a.out);
   ses.status(bus::kFinished);
   return rc;
 }

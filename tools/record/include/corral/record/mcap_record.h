@@ -59,6 +59,10 @@ class LiveMcap {
   std::int64_t ticks_ = 0;
 };
 
+/// The CPU time this process has used so far (user + system), as "12.34 s CPU": the
+/// recorders log it at the end, for the recording's cost (docs/RECORDING.md).
+std::string cpu_time_text();
+
 /// `corral record --format mcap`: one run into an MCAP file only (a.mcap), subscribed to
 /// the world's truth, the decision, control, status and the result (no observations,
 /// commands or shared states: the MCAP file holds none). Same protocol as run_record:
