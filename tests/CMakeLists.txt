@@ -229,6 +229,8 @@ set_tests_properties(layering_check_fails_on_a_bad_link PROPERTIES TIMEOUT 300)
 # read back by the specification.
 corral_unit_test(ros2_views_test corral_ros2_views corral_decision_core)
 corral_unit_test(mcap_writer_test corral_mcap)
+# The live MCAP recording's order (LiveMcap) against the export's, any interleaving.
+corral_unit_test(mcap_live_test corral_record corral_scenario)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CORRAL_TEST_ZSTD REQUIRED IMPORTED_TARGET libzstd)
 target_link_libraries(mcap_writer_test PRIVATE PkgConfig::CORRAL_TEST_ZSTD)
@@ -251,6 +253,11 @@ if(CORRAL_NPM AND CORRAL_NODE)
   set_tests_properties(mcap_npm_ci PROPERTIES FIXTURES_SETUP mcap_npm TIMEOUT 300)
   corral_mcap_it(mcap_export_read_by_foxglove_libraries export)
   set_tests_properties(mcap_export_read_by_foxglove_libraries PROPERTIES FIXTURES_REQUIRED mcap_npm
+    ENVIRONMENT "NODE_PATH=${CORRAL_MCAP_NPM_DIR}/node_modules")
+  # corral launch --record --format both | mcap: the live MCAP file validates and equals the
+  # export of the SQLite recording (tests/mcap/compare_mcap.js, decoded messages).
+  corral_mcap_it(mcap_direct_recording_equals_export direct)
+  set_tests_properties(mcap_direct_recording_equals_export PROPERTIES FIXTURES_REQUIRED mcap_npm
     ENVIRONMENT "NODE_PATH=${CORRAL_MCAP_NPM_DIR}/node_modules")
 else()
   message(STATUS "npm or node not found: the MCAP validation test is not registered")
