@@ -186,7 +186,7 @@ void derive_arena(Scenario& s);
 
 /// Trial k of a batch (docs/SCENARIO.md `randomize`): seed + k, start positions moved
 /// uniformly within +-position_jitter, headings drawn when asked. Pure function of
-/// (scenario, k), stream "batch jitter" (hunting-model.md section 7).
+/// (scenario, k), stream "batch jitter" (docs/MODEL.md section 7).
 Scenario randomized_trial(const Scenario& base, int trial);
 
 }  // namespace corral
