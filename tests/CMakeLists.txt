@@ -216,6 +216,9 @@ corral_cli_it(cli_run_json_reruns_byte_for_byte rerun)
 corral_cli_it(cli_security_init_trailing_slash security_slash)
 corral_cli_it(cli_installed_layout install)
 corral_cli_it(cli_one_surface surface)
+# Two runs on one domain: the second refused, through the lock file and from another one.
+corral_cli_it(cli_busy_domain_refused busy_domain)
+set_tests_properties(cli_busy_domain_refused PROPERTIES RESOURCE_LOCK realtime)
 
 # The layering check (cmake/layering.cmake): configuring with a deliberate bad link (the
 # world's core on the agents' and on Fast DDS) must fail, naming the link.

@@ -421,10 +421,88 @@ def test_surface(corral, src, *_):
           "reason; a collision run's title says 'not a success'; the batch table lines up at 1000 trials")
 
 
+def test_busy_domain(corral, src, domain, *_):
+    """Two runs on one domain (issue 15 item 3): while a launch runs on the claimed domain,
+    a second `corral launch --domain D` is refused by the lock file (exit 2, naming the
+    domain and the run on it), and so is one the lock file cannot see (another TMPDIR: as
+    from another host), before it writes anything; a launch that picks its domain gives a
+    busy one way; a replay on the domain is refused the same; the first run is undisturbed."""
+    with tempfile.TemporaryDirectory() as d:
+        env = {k: v for k, v in os.environ.items() if k != "CORRAL_DOMAIN_CLAIMED"}
+        elsewhere = dict(env, TMPDIR=os.path.join(d, "elsewhere"))  # another lock file
+        os.makedirs(elsewhere["TMPDIR"])
+        a = os.path.join(d, "a")
+        p = subprocess.Popen([corral, "launch", "--clock", "realtime", "--rate", "2", "--record", "--domain",
+                              str(domain), "--out", a], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        seen = []
+        try:
+            for line in p.stdout:
+                seen.append(line)
+                if "started at tick 0" in line:
+                    break
+            else:
+                fail("the first run never started:\n" + "".join(seen[-30:]))
+
+            def refused(extra_env, how, want):
+                b = os.path.join(d, "b")
+                r = subprocess.run([corral, "launch", "--domain", str(domain), "--out", b], env=extra_env,
+                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
+                if r.returncode != 2 or ("domain %d" % domain) not in r.stdout or not re.search(want, r.stdout):
+                    fail("a second launch on domain %d (%s): exit %d, %r" % (domain, how, r.returncode, r.stdout[-800:]))
+                if os.path.exists(b):
+                    fail("the refused launch (%s) wrote %s" % (how, os.listdir(b)))
+                return r.stdout
+            refused(env, "this host's lock", r"run paper-5\.2-\d+")
+            refused(elsewhere, "another lock file", r"does not see .*run paper-5\.2-\d+")
+            # A launch that picks its domain, where D is the only free one in its lock file.
+            import fcntl
+            fd = os.open(os.path.join(elsewhere["TMPDIR"], "corral-domains.lock"), os.O_CREAT | os.O_RDWR, 0o666)
+            try:
+                for x in range(1, 232):
+                    if x != domain:
+                        fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB, 1, x, os.SEEK_SET)
+                r = subprocess.run([corral, "launch", "--out", os.path.join(d, "c")], env=elsewhere,
+                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
+            finally:
+                os.close(fd)
+            if r.returncode != 2 or ("domain %d is in use by run paper-5.2-" % domain) not in r.stdout \
+                    or "no free DDS domain" not in r.stdout or os.path.exists(os.path.join(d, "c")):
+                fail("a picking launch beside a run on its only free domain: exit %d, %r" % (r.returncode, r.stdout))
+            rest = p.communicate(timeout=120)[0]
+        finally:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        res = json.load(open(os.path.join(a, "result.json")))
+        foreign = {k: v.get("foreign_dropped") for k, v in res["run"].get("processes", {}).items() if v.get("foreign_dropped")}
+        if p.returncode != 0 or not res["captured"] or foreign:
+            fail("the first run: exit %d, captured %s, foreign samples %s\n%s" % (p.returncode, res["captured"], foreign,
+                                                                                rest[-1500:]))
+        # A replay of it on the domain: refused as a run.
+        rp = subprocess.Popen([corral, "replay", os.path.join(a, "run.db"), "--domain", str(domain), "--rate", "0.5"],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            if "replaying" not in rp.stdout.readline():
+                fail("the replay did not start")
+            refused(elsewhere, "a replay, another lock file", r"run replay-paper-5\.2-\d+")
+        finally:
+            rp.send_signal(signal.SIGINT)
+            try:
+                rp.communicate(timeout=30)
+            except subprocess.TimeoutExpired:
+                rp.kill()
+                rp.communicate()
+    print("ok: a second launch on domain %d refused (exit 2, the run named, nothing written) through the lock and "
+          "from another lock file; a picking launch passes it by; a replay on it refused; the first run captured "
+          "with no foreign sample" % domain)
+
+
 def main():
     corral, test = sys.argv[1], sys.argv[2]
-    claim_domain(int(sys.argv[3]))
+    domain = claim_domain(int(sys.argv[3]))
     args = sys.argv[4:]
+    if test == "busy_domain":
+        return test_busy_domain(corral, args[0], domain)
     {"interrupt": test_interrupt, "out_dir": test_out_dir, "json": test_json, "rerun": test_rerun,
      "security_slash": test_security_slash, "install": test_install, "surface": test_surface}[test](corral, *args)
 

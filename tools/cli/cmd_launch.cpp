@@ -27,11 +27,13 @@
 
 #include "child.h"
 #include "common.h"
+#include "corral.h"
 #include "corral/bus/bus.h"
 #include "corral/bus/domain_lock.h"
 #include "corral/bus/supervisor.h"
 #include "corral/scenario/loader.h"
 #include "corral/sim/result.h"
+#include "corralPubSubTypes.h"
 #include "launch_plan.h"
 
 namespace corral::cli {
@@ -85,6 +87,76 @@ std::set<std::string> shm_entries() {
   return out;
 }
 
+/// How long a launch listens on its domain for another corral run before it starts its own
+/// (a run the lock file cannot see: on another host, or under another TMPDIR). A
+/// participant that discovers a new one answers it at once, so on a network a run's
+/// participants are seen within milliseconds; a discovery server needs its client's
+/// first round (about half a second).
+constexpr milliseconds kProbeListen{600};
+constexpr milliseconds kProbeListenServer{1500};
+/// Once a run's participant is seen, how long its world's scenario may take to arrive.
+constexpr milliseconds kProbeScenario{3000};
+
+/// A participant of a run: joining its domain would mix two runs' samples. Observers
+/// (`corral record`, `view`, `inject`, another launch's probe) are not.
+bool run_member(const std::string& name) {
+  for (const char* role :
+       {"corral world", "corral decision", "corral target", "corral vehicle ", "corral replay"})
+    if (name.rfind(role, 0) == 0) return true;
+  return false;
+}
+
+/// What a probe of a domain saw of another run: its world's scenario (the run id, the
+/// file) and the status of its processes (the world's host and pid).
+std::string describe_run(const std::vector<msg::ScenarioMsg>& scen,
+                         const std::vector<msg::StatusMsg>& status,
+                         const std::vector<std::string>& members) {
+  std::string d;
+  if (!scen.empty())
+    d = "run " + scen.back().run_id() + " (scenario " + scen.back().source_name() + ")";
+  for (const auto& st : status)
+    if (st.role() == "world") {
+      d += (d.empty() ? "a world" : ", its world") + std::string(" pid ") +
+           std::to_string(st.pid()) + " on host " + st.host();
+      break;
+    }
+  if (d.empty()) {
+    d = "corral processes waiting for a world (";
+    for (std::size_t i = 0; i < members.size() && i < 4; ++i) d += (i ? ", " : "") + members[i];
+    d += members.size() > 4 ? ", ...)" : ")";
+  }
+  return d;
+}
+
+/// Another corral run live on the domain of `o`, as a short participant of the launch's
+/// own sees it (readers only: it writes nothing the other run would take); "" : none.
+std::string other_run_on(bus::BusOptions o) {
+  o.name = "corral launch";
+  if (!o.security.empty()) o.security_identity = "observer";  // may read scenario and status
+  bus::Participant p(o);
+  auto scen =
+      p.reader<msg::ScenarioMsg, msg::ScenarioMsgPubSubType>(bus::kScenarioTopic, {true, 1});
+  auto stat = p.reader<msg::StatusMsg, msg::StatusMsgPubSubType>(bus::kStatusTopic, {true, 256});
+  bus::CloseGuard guard{p};
+  auto members = [&] {
+    std::vector<std::string> m;
+    for (const auto& [prefix, name] : p.monitor().names())
+      if (run_member(name)) m.push_back(name);
+    return m;
+  };
+  const auto listen = o.discovery_server.empty() ? kProbeListen : kProbeListenServer;
+  p.signal().wait_until(steady_clock::now() + listen, [&] { return !scen->empty(); });
+  if (scen->empty() && !members().empty())
+    p.signal().wait_until(steady_clock::now() + kProbeScenario, [&] { return !scen->empty(); });
+  std::vector<msg::ScenarioMsg> got;
+  std::vector<msg::StatusMsg> sts;
+  scen->drain(got);
+  stat->drain(sts);
+  const auto m = members();
+  if (got.empty() && m.empty()) return "";
+  return describe_run(got, sts, m);
+}
+
 /// The most processes one launch starts on this host: Fast DDS's port scheme allows ~120
 /// participants per domain and host (the compiled-in participant's maxInitialPeersRange).
 constexpr std::size_t kMaxProcesses = 116;
@@ -96,6 +168,8 @@ class Launcher {
 
  private:
   void check_input();
+  bus::BusOptions probe_options(int d) const;
+  void take_domain();
   void prepare();
   void start_all();
   void start(const ChildSpec& spec);
@@ -165,15 +239,64 @@ void Launcher::check_input() {
         "fastdds-tools)");
 }
 
-void Launcher::prepare() {
-  try {  // the domain: this run's alone (domain_lock.h), picked or as given
-    domain_ = a_.domain >= 0 ? bus::DomainLock::take(a_.domain, bus::DomainUse::run)
-                             : bus::DomainLock::pick(1, bus::max_domain_id());
-  } catch (const bus::BusError& e) {
-    throw BadInput(e.what());
+bus::BusOptions Launcher::probe_options(int d) const {
+  bus::BusOptions o;
+  o.domain = d;
+  o.profile = a_.profile;
+  o.security = a_.security;
+  o.discovery_server = a_.discovery_server == "auto" ? "127.0.0.1:" + std::to_string(21000 + d)
+                                                     : a_.discovery_server;
+  return o;
+}
+
+// The domain: this run's alone. The lock file (domain_lock.h) keeps every other run on
+// this host off it; a probe of the domain finds a run the lock cannot see (on another
+// host, or under another TMPDIR) before any process of this run disturbs it. A --domain
+// in use is refused (exit 2, naming the run); a picked one gives way to the next.
+void Launcher::take_domain() {
+  const auto claim = [](int d) { ::setenv(bus::kDomainClaimEnv, std::to_string(d).c_str(), 1); };
+  if (a_.domain >= 0) {
+    const std::string name = "domain " + std::to_string(a_.domain);
+    try {
+      domain_ = bus::DomainLock::take(a_.domain, bus::DomainUse::run);
+    } catch (const bus::BusError& e) {  // the lock does not say who: the probe may
+      std::string who;
+      claim(a_.domain);  // the probe's participant takes no lock of its own
+      try {
+        who = other_run_on(probe_options(a_.domain));
+      } catch (const std::exception&) {
+      }
+      throw BadInput(std::string(e.what()) + (who.empty() ? "" : "; on " + name + ": " + who));
+    }
+    domain_id_ = a_.domain;
+    claim(domain_id_);  // for the probe and the children
+    const std::string who = other_run_on(probe_options(domain_id_));
+    if (!who.empty())
+      throw BadInput(name + " is in use by another corral run, one this host's lock file (" +
+                     bus::DomainLock::path() + ") does not see (on another host, or under " +
+                     "another TMPDIR): " + who +
+                     "; choose another --domain, or leave --domain out to get a free one");
+    return;
   }
-  domain_id_ = a_.domain >= 0 ? a_.domain : domain_.domain();
-  ::setenv(bus::kDomainClaimEnv, std::to_string(domain_id_).c_str(), 1);  // for the children
+  for (int first = 1;;) {
+    domain_ = bus::DomainLock::pick(first, bus::max_domain_id());  // throws when none is free
+    domain_id_ = domain_.domain();
+    claim(domain_id_);
+    const std::string who = other_run_on(probe_options(domain_id_));
+    if (who.empty()) return;
+    say("domain " + std::to_string(domain_id_) + " is in use by " + who +
+        " (not seen by this host's lock file): taking the next free one");
+    first = domain_id_ + 1;
+  }
+}
+
+void Launcher::prepare() {
+  try {
+    take_domain();
+  } catch (const bus::BusError& e) {
+    if (e.bad_input) throw BadInput(e.what());
+    throw;
+  }
   dir_ = prepare_out_dir(a_.out, s_.name, "launch", a_.force);
   fs::create_directories(fs::path(dir_) / "logs");
   // Trial K of a batch (its randomized starts, as `corral sim --trial K`), or a run's
@@ -509,7 +632,7 @@ void add_launch(CLI::App& app) {
       ->check(CLI::Range(0.01, 1000.0));
   cmd->add_option("--domain", a->domain,
                   "DDS domain id, 0..231 (default: a free one); refused when another corral run\n"
-                  "on this host uses it")
+                  "uses it (on this host: its lock file; on another host: seen on the domain)")
       ->check(CLI::Range(0, 231));
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
   cmd->add_flag("--force", a->force, "clear --out when it holds another corral run");

@@ -11,7 +11,8 @@
 ///   starts on a domain a run holds;
 /// - a world or a replay also holds the domain's world byte exclusively: a second one on the
 ///   same domain is refused.
-/// A run on another host is not seen here; the world's run id catches it (docs/FAULTS.md).
+/// A run on another host is not seen here; `corral launch` probes its domain for one
+/// (a world's scenario, a run's participants) before it starts (docs/CLI.md).
 #pragma once
 
 #include <string>
