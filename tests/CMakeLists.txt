@@ -219,6 +219,9 @@ corral_cli_it(cli_one_surface surface)
 # Two runs on one domain: the second refused, through the lock file and from another one.
 corral_cli_it(cli_busy_domain_refused busy_domain)
 set_tests_properties(cli_busy_domain_refused PROPERTIES RESOURCE_LOCK realtime)
+# --on-failure restart: the hunter rejoins, and result.json and its log say so.
+corral_cli_it(cli_on_failure_restart_rejoins restart)
+set_tests_properties(cli_on_failure_restart_rejoins PROPERTIES RESOURCE_LOCK realtime)
 
 # The layering check (cmake/layering.cmake): configuring with a deliberate bad link (the
 # world's core on the agents' and on Fast DDS) must fail, naming the link.

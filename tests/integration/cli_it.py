@@ -497,12 +497,57 @@ def test_busy_domain(corral, src, domain, *_):
           "with no foreign sample" % domain)
 
 
+def test_restart(corral, src, domain, *_):
+    """`--on-failure restart` leaves its trace (issue 15 item 6): SIGKILL of vehicle 2 in a
+    realtime run; the launcher starts it again once the world declared it lost, it rejoins,
+    four capture; result.json lists the loss and the rejoin, vehicle-2.log says where the
+    restarted process begins."""
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "run")
+        p = subprocess.Popen([corral, "launch", "--clock", "realtime", "--on-failure", "restart", "--domain",
+                              str(domain), "--out", out], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        lines = []
+        try:
+            for line in p.stdout:
+                lines.append(line)
+                if "started at tick 0" in line:
+                    break
+            else:
+                fail("the run never started:\n" + "".join(lines[-30:]))
+            time.sleep(1.5)  # well inside the hunt (capture near 20 s): room to rejoin
+            pid = subprocess.run(["pgrep", "-f", "corral vehicle --id 2 --domain %d( |$)" % domain],
+                                 stdout=subprocess.PIPE, text=True).stdout.split()
+            if not pid:
+                fail("no vehicle 2 process")
+            os.kill(int(pid[0]), signal.SIGKILL)
+            rest = p.communicate(timeout=180)[0]
+        finally:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        text = "".join(lines) + rest
+        r = json.load(open(os.path.join(out, "result.json")))
+        lost = [x for x in r["run"].get("lost", []) if x["id"] == 2]
+        rej = [x for x in r["run"].get("rejoined", []) if x["id"] == 2]
+        if not lost or not rej or rej[0]["tick"] <= lost[0]["tick"]:
+            fail("result.json: lost %s, rejoined %s\n%s" % (r["run"].get("lost"), r["run"].get("rejoined"), text[-2500:]))
+        if p.returncode not in (0, 1) or not r["captured"] or r["lost"]:
+            fail("exit %d, captured %s, hunters lost at the end %s" % (p.returncode, r["captured"], r["lost"]))
+        if "vehicle 2 started again (the world declared it lost)" not in text:
+            fail("the launcher did not say it started vehicle 2 again:\n" + text[-2500:])
+        log = open(os.path.join(out, "logs", "vehicle-2.log")).read()
+        if "restart 1 (--on-failure restart)" not in log:
+            fail("vehicle-2.log does not mark the restart: %r" % log[-500:])
+    print("ok: vehicle 2 SIGKILLed, lost at tick %d, restarted by the launcher, rejoined at tick %d; four captured at "
+          "%.2f s; vehicle-2.log marks the restart" % (lost[0]["tick"], rej[0]["tick"], r["capture_time"]))
+
+
 def main():
     corral, test = sys.argv[1], sys.argv[2]
     domain = claim_domain(int(sys.argv[3]))
     args = sys.argv[4:]
-    if test == "busy_domain":
-        return test_busy_domain(corral, args[0], domain)
+    if test in ("busy_domain", "restart"):
+        return {"busy_domain": test_busy_domain, "restart": test_restart}[test](corral, args[0], domain)
     {"interrupt": test_interrupt, "out_dir": test_out_dir, "json": test_json, "rerun": test_rerun,
      "security_slash": test_security_slash, "install": test_install, "surface": test_surface}[test](corral, *args)
 

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -207,6 +208,19 @@ class Launcher {
   bool stopping_ = false;
   std::mutex out_mu_;
   bool progress_open_ = false;
+  // --on-failure restart: a hunter starts again once the world declared it lost (the
+  // world's "hunter K lost at tick" line), so that it rejoins at the revive the world
+  // declares; started at once, it would match before the world noticed the loss and wait
+  // for a revive that never comes. Losses are counted by the output thread (out_mu_).
+  struct Pending {
+    ChildSpec spec;
+    int loss;  // the world's loss of this hunter it waits for (1: the first)
+    steady_clock::time_point since;
+  };
+  std::vector<Pending> pending_;
+  std::map<int, int> losses_;  // hunter id -> the world's "lost" lines so far
+  std::map<int, int> deaths_;  // hunter id -> deaths seen by the launcher
+  void start_pending();
 };
 
 void Launcher::say(const std::string& text) {
@@ -348,6 +362,10 @@ void Launcher::on_line(const ChildSpec& c, const std::string& line) {
     }
     return;
   }
+  int lost = 0;
+  if (c.role == "world" &&
+      std::sscanf(line.c_str(), "corral world: hunter %d lost at tick", &lost) == 1)
+    ++losses_[lost];
   if (a_.quiet || !c.echo) return;
   if (progress_open_) std::fprintf(stderr, "\n");
   progress_open_ = false;
@@ -423,7 +441,6 @@ void Launcher::reap() {
 
 // The children that ended since the last look, by the policy. False: the run stops.
 bool Launcher::supervise() {
-  std::vector<ChildSpec> again;
   for (auto& c : kids_) {
     if (c.get() == world_ || !c->exited() || expected_.count(c->pid())) continue;
     expected_.insert(c->pid());  // looked at once
@@ -432,10 +449,13 @@ bool Launcher::supervise() {
     switch (on_child_exit(c->spec(), c->status(), false, stopping_, policy_)) {
       case Verdict::done: break;
       case Verdict::go_on: say(what + "; the run goes on without it"); break;
-      case Verdict::restart:
-        say(what + "; starting it again (--on-failure restart)");
-        again.push_back(restarted(c->spec(), kAfterLoss));
+      case Verdict::restart: {
+        say(what + "; starting it again once the world declares it lost (--on-failure restart)");
+        std::lock_guard<std::mutex> l(out_mu_);
+        pending_.push_back(
+            {restarted(c->spec(), kAfterLoss), ++deaths_[c->spec().id], steady_clock::now()});
         break;
+      }
       case Verdict::fault:
         failure_ = what;
         const int st = c->status();
@@ -443,8 +463,38 @@ bool Launcher::supervise() {
         return false;
     }
   }
-  for (const ChildSpec& c : again) start(c);
+  start_pending();
   return true;
+}
+
+void Launcher::start_pending() {
+  // Not declared lost within this long (a world that stopped watching): started anyway.
+  constexpr seconds kLossWait{10};
+  std::vector<std::pair<Pending, bool>> now;  // and whether the world declared the loss
+  {
+    std::lock_guard<std::mutex> l(out_mu_);
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      const bool declared = losses_[it->spec.id] >= it->loss;
+      if (declared || steady_clock::now() - it->since > kLossWait) {
+        now.emplace_back(*it, declared);
+        it = pending_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+  for (const auto& [p, declared] : now) {
+    // Its log says where one process ends and the next begins (the log is appended to).
+    std::ofstream(fs::path(dir_) / "logs" / p.spec.log, std::ios::app)
+        << "corral launch: the process above died; restart " << p.spec.restarts
+        << " (--on-failure restart)" << (declared ? ", after the world declared it lost" : "")
+        << "\n";
+    start(p.spec);
+    say(p.spec.name + " started again" +
+        (declared ? std::string(" (the world declared it lost)")
+                  : " (the world has not declared it lost within " +
+                        std::to_string(kLossWait.count()) + " s)"));
+  }
 }
 
 bool Launcher::wait_exit(seconds limit) {
