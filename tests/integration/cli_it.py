@@ -542,12 +542,43 @@ def test_restart(corral, src, domain, *_):
           "%.2f s; vehicle-2.log marks the restart" % (lost[0]["tick"], rej[0]["tick"], r["capture_time"]))
 
 
+def test_degraded(corral, src, domain, *_):
+    """A realtime run that did not keep its tick says so (issue 15 item 5), also with -q:
+    at 100 times real time (a 0.5 ms tick, which no machine keeps with 7 processes) the
+    outcome line is printed and followed by a WARNING with result.json's own figures; the
+    warning appears exactly when late + missing exceed 1 % of the commands due or the
+    control loop's p99 exceeds the tick."""
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "run")
+        rc, so, se = run2([corral, "launch", "--clock", "realtime", "--rate", "100", "--domain", str(domain), "--out",
+                           out, "-q"], timeout=300)
+        r = json.load(open(os.path.join(out, "result.json")))
+        ru = r["run"]
+        if rc not in (0, 1) or not re.search(r"\((improved_apf), seed \d+\): (NOT )?CAPTURED", so):
+            fail("launch -q: exit %d, no outcome line on stdout: %r %r" % (rc, so[-800:], se[-800:]))
+        due, late, miss = ru["commands_due"], ru["late_commands"], ru["missing_commands"]
+        p99, tick = ru["loop_latency_ms"]["p99"], ru["tick_period_ms"]
+        should = 100 * (late + miss) > due or p99 > tick
+        warned = "WARNING: the run did not keep its tick" in so
+        if not should:
+            fail("a 0.5 ms tick was kept (late %d, missing %d of %d, p99 %.2f ms): the test cannot check the warning"
+                 % (late, miss, due, p99))
+        if not warned or ("%d late and %d missing of %d commands" % (late, miss, due)) not in so:
+            fail("no warning with result.json's figures (late %d, missing %d of %d, p99 %.1f ms, tick %.1f ms):\n%s"
+                 % (late, miss, due, p99, tick, so))
+        if " 0 ms tick" in so:
+            fail("the tick is printed as 0 ms: %r" % so)
+    print("ok: launch -q at 100x real time: the outcome line and a WARNING naming %d late and %d missing of %d "
+          "commands, p99 %.1f ms against a %.1f ms tick" % (late, miss, due, p99, tick))
+
+
 def main():
     corral, test = sys.argv[1], sys.argv[2]
     domain = claim_domain(int(sys.argv[3]))
     args = sys.argv[4:]
-    if test in ("busy_domain", "restart"):
-        return {"busy_domain": test_busy_domain, "restart": test_restart}[test](corral, args[0], domain)
+    with_domain = {"busy_domain": test_busy_domain, "restart": test_restart, "degraded": test_degraded}
+    if test in with_domain:
+        return with_domain[test](corral, args[0], domain)
     {"interrupt": test_interrupt, "out_dir": test_out_dir, "json": test_json, "rerun": test_rerun,
      "security_slash": test_security_slash, "install": test_install, "surface": test_surface}[test](corral, *args)
 

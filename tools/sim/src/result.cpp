@@ -213,7 +213,7 @@ std::string degraded(const json& run) {
   char buf[320];
   std::snprintf(buf, sizeof buf,
                 "  WARNING: the run did not keep its tick: %ld late and %ld missing of %ld "
-                "commands, %ld zeroed; control-loop p99 %.0f ms against a %.0f ms tick "
+                "commands, %ld zeroed; control-loop p99 %.3g ms against a %.3g ms tick "
                 "(result.json run.*; a loaded machine: see docs/BENCHMARKS.md)\n",
                 late, missing, due, run.value("zeroed_commands", 0L), p99, tick_ms);
   return buf;
