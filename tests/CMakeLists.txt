@@ -74,7 +74,9 @@ endforeach()
 corral_it(lockstep_equals_oracle.paper-5.2-no-syscall-shim equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml --no-syscall-shim)
 corral_it(scenario_generate_captures generate 3 5 8 16)
 corral_it(scenario_generate_scales generate_scales 470 500 2000 10000)
-# Scale: 64 hunter processes (67 in all) at 10 Hz in realtime, through a discovery server.
+# Scale: 64 hunter processes (67 in all) at 10 Hz in realtime, through a discovery server:
+# they capture, and warn when the tick was not kept; keeping it is a timing figure, measured
+# by `deploy/bench-perf.py --realtime 64 --check` (docs/BENCHMARKS.md), not here.
 corral_it(realtime_64_hunters_capture scale 64)
 # 66 realtime processes on 2 cores: alone, so that no other test (a fuzzer, a lockstep run)
 # takes the cores it is measured on.

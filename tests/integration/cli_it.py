@@ -388,9 +388,15 @@ def test_surface(corral, src, *_):
         rc, out = run([corral, "replay", os.path.join(d, "x.db"), "--security", "keys"], 30)
         if rc != 2 or "no identity" not in out:
             fail("replay --security: exit %d %r" % (rc, out))
-        # A capture with a collision (exit 1): hunter 2 starts inside obstacle 1.
+        # A capture with a collision (exit 1): the first trial of a paper-5.2 batch that has one
+        # (a start inside an obstacle is refused by the loader).
+        rc, out = run([corral, "sim", "--trials", "2000", "--out", os.path.join(d, "find")], 600)
+        trials = json.load(open(os.path.join(d, "find", "batch.json")))["trials"]
+        hit = [t["trial"] for t in trials if t["captured"] and t["collisions"] >= 1]
+        if not hit:
+            fail("no trial of 2000 captured with a collision: the test needs one")
         col = os.path.join(d, "collision")
-        rc, out = run([corral, "sim", "--set", "hunters.2.pose=[-1.0, -1.0, 0.0]", "--out", col], 300)
+        rc, out = run([corral, "sim", "--trial", str(hit[0]), "--out", col], 300)
         res = json.load(open(os.path.join(col, "result.json")))
         if rc != 1 or not res["captured"] or res["collisions"] < 1:
             fail("the collision run: exit %d, captured %s, collisions %s" % (rc, res["captured"], res["collisions"]))

@@ -322,7 +322,11 @@ def test_generate_scales(corral, domain, sizes):
 
 def test_scale(corral, domain, hunters):
     """N hunter processes (a generated scenario, dt 0.1 s: 10 Hz control) capture in
-    realtime through corral launch, with under 1 % of the commands late or missing."""
+    realtime through corral launch with no collision and no fault, and the outcome says
+    whether the run kept its tick exactly when result.json's figures say it did not. Only
+    what holds on a loaded machine: whether it keeps the tick (late + missing under 1 %,
+    p99 under the tick) is a timing figure, measured by `deploy/bench-perf.py --realtime 64
+    --check` on a machine with free cores (docs/BENCHMARKS.md)."""
     with tempfile.TemporaryDirectory() as d:
         path = os.path.join(d, "scale.yaml")
         rc, out = run([corral, "scenario", "generate", "--hunters", hunters, "--obstacles", "4", "--seed", "1",
@@ -336,19 +340,25 @@ def test_scale(corral, domain, hunters):
             fail("launch exited %d:\n%s" % (rc, out[-3000:]))
         o, r = outcome(out_dir)
         ru = r["run"]
-        commands = o["ticks"] * (int(hunters) + 1)
+        commands = ru["commands_due"]
         bad = ru["late_commands"] + ru["missing_commands"]
         lat = ru.get("loop_latency_ms", {})
         if not o["captured"] or o["collisions"] != 0:
             fail("%s hunters: captured %s, collisions %s" % (hunters, o["captured"], o["collisions"]))
-        if bad >= 0.01 * commands:
-            fail("%s hunters: %d late + %d missing of %d commands (>= 1 %%); by tick %s; latency %s" %
-                 (hunters, ru["late_commands"], ru["missing_commands"], commands,
-                  json.dumps(ru.get("missing_commands_by_tick", {}))[:500], lat))
-        print("ok: %s hunter processes captured at %.2f s in realtime; %d late, %d missing of %d commands; "
+        reports = [k for k in ru.get("processes", {}) if k.startswith("vehicle-")]
+        if len(reports) != int(hunters):
+            fail("%d of %s vehicle processes reported" % (len(reports), hunters))
+        degraded = 100 * bad > commands or lat.get("p99", 0) > ru["tick_period_ms"]
+        warned = "WARNING: the run did not keep its tick" in out
+        if degraded != warned:
+            fail("%d late + %d missing of %d commands, p99 %s ms: the outcome %s" %
+                 (ru["late_commands"], ru["missing_commands"], commands, lat.get("p99"),
+                  "does not warn" if degraded else "warns although the run kept its tick"))
+        print("ok: %s hunter processes captured at %.2f s in realtime; %d late, %d missing of %d commands%s; "
               "loop latency p50 %.1f ms, p99 %.1f ms, max %.1f ms" %
               (hunters, o["capture_time"], ru["late_commands"], ru["missing_commands"], commands,
-               lat.get("p50", 0), lat.get("p99", 0), lat.get("max", 0)))
+               " (the tick not kept: warned)" if degraded else "", lat.get("p50", 0), lat.get("p99", 0),
+               lat.get("max", 0)))
 
 
 def run_measured(cmd, timeout):
