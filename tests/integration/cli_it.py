@@ -578,11 +578,50 @@ def test_degraded(corral, src, domain, *_):
           "commands, p99 %.1f ms against a %.1f ms tick" % (late, miss, due, p99, tick))
 
 
+def test_launch_rerun(corral, src, domain, *_):
+    """run.json of a launch (issue 15 item 13): the user's command (not the world's internal
+    one), absolute paths, the scenario in `rerun`; `corral sim OUT/run.json` and the
+    `rerun_exact` line (a launch of run.json) give the run byte for byte (lockstep)."""
+    scen = os.path.join(src, "deploy/scenarios/paper-5.1.yaml")
+    with tempfile.TemporaryDirectory() as d:
+        rel = os.path.relpath(scen, d)
+        typed = [corral, "launch", rel, "--clock", "lockstep", "--domain", str(domain), "--out", "a", "-q"]
+        rc, so, se = run2(typed, cwd=d)
+        if rc != 0:
+            fail("launch exited %d: %s" % (rc, se[-1500:]))
+        a = os.path.join(d, "a")
+        rj = json.load(open(os.path.join(a, "run.json")))
+        if rj["command"] != " ".join(typed) or "--supervisor-fd" in rj["command"]:
+            fail("run.json command %r, typed %r" % (rj["command"], " ".join(typed)))
+        if rj["scenario_file"] != scen or not rj["rerun"].startswith("corral launch " + scen) \
+                or "--clock lockstep" not in rj["rerun"] or rj["cwd"] != os.path.realpath(d):
+            fail("run.json paths: %s" % {k: rj.get(k) for k in ("scenario_file", "rerun", "cwd")})
+        if not re.fullmatch(r"[0-9a-f]{40}|unknown", rj["git_commit"]):
+            fail("run.json git_commit %r" % rj["git_commit"])
+        b = os.path.join(d, "b")
+        rc2, _, se = run2([corral, "sim", os.path.join(a, "run.json"), "--out", b])
+        if rc2 != rc:
+            fail("sim of the launch's run.json exited %d: %s" % (rc2, se[-800:]))
+        for f in ("trajectory.csv",):
+            if open(os.path.join(a, f), "rb").read() != open(os.path.join(b, f), "rb").read():
+                fail("%s of `corral sim run.json` differs from the launch's" % f)
+        c = os.path.join(d, "c")
+        line = rj["rerun_exact"].replace("corral ", shlex_quote(corral) + " ", 1) + \
+            " --domain %d -q --out %s" % (domain, shlex_quote(c))
+        rc3 = subprocess.run(line, shell=True, cwd="/", stdout=subprocess.DEVNULL, stderr=subprocess.PIPE).returncode
+        if rc3 != rc or open(os.path.join(a, "trajectory.csv"), "rb").read() != \
+                open(os.path.join(c, "trajectory.csv"), "rb").read():
+            fail("the rerun_exact line %r: exit %d, or another trajectory" % (line, rc3))
+    print("ok: a launch's run.json holds the typed command and absolute paths; sim of it and its rerun_exact "
+          "line give its trajectory byte for byte")
+
+
 def main():
     corral, test = sys.argv[1], sys.argv[2]
     domain = claim_domain(int(sys.argv[3]))
     args = sys.argv[4:]
-    with_domain = {"busy_domain": test_busy_domain, "restart": test_restart, "degraded": test_degraded}
+    with_domain = {"busy_domain": test_busy_domain, "restart": test_restart, "degraded": test_degraded,
+                   "launch_rerun": test_launch_rerun}
     if test in with_domain:
         return with_domain[test](corral, args[0], domain)
     {"interrupt": test_interrupt, "out_dir": test_out_dir, "json": test_json, "rerun": test_rerun,

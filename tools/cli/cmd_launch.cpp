@@ -238,6 +238,8 @@ void Launcher::check_input() {
   s_ = load_scenario(a_.scenario, a_.sets);
   if (!a_.clock.empty() && !clock_from_string(a_.clock))
     throw BadInput("--clock " + a_.clock + ": expected realtime or lockstep");
+  // The resolved scenario is the run's: run.json's `rerun_exact` runs it on the same clock.
+  if (!a_.clock.empty()) s_.clock = *clock_from_string(a_.clock);
   policy_ = *on_failure_from(a_.on_failure);
   if (s_.hunters.size() + 3 > kMaxProcesses)
     throw BadInput(std::to_string(s_.hunters.size()) + " hunters: a launch on one host starts " +
