@@ -9,7 +9,7 @@ Usage: /usr/bin/python3 deploy/bench-perf.py [--corral build/bin/corral] [--quic
 --check: exit 1 when a realtime run did not keep its tick (late + missing commands at 1 %
 of those due or more, or a control-loop p99 above the tick) or did not capture. These are
 timing figures, so they are measured here, on a machine with free cores, and not in the
-test suite (whose realtime_64_hunters_capture checks only what holds on a loaded machine).
+test suite (whose scale_64_hunters_lockstep_equals_oracle runs the 67 processes in lockstep).
 Every DDS domain used is claimed as the tests claim theirs (the lock file of
 bus/domain_lock.h), so that nothing else on the host meets these runs.
 

@@ -74,13 +74,12 @@ endforeach()
 corral_it(lockstep_equals_oracle.paper-5.2-no-syscall-shim equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml --no-syscall-shim)
 corral_it(scenario_generate_captures generate 3 5 8 16)
 corral_it(scenario_generate_scales generate_scales 470 500 2000 10000)
-# Scale: 64 hunter processes (67 in all) at 10 Hz in realtime, through a discovery server:
-# they capture, and warn when the tick was not kept; keeping it is a timing figure, measured
-# by `deploy/bench-perf.py --realtime 64 --check` (docs/BENCHMARKS.md), not here.
-corral_it(realtime_64_hunters_capture scale 64)
-# 66 realtime processes on 2 cores: alone, so that no other test (a fuzzer, a lockstep run)
-# takes the cores it is measured on.
-set_tests_properties(realtime_64_hunters_capture PROPERTIES RESOURCE_LOCK realtime RUN_SERIAL TRUE TIMEOUT 600)
+# Scale: 64 hunter processes (67 in all, through a discovery server) in lockstep equal the
+# oracle. Whether they keep a 10 Hz realtime tick is a timing figure, measured by
+# `deploy/bench-perf.py --realtime 64 --check` (docs/BENCHMARKS.md), not in the suite.
+corral_it(scale_64_hunters_lockstep_equals_oracle scale 64)
+# 67 processes on 2 cores: alone, so that they do not starve the realtime tests.
+set_tests_properties(scale_64_hunters_lockstep_equals_oracle PROPERTIES RESOURCE_LOCK realtime TIMEOUT 600)
 corral_it(topology_chain_no_foreign_samples chain ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/chain.yaml)
 corral_it(topology_sample_age_follows_edge_event age ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/delay-change.yaml)
 corral_it(realtime_default_captures realtime)

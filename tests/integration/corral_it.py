@@ -321,44 +321,39 @@ def test_generate_scales(corral, domain, sizes):
 
 
 def test_scale(corral, domain, hunters):
-    """N hunter processes (a generated scenario, dt 0.1 s: 10 Hz control) capture in
-    realtime through corral launch with no collision and no fault, and the outcome says
-    whether the run kept its tick exactly when result.json's figures say it did not. Only
-    what holds on a loaded machine: whether it keeps the tick (late + missing under 1 %,
-    p99 under the tick) is a timing figure, measured by `deploy/bench-perf.py --realtime 64
-    --check` on a machine with free cores (docs/BENCHMARKS.md)."""
+    """N hunter processes (a generated scenario: N + 3 processes, through a discovery server)
+    run in lockstep and equal the oracle (outcome and trajectory.csv bytes), every vehicle
+    reporting. What holds on a loaded machine: the same N in realtime keeping its 10 Hz
+    tick is a timing figure, measured by `deploy/bench-perf.py --realtime 64 --check` on a
+    machine with free cores (docs/BENCHMARKS.md), not here."""
     with tempfile.TemporaryDirectory() as d:
         path = os.path.join(d, "scale.yaml")
         rc, out = run([corral, "scenario", "generate", "--hunters", hunters, "--obstacles", "4", "--seed", "1",
                        "--dt", "0.1", "--out", path], 60)
         if rc != 0:
             fail("generate exited %d: %s" % (rc, out[-1000:]))
-        out_dir = os.path.join(d, "run")
-        rc, out = run([corral, "launch", path, "--clock", "realtime", "--domain", str(domain), "--out", out_dir, "-q",
-                       "--discovery-server", "auto", "--nice", "-20", "--startup-timeout", "240"], 500)
+        sim_dir, out_dir = os.path.join(d, "sim"), os.path.join(d, "run")
+        rc_sim, out_sim = run([corral, "sim", path, "--out", sim_dir], 300)
+        rc, out = run([corral, "launch", path, "--clock", "lockstep", "--domain", str(domain), "--out", out_dir, "-q",
+                       "--discovery-server", "auto", "--startup-timeout", "240"], 580)
         if rc not in (0, 1):
             fail("launch exited %d:\n%s" % (rc, out[-3000:]))
         o, r = outcome(out_dir)
-        ru = r["run"]
-        commands = ru["commands_due"]
-        bad = ru["late_commands"] + ru["missing_commands"]
-        lat = ru.get("loop_latency_ms", {})
-        if not o["captured"] or o["collisions"] != 0:
-            fail("%s hunters: captured %s, collisions %s" % (hunters, o["captured"], o["collisions"]))
-        reports = [k for k in ru.get("processes", {}) if k.startswith("vehicle-")]
+        os_, _ = outcome(sim_dir)
+        if rc != rc_sim or o != os_:
+            diff = {k: (os_.get(k), o.get(k)) for k in set(o) | set(os_) if o.get(k) != os_.get(k)}
+            fail("%s hunters: launch exit %d, sim %d; outcomes differ: %s" % (hunters, rc, rc_sim, json.dumps(diff)[:1500]))
+        if open(os.path.join(sim_dir, "trajectory.csv"), "rb").read() != \
+                open(os.path.join(out_dir, "trajectory.csv"), "rb").read():
+            fail("%s hunters: trajectory.csv of the launch differs from the oracle's" % hunters)
+        reports = [k for k in r["run"].get("processes", {}) if k.startswith("vehicle-")]
         if len(reports) != int(hunters):
             fail("%d of %s vehicle processes reported" % (len(reports), hunters))
-        degraded = 100 * bad > commands or lat.get("p99", 0) > ru["tick_period_ms"]
-        warned = "WARNING: the run did not keep its tick" in out
-        if degraded != warned:
-            fail("%d late + %d missing of %d commands, p99 %s ms: the outcome %s" %
-                 (ru["late_commands"], ru["missing_commands"], commands, lat.get("p99"),
-                  "does not warn" if degraded else "warns although the run kept its tick"))
-        print("ok: %s hunter processes captured at %.2f s in realtime; %d late, %d missing of %d commands%s; "
-              "loop latency p50 %.1f ms, p99 %.1f ms, max %.1f ms" %
-              (hunters, o["capture_time"], ru["late_commands"], ru["missing_commands"], commands,
-               " (the tick not kept: warned)" if degraded else "", lat.get("p50", 0), lat.get("p99", 0),
-               lat.get("max", 0)))
+        if not o["captured"] or o["collisions"] != 0:
+            fail("%s hunters: captured %s, collisions %s" % (hunters, o["captured"], o["collisions"]))
+        print("ok: %s hunter processes (%d in all) in lockstep equal the oracle: captured at %.2f s, %d ticks, "
+              "%.0f ticks/s" % (hunters, int(hunters) + 3, o["capture_time"], o["ticks"],
+                                r["run"].get("ticks_per_s", 0)))
 
 
 def run_measured(cmd, timeout):
