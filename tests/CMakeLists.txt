@@ -226,6 +226,7 @@ set_tests_properties(cli_on_failure_restart_rejoins PROPERTIES RESOURCE_LOCK rea
 # A realtime run that did not keep its tick warns, with its figures (also with -q).
 corral_cli_it(cli_degraded_realtime_warns degraded)
 corral_cli_it(cli_launch_run_json_reruns launch_rerun)
+corral_cli_it(cli_figures_at_scale figures)
 
 # The layering check (cmake/layering.cmake): configuring with a deliberate bad link (the
 # world's core on the agents' and on Fast DDS) must fail, naming the link.

@@ -616,6 +616,101 @@ def test_launch_rerun(corral, src, domain, *_):
           "line give its trajectory byte for byte")
 
 
+def _captured_figures(fn, *args):
+    """The matplotlib figures fn(*args) saves, drawn (so that extents are known), unwritten."""
+    import matplotlib.figure
+    got = []
+    real = matplotlib.figure.Figure.savefig
+
+    def keep(fig, *a, **k):
+        fig.canvas.draw()
+        got.append(fig)
+    matplotlib.figure.Figure.savefig = keep
+    try:
+        fn(*args)
+    finally:
+        matplotlib.figure.Figure.savefig = real
+    return got
+
+
+def test_figures(corral, src, *_):
+    """Figures at scale (issue 15 item 19): with 64 hunters the trajectories, xy and
+    distances figures name no hunter in the legend, keep the legend outside the axes, key
+    the hunters by a colour bar and give each a colour of its own; R_c has a colour no
+    hunter has and a legend entry (4 and 64 hunters); the sweep's collision axis starts at
+    0 and its legend holds the twin axis's lines."""
+    if not HAVE_MPL:
+        print("skip: no matplotlib")
+        sys.exit(77)
+    sys.path.insert(0, os.path.join(src, "tools", "plot"))
+    import corral_plot as cp
+    from matplotlib.colors import to_hex
+    with tempfile.TemporaryDirectory() as d:
+        big = os.path.join(d, "big.yaml")
+        run([corral, "scenario", "generate", "--hunters", "64", "--obstacles", "4", "--seed", "1", "--dt", "0.1",
+             "--out", big], 60)
+        runs = {}
+        for name, scen in (("64", [big]), ("4", [])):
+            rc, out = run([corral, "sim"] + scen + ["--out", os.path.join(d, name)], 300)
+            if rc not in (0, 1):
+                fail("sim %s: exit %d %s" % (name, rc, out[-500:]))
+            runs[name] = cp.load_run(os.path.join(d, name))
+        for fn in (cp.plot_trajectories, cp.plot_xy, cp.plot_distances):
+            figs = _captured_figures(fn, runs["64"], os.path.join(d, "x.png"))
+            for fig in figs:
+                main = [a for a in fig.axes if a.get_label() != "<colorbar>"]
+                bars = [a for a in fig.axes if a.get_label() == "<colorbar>"]
+                if not bars:
+                    fail("%s of 64 hunters: no colour bar keys the hunters" % fn.__name__)
+                for ax in main:
+                    leg = ax.get_legend()
+                    if leg is None:
+                        continue
+                    names = [t.get_text() for t in leg.get_texts()]
+                    if any(re.match(r"hunter \d+$", n) for n in names) or len(names) > 12:
+                        fail("%s of 64 hunters: the legend lists %d entries: %s" % (fn.__name__, len(names), names[:6]))
+                    lb, ab = leg.get_window_extent(), ax.get_window_extent()
+                    if lb.x0 < ab.x1 - 1 and lb.x1 > ab.x0 + 1 and lb.y0 < ab.y1 - 1 and lb.y1 > ab.y0 + 1:
+                        fail("%s of 64 hunters: the legend lies on the axes" % fn.__name__)
+                hunter_lines = [l for ax in main for l in ax.get_lines() if l.get_label().startswith("_child")
+                                and len(l.get_xdata()) > 20]
+                colours = {to_hex(l.get_color()) for l in hunter_lines}
+                if fn is cp.plot_distances and (len(hunter_lines) != 64 or len(colours) != 64):
+                    fail("distances of 64 hunters: %d lines in %d colours" % (len(hunter_lines), len(colours)))
+        for name in ("4", "64"):
+            fig = _captured_figures(cp.plot_distances, runs[name], os.path.join(d, "x.png"))[0]
+            ax = fig.axes[0]
+            rc_lines = [l for l in ax.get_lines() if l.get_label().startswith("R_c")]
+            hunters = {to_hex(l.get_color()) for l in ax.get_lines() if l.get_label().startswith(("hunter", "_child"))}
+            names = [t.get_text() for t in ax.get_legend().get_texts()]
+            if not rc_lines or not any(n.startswith("R_c =") for n in names) or \
+                    to_hex(rc_lines[0].get_color()) in hunters:
+                fail("distances of %s hunters: R_c line %s, legend %s, hunter colours %s" %
+                     (name, [to_hex(l.get_color()) for l in rc_lines], names, sorted(hunters)[:6]))
+        # The sweep's figures.
+        sw = os.path.join(d, "sweep")
+        rc, out = run([corral, "sweep", "--delay", "0:0.3:0.1", "--trials", "2", "--no-plot", "--out", sw], 300)
+        if rc != 0:
+            fail("sweep: exit %d %s" % (rc, out[-500:]))
+        import sweep_plot
+        argv = sys.argv
+        sys.argv = ["sweep_plot.py", sw]
+        try:
+            figs = _captured_figures(sweep_plot.main)
+        finally:
+            sys.argv = argv
+        by = {f.axes[0].get_ylabel(): f for f in figs}
+        col = next(f for k, f in by.items() if k.startswith("collision"))
+        if col.axes[0].get_ylim()[0] < 0:
+            fail("the sweep's collisions axis starts at %g" % col.axes[0].get_ylim()[0])
+        first = next(f for k, f in by.items() if k.startswith("success"))
+        names = [t.get_text() for t in first.axes[0].get_legend().get_texts()]
+        if len(first.axes) < 2 or not any("right axis" in n for n in names):
+            fail("the sweep's twin-axis lines are not in the legend: %s" % names)
+    print("ok: 64 hunters: colour bar, legend outside the axes without hunters, 64 colours; R_c its own colour and "
+          "entry (4 and 64); sweep collisions from 0, the twin axis in the legend")
+
+
 def main():
     corral, test = sys.argv[1], sys.argv[2]
     domain = claim_domain(int(sys.argv[3]))
@@ -625,7 +720,8 @@ def main():
     if test in with_domain:
         return with_domain[test](corral, args[0], domain)
     {"interrupt": test_interrupt, "out_dir": test_out_dir, "json": test_json, "rerun": test_rerun,
-     "security_slash": test_security_slash, "install": test_install, "surface": test_surface}[test](corral, *args)
+     "security_slash": test_security_slash, "install": test_install, "surface": test_surface,
+     "figures": test_figures}[test](corral, *args)
 
 
 if __name__ == "__main__":
