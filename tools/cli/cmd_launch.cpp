@@ -260,8 +260,9 @@ bus::BusOptions Launcher::probe_options(int d) const {
   o.domain = d;
   o.profile = a_.profile;
   o.security = a_.security;
-  o.discovery_server = a_.discovery_server == "auto" ? "127.0.0.1:" + std::to_string(21000 + d)
-                                                     : a_.discovery_server;
+  // With `auto` the server is this run's own, not started yet: the probe looks with simple
+  // discovery (a client of a server that is not there yet delayed the run's own discovery).
+  o.discovery_server = a_.discovery_server == "auto" ? "" : a_.discovery_server;
   return o;
 }
 
