@@ -227,6 +227,8 @@ set_tests_properties(cli_on_failure_restart_rejoins PROPERTIES RESOURCE_LOCK rea
 corral_cli_it(cli_degraded_realtime_warns degraded)
 corral_cli_it(cli_launch_run_json_reruns launch_rerun)
 corral_cli_it(cli_figures_at_scale figures)
+corral_cli_it(cli_launch_progress_on_a_terminal launch_progress)
+corral_cli_it(cli_docs_stand_alone docs)
 
 # The layering check (cmake/layering.cmake): configuring with a deliberate bad link (the
 # world's core on the agents' and on Fast DDS) must fail, naming the link.

@@ -325,8 +325,8 @@ def test_install(corral, src, build, cmake):
         if rc != 0:
             fail("cmake --install exited %d: %s" % (rc, out[-2000:]))
         exe = os.path.join(prefix, "bin", "corral")
-        for f in ("corral_plot.py", "bench_plot.py", "sweep_plot.py"):
-            if not os.path.exists(os.path.join(prefix, "share", "corral", "plot", f)):
+        for f in ("plot/corral_plot.py", "plot/bench_plot.py", "plot/sweep_plot.py", "dds/discovery-server-host.xml"):
+            if not os.path.exists(os.path.join(prefix, "share", "corral", f)):
                 fail("%s is not installed" % f)
         # The installed binary moved elsewhere still finds its own share/ (relative to itself).
         moved = os.path.join(d, "moved")
@@ -338,6 +338,18 @@ def test_install(corral, src, build, cmake):
             fail("installed bench exited %d: %s" % (rc, se[-1000:]))
         if "plot.log" in se and not os.path.exists(os.path.join(out_b, "plot.log")):
             fail("bench points to a plot.log that does not exist: %s" % se)
+        # launch --discovery-server auto takes the server's profile from share/corral/dds.
+        domain = os.environ["CORRAL_DOMAIN_CLAIMED"]
+        rc, out = run([exe, "launch", "--clock", "lockstep", "--set", "duration=1", "--discovery-server", "auto",
+                       "--domain", domain, "-q", "--out", os.path.join(d, "launch")], 300)
+        if rc not in (0, 1):
+            fail("the installed launch --discovery-server auto: exit %d %s" % (rc, out[-1000:]))
+        logs = os.path.join(d, "launch", "logs")
+        server_log = "".join(open(os.path.join(logs, f)).read() for f in os.listdir(logs) if "discovery" in f)
+        want = "-x " + os.path.join(moved, "share", "corral", "dds", "discovery-server-host.xml")
+        if want not in server_log:
+            fail("the installed launch's discovery server does not run with the installed profile (%s): %r"
+                 % (want, server_log[:500]))
         if HAVE_MPL:
             if not os.path.exists(os.path.join(out_b, "capture_times.png")):
                 fail("the installed bench drew no plot: %s" % se[-1000:])
@@ -711,17 +723,91 @@ def test_figures(corral, src, *_):
           "entry (4 and 64); sweep collisions from 0, the twin axis in the legend")
 
 
+def test_launch_progress(corral, src, domain, *_):
+    """Launch shows its progress on a terminal (issue 15 item 16): with standard error on a
+    pseudo-terminal, a lockstep launch draws `[launch] tick K/N  t = ... s  STAGE` lines;
+    with -q (less on the terminal) the outcome line is still printed."""
+    with tempfile.TemporaryDirectory() as d:
+        for extra in ([], ["-q"]):
+            out = os.path.join(d, "run%d" % len(extra))
+            master, slave = pty.openpty()
+            p = subprocess.Popen([corral, "launch", "--clock", "lockstep", "--domain", str(domain), "--out", out]
+                                 + extra, stdout=subprocess.PIPE, stderr=slave, stdin=subprocess.DEVNULL)
+            os.close(slave)
+            err = b""
+            try:
+                end = time.time() + 240
+                while time.time() < end:
+                    r, _, _ = select.select([master], [], [], 1.0)
+                    if master in r:
+                        try:
+                            chunk = os.read(master, 65536)
+                        except OSError:
+                            chunk = b""
+                        if not chunk:
+                            break
+                        err += chunk
+                    elif p.poll() is not None:
+                        break
+                so = p.communicate(timeout=60)[0].decode()
+            finally:
+                if p.poll() is None:
+                    p.kill()
+                    p.wait()
+                os.close(master)
+            text = err.decode(errors="replace")
+            ticks = [int(k) for k in re.findall(r"\[launch\] tick (\d+)/\d+  t = [0-9.]+ s  (?:search|approach|hunt)",
+                                                 text)]
+            if p.returncode != 0 or (not extra and len(set(ticks)) < 2) or "CAPTURED" not in so:
+                fail("launch %s on a terminal: exit %d, progress ticks %s, stdout %r\n%s" %
+                     (extra, p.returncode, sorted(set(ticks))[:5], so[-300:], text[-800:]))
+    print("ok: launch on a terminal draws its progress (tick, sim time, stage); with -q the outcome is printed")
+
+
+def test_docs(corral, src, *_):
+    """The repository stands alone (issue 15 item 14): README.md, docs/ and the sources
+    point at nothing outside it (../shared, hunting-model.md, scenario-format.md), and every
+    relative link of README.md and docs/*.md resolves."""
+    bad = re.compile(r"\.\./shared|shared/docs|hunting-model\.md|scenario-format\.md")
+    found = []
+    for top in ("README.md", "docs", "common", "world", "agents", "decision", "bus", "tools", "scenario", "eval",
+                "deploy", "idl"):
+        path = os.path.join(src, top)
+        files = [path] if os.path.isfile(path) else [os.path.join(r, f) for r, _, fs in os.walk(path) for f in fs]
+        for f in files:
+            if not f.endswith((".md", ".h", ".cpp", ".py", ".yaml", ".txt", ".sh", ".idl", ".xml", ".js", ".html")):
+                continue
+            for n, line in enumerate(open(f, errors="replace"), 1):
+                if bad.search(line):
+                    found.append("%s:%d: %s" % (os.path.relpath(f, src), n, line.strip()[:120]))
+    if found:
+        fail("references outside the repository:\n" + "\n".join(found[:20]))
+    broken = []
+    docs = [os.path.join(src, "README.md")] + [os.path.join(src, "docs", f) for f in os.listdir(os.path.join(src, "docs"))
+                                               if f.endswith(".md")]
+    for f in docs:
+        for target in re.findall(r"\]\(([^)#\s]+)", open(f).read()):
+            if "://" in target or target.startswith("mailto:"):
+                continue
+            if not os.path.exists(os.path.join(os.path.dirname(f), target)):
+                broken.append("%s: %s" % (os.path.relpath(f, src), target))
+    if broken:
+        fail("broken links:\n" + "\n".join(broken))
+    print("ok: no reference outside the repository in README.md, docs/ or the sources; %d documents' links resolve"
+          % len(docs))
+
+
 def main():
     corral, test = sys.argv[1], sys.argv[2]
     domain = claim_domain(int(sys.argv[3]))
     args = sys.argv[4:]
     with_domain = {"busy_domain": test_busy_domain, "restart": test_restart, "degraded": test_degraded,
-                   "launch_rerun": test_launch_rerun}
+                   "launch_rerun": test_launch_rerun, "launch_progress": test_launch_progress}
     if test in with_domain:
         return with_domain[test](corral, args[0], domain)
     {"interrupt": test_interrupt, "out_dir": test_out_dir, "json": test_json, "rerun": test_rerun,
      "security_slash": test_security_slash, "install": test_install, "surface": test_surface,
-     "figures": test_figures}[test](corral, *args)
+     "figures": test_figures, "docs": test_docs}[test](corral, *args)
 
 
 if __name__ == "__main__":

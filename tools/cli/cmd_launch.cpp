@@ -389,10 +389,16 @@ void Launcher::start_all() {
   ::fcntl(sup_[0], F_SETFL, O_NONBLOCK);
   say(s_.name + ", " + std::to_string(plan_.children.size()) + " processes on domain " +
       std::to_string(domain_id_) + ", output " + dir_);
-  if (plan_.server)
-    server_ = std::make_unique<Child>(*plan_.server, exe_,
-                                      (fs::path(dir_) / "logs" / plan_.server->log).string(),
-                                      nullptr, -1, 0);
+  if (plan_.server) {
+    const std::string log = (fs::path(dir_) / "logs" / plan_.server->log).string();
+    {  // the server's own output does not say which profile it runs with
+      std::ofstream f(log, std::ios::app);
+      f << "corral launch:";
+      for (const auto& x : plan_.server->argv) f << ' ' << x;
+      f << '\n';
+    }
+    server_ = std::make_unique<Child>(*plan_.server, exe_, log, nullptr, -1, 0);
+  }
   for (const ChildSpec& c : plan_.children) start(c);
   ::close(sup_[1]);  // the world holds the write end now
   sup_[1] = -1;

@@ -11,6 +11,9 @@ target_link_libraries(corral PRIVATE corral_record)
 include(GNUInstallDirs)
 install(FILES ${PROJECT_SOURCE_DIR}/tools/plot/corral_plot.py ${PROJECT_SOURCE_DIR}/tools/plot/bench_plot.py
   ${PROJECT_SOURCE_DIR}/tools/plot/sweep_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/corral/plot)
+# The discovery server's profile, for `corral launch --discovery-server auto` (share_file).
+install(FILES ${PROJECT_SOURCE_DIR}/deploy/dds/discovery-server-host.xml
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/corral/dds)
 
 # corral export --mcap (src/mcap_export.cpp): the standard ROS 2 views and corral's truth and
 # decision in an MCAP file; corral.idl compiled in as the omgidl schema of corral's topics.
