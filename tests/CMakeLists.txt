@@ -75,11 +75,12 @@ endforeach()
 corral_it(lockstep_equals_oracle.paper-5.2-no-syscall-shim equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml --no-syscall-shim)
 corral_it(scenario_generate_captures generate 3 5 8 16)
 corral_it(scenario_generate_scales generate_scales 470 500 2000 10000)
-# Scale: 64 hunter processes (67 in all) at 10 Hz in realtime, through a discovery server.
-corral_it(realtime_64_hunters_capture scale 64)
-# 66 realtime processes on 2 cores: alone, so that no other test (a fuzzer, a lockstep run)
-# takes the cores it is measured on.
-set_tests_properties(realtime_64_hunters_capture PROPERTIES RESOURCE_LOCK realtime RUN_SERIAL TRUE TIMEOUT 600)
+# Scale: 64 hunter processes (67 in all, through a discovery server) in lockstep equal the
+# oracle. Whether they keep a 10 Hz realtime tick is a timing figure, measured by
+# `deploy/bench-perf.py --realtime 64 --check` (docs/BENCHMARKS.md), not in the suite.
+corral_it(scale_64_hunters_lockstep_equals_oracle scale 64)
+# 67 processes on 2 cores: alone, so that they do not starve the realtime tests.
+set_tests_properties(scale_64_hunters_lockstep_equals_oracle PROPERTIES RESOURCE_LOCK realtime TIMEOUT 600)
 corral_it(topology_chain_no_foreign_samples chain ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/chain.yaml)
 corral_it(topology_sample_age_follows_edge_event age ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/delay-change.yaml)
 corral_it(realtime_default_captures realtime)
@@ -217,6 +218,18 @@ corral_cli_it(cli_run_json_reruns_byte_for_byte rerun)
 corral_cli_it(cli_security_init_trailing_slash security_slash)
 corral_cli_it(cli_installed_layout install)
 corral_cli_it(cli_one_surface surface)
+# Two runs on one domain: the second refused, through the lock file and from another one.
+corral_cli_it(cli_busy_domain_refused busy_domain)
+set_tests_properties(cli_busy_domain_refused PROPERTIES RESOURCE_LOCK realtime)
+# --on-failure restart: the hunter rejoins, and result.json and its log say so.
+corral_cli_it(cli_on_failure_restart_rejoins restart)
+set_tests_properties(cli_on_failure_restart_rejoins PROPERTIES RESOURCE_LOCK realtime)
+# A realtime run that did not keep its tick warns, with its figures (also with -q).
+corral_cli_it(cli_degraded_realtime_warns degraded)
+corral_cli_it(cli_launch_run_json_reruns launch_rerun)
+corral_cli_it(cli_figures_at_scale figures)
+corral_cli_it(cli_launch_progress_on_a_terminal launch_progress)
+corral_cli_it(cli_docs_stand_alone docs)
 
 # The layering check (cmake/layering.cmake): configuring with a deliberate bad link (the
 # world's core on the agents' and on Fast DDS) must fail, naming the link.

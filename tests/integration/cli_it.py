@@ -325,8 +325,8 @@ def test_install(corral, src, build, cmake):
         if rc != 0:
             fail("cmake --install exited %d: %s" % (rc, out[-2000:]))
         exe = os.path.join(prefix, "bin", "corral")
-        for f in ("corral_plot.py", "bench_plot.py", "sweep_plot.py"):
-            if not os.path.exists(os.path.join(prefix, "share", "corral", "plot", f)):
+        for f in ("plot/corral_plot.py", "plot/bench_plot.py", "plot/sweep_plot.py", "dds/discovery-server-host.xml"):
+            if not os.path.exists(os.path.join(prefix, "share", "corral", f)):
                 fail("%s is not installed" % f)
         # The installed binary moved elsewhere still finds its own share/ (relative to itself).
         moved = os.path.join(d, "moved")
@@ -338,6 +338,18 @@ def test_install(corral, src, build, cmake):
             fail("installed bench exited %d: %s" % (rc, se[-1000:]))
         if "plot.log" in se and not os.path.exists(os.path.join(out_b, "plot.log")):
             fail("bench points to a plot.log that does not exist: %s" % se)
+        # launch --discovery-server auto takes the server's profile from share/corral/dds.
+        domain = os.environ["CORRAL_DOMAIN_CLAIMED"]
+        rc, out = run([exe, "launch", "--clock", "lockstep", "--set", "duration=1", "--discovery-server", "auto",
+                       "--domain", domain, "-q", "--out", os.path.join(d, "launch")], 300)
+        if rc not in (0, 1):
+            fail("the installed launch --discovery-server auto: exit %d %s" % (rc, out[-1000:]))
+        logs = os.path.join(d, "launch", "logs")
+        server_log = "".join(open(os.path.join(logs, f)).read() for f in os.listdir(logs) if "discovery" in f)
+        want = "-x " + os.path.join(moved, "share", "corral", "dds", "discovery-server-host.xml")
+        if want not in server_log:
+            fail("the installed launch's discovery server does not run with the installed profile (%s): %r"
+                 % (want, server_log[:500]))
         if HAVE_MPL:
             if not os.path.exists(os.path.join(out_b, "capture_times.png")):
                 fail("the installed bench drew no plot: %s" % se[-1000:])
@@ -388,9 +400,15 @@ def test_surface(corral, src, *_):
         rc, out = run([corral, "replay", os.path.join(d, "x.db"), "--security", "keys"], 30)
         if rc != 2 or "no identity" not in out:
             fail("replay --security: exit %d %r" % (rc, out))
-        # A capture with a collision (exit 1): hunter 2 starts inside obstacle 1.
+        # A capture with a collision (exit 1): the first trial of a paper-5.2 batch that has one
+        # (a start inside an obstacle is refused by the loader).
+        rc, out = run([corral, "sim", "--trials", "2000", "--out", os.path.join(d, "find")], 600)
+        trials = json.load(open(os.path.join(d, "find", "batch.json")))["trials"]
+        hit = [t["trial"] for t in trials if t["captured"] and t["collisions"] >= 1]
+        if not hit:
+            fail("no trial of 2000 captured with a collision: the test needs one")
         col = os.path.join(d, "collision")
-        rc, out = run([corral, "sim", "--set", "hunters.2.pose=[-1.0, -1.0, 0.0]", "--out", col], 300)
+        rc, out = run([corral, "sim", "--trial", str(hit[0]), "--out", col], 300)
         res = json.load(open(os.path.join(col, "result.json")))
         if rc != 1 or not res["captured"] or res["collisions"] < 1:
             fail("the collision run: exit %d, captured %s, collisions %s" % (rc, res["captured"], res["collisions"]))
@@ -421,12 +439,375 @@ def test_surface(corral, src, *_):
           "reason; a collision run's title says 'not a success'; the batch table lines up at 1000 trials")
 
 
+def test_busy_domain(corral, src, domain, *_):
+    """Two runs on one domain (issue 15 item 3): while a launch runs on the claimed domain,
+    a second `corral launch --domain D` is refused by the lock file (exit 2, naming the
+    domain and the run on it), and so is one the lock file cannot see (another TMPDIR: as
+    from another host), before it writes anything; a launch that picks its domain gives a
+    busy one way; a replay on the domain is refused the same; the first run is undisturbed."""
+    with tempfile.TemporaryDirectory() as d:
+        env = {k: v for k, v in os.environ.items() if k != "CORRAL_DOMAIN_CLAIMED"}
+        elsewhere = dict(env, TMPDIR=os.path.join(d, "elsewhere"))  # another lock file
+        os.makedirs(elsewhere["TMPDIR"])
+        a = os.path.join(d, "a")
+        p = subprocess.Popen([corral, "launch", "--clock", "realtime", "--rate", "2", "--record", "--domain",
+                              str(domain), "--out", a], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        seen = []
+        try:
+            for line in p.stdout:
+                seen.append(line)
+                if "started at tick 0" in line:
+                    break
+            else:
+                fail("the first run never started:\n" + "".join(seen[-30:]))
+
+            def refused(extra_env, how, want):
+                b = os.path.join(d, "b")
+                r = subprocess.run([corral, "launch", "--domain", str(domain), "--out", b], env=extra_env,
+                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
+                if r.returncode != 2 or ("domain %d" % domain) not in r.stdout or not re.search(want, r.stdout):
+                    fail("a second launch on domain %d (%s): exit %d, %r" % (domain, how, r.returncode, r.stdout[-800:]))
+                if os.path.exists(b):
+                    fail("the refused launch (%s) wrote %s" % (how, os.listdir(b)))
+                return r.stdout
+            refused(env, "this host's lock", r"run paper-5\.2-\d+")
+            refused(elsewhere, "another lock file", r"does not see .*run paper-5\.2-\d+")
+            # A launch that picks its domain, where D is the only free one in its lock file.
+            import fcntl
+            fd = os.open(os.path.join(elsewhere["TMPDIR"], "corral-domains.lock"), os.O_CREAT | os.O_RDWR, 0o666)
+            try:
+                for x in range(1, 232):
+                    if x != domain:
+                        fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB, 1, x, os.SEEK_SET)
+                r = subprocess.run([corral, "launch", "--out", os.path.join(d, "c")], env=elsewhere,
+                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
+            finally:
+                os.close(fd)
+            if r.returncode != 2 or ("domain %d is in use by run paper-5.2-" % domain) not in r.stdout \
+                    or "no free DDS domain" not in r.stdout or os.path.exists(os.path.join(d, "c")):
+                fail("a picking launch beside a run on its only free domain: exit %d, %r" % (r.returncode, r.stdout))
+            rest = p.communicate(timeout=120)[0]
+        finally:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        res = json.load(open(os.path.join(a, "result.json")))
+        foreign = {k: v.get("foreign_dropped") for k, v in res["run"].get("processes", {}).items() if v.get("foreign_dropped")}
+        if p.returncode != 0 or not res["captured"] or foreign:
+            fail("the first run: exit %d, captured %s, foreign samples %s\n%s" % (p.returncode, res["captured"], foreign,
+                                                                                rest[-1500:]))
+        # A replay of it on the domain: refused as a run.
+        rp = subprocess.Popen([corral, "replay", os.path.join(a, "run.db"), "--domain", str(domain), "--rate", "0.5"],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            if "replaying" not in rp.stdout.readline():
+                fail("the replay did not start")
+            refused(elsewhere, "a replay, another lock file", r"run replay-paper-5\.2-\d+")
+        finally:
+            rp.send_signal(signal.SIGINT)
+            try:
+                rp.communicate(timeout=30)
+            except subprocess.TimeoutExpired:
+                rp.kill()
+                rp.communicate()
+    print("ok: a second launch on domain %d refused (exit 2, the run named, nothing written) through the lock and "
+          "from another lock file; a picking launch passes it by; a replay on it refused; the first run captured "
+          "with no foreign sample" % domain)
+
+
+def test_restart(corral, src, domain, *_):
+    """`--on-failure restart` leaves its trace (issue 15 item 6): SIGKILL of vehicle 2 in a
+    realtime run; the launcher starts it again once the world declared it lost, it rejoins,
+    four capture; result.json lists the loss and the rejoin, vehicle-2.log says where the
+    restarted process begins."""
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "run")
+        p = subprocess.Popen([corral, "launch", "--clock", "realtime", "--on-failure", "restart", "--domain",
+                              str(domain), "--out", out], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        lines = []
+        try:
+            for line in p.stdout:
+                lines.append(line)
+                if "started at tick 0" in line:
+                    break
+            else:
+                fail("the run never started:\n" + "".join(lines[-30:]))
+            time.sleep(1.5)  # well inside the hunt (capture near 20 s): room to rejoin
+            pid = subprocess.run(["pgrep", "-f", "corral vehicle --id 2 --domain %d( |$)" % domain],
+                                 stdout=subprocess.PIPE, text=True).stdout.split()
+            if not pid:
+                fail("no vehicle 2 process")
+            os.kill(int(pid[0]), signal.SIGKILL)
+            rest = p.communicate(timeout=180)[0]
+        finally:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        text = "".join(lines) + rest
+        r = json.load(open(os.path.join(out, "result.json")))
+        lost = [x for x in r["run"].get("lost", []) if x["id"] == 2]
+        rej = [x for x in r["run"].get("rejoined", []) if x["id"] == 2]
+        if not lost or not rej or rej[0]["tick"] <= lost[0]["tick"]:
+            fail("result.json: lost %s, rejoined %s\n%s" % (r["run"].get("lost"), r["run"].get("rejoined"), text[-2500:]))
+        if p.returncode not in (0, 1) or not r["captured"] or r["lost"]:
+            fail("exit %d, captured %s, hunters lost at the end %s" % (p.returncode, r["captured"], r["lost"]))
+        if "vehicle 2 started again (the world declared it lost)" not in text:
+            fail("the launcher did not say it started vehicle 2 again:\n" + text[-2500:])
+        log = open(os.path.join(out, "logs", "vehicle-2.log")).read()
+        if "restart 1 (--on-failure restart)" not in log:
+            fail("vehicle-2.log does not mark the restart: %r" % log[-500:])
+    print("ok: vehicle 2 SIGKILLed, lost at tick %d, restarted by the launcher, rejoined at tick %d; four captured at "
+          "%.2f s; vehicle-2.log marks the restart" % (lost[0]["tick"], rej[0]["tick"], r["capture_time"]))
+
+
+def test_degraded(corral, src, domain, *_):
+    """A realtime run that did not keep its tick says so (issue 15 item 5), also with -q:
+    at 100 times real time (a 0.5 ms tick, which no machine keeps with 7 processes) the
+    outcome line is printed and followed by a WARNING with result.json's own figures; the
+    warning appears exactly when late + missing exceed 1 % of the commands due or the
+    control loop's p99 exceeds the tick."""
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "run")
+        rc, so, se = run2([corral, "launch", "--clock", "realtime", "--rate", "100", "--domain", str(domain), "--out",
+                           out, "-q"], timeout=300)
+        r = json.load(open(os.path.join(out, "result.json")))
+        ru = r["run"]
+        if rc not in (0, 1) or not re.search(r"\((improved_apf), seed \d+\): (NOT )?CAPTURED", so):
+            fail("launch -q: exit %d, no outcome line on stdout: %r %r" % (rc, so[-800:], se[-800:]))
+        due, late, miss = ru["commands_due"], ru["late_commands"], ru["missing_commands"]
+        p99, tick = ru["loop_latency_ms"]["p99"], ru["tick_period_ms"]
+        should = 100 * (late + miss) > due or p99 > tick
+        warned = "WARNING: the run did not keep its tick" in so
+        if not should:
+            fail("a 0.5 ms tick was kept (late %d, missing %d of %d, p99 %.2f ms): the test cannot check the warning"
+                 % (late, miss, due, p99))
+        if not warned or ("%d late and %d missing of %d commands" % (late, miss, due)) not in so:
+            fail("no warning with result.json's figures (late %d, missing %d of %d, p99 %.1f ms, tick %.1f ms):\n%s"
+                 % (late, miss, due, p99, tick, so))
+        if " 0 ms tick" in so:
+            fail("the tick is printed as 0 ms: %r" % so)
+    print("ok: launch -q at 100x real time: the outcome line and a WARNING naming %d late and %d missing of %d "
+          "commands, p99 %.1f ms against a %.1f ms tick" % (late, miss, due, p99, tick))
+
+
+def test_launch_rerun(corral, src, domain, *_):
+    """run.json of a launch (issue 15 item 13): the user's command (not the world's internal
+    one), absolute paths, the scenario in `rerun`; `corral sim OUT/run.json` and the
+    `rerun_exact` line (a launch of run.json) give the run byte for byte (lockstep)."""
+    scen = os.path.join(src, "deploy/scenarios/paper-5.1.yaml")
+    with tempfile.TemporaryDirectory() as d:
+        rel = os.path.relpath(scen, d)
+        typed = [corral, "launch", rel, "--clock", "lockstep", "--domain", str(domain), "--out", "a", "-q"]
+        rc, so, se = run2(typed, cwd=d)
+        if rc != 0:
+            fail("launch exited %d: %s" % (rc, se[-1500:]))
+        a = os.path.join(d, "a")
+        rj = json.load(open(os.path.join(a, "run.json")))
+        if rj["command"] != " ".join(typed) or "--supervisor-fd" in rj["command"]:
+            fail("run.json command %r, typed %r" % (rj["command"], " ".join(typed)))
+        if rj["scenario_file"] != scen or not rj["rerun"].startswith("corral launch " + scen) \
+                or "--clock lockstep" not in rj["rerun"] or rj["cwd"] != os.path.realpath(d):
+            fail("run.json paths: %s" % {k: rj.get(k) for k in ("scenario_file", "rerun", "cwd")})
+        if not re.fullmatch(r"[0-9a-f]{40}|unknown", rj["git_commit"]):
+            fail("run.json git_commit %r" % rj["git_commit"])
+        b = os.path.join(d, "b")
+        rc2, _, se = run2([corral, "sim", os.path.join(a, "run.json"), "--out", b])
+        if rc2 != rc:
+            fail("sim of the launch's run.json exited %d: %s" % (rc2, se[-800:]))
+        for f in ("trajectory.csv",):
+            if open(os.path.join(a, f), "rb").read() != open(os.path.join(b, f), "rb").read():
+                fail("%s of `corral sim run.json` differs from the launch's" % f)
+        c = os.path.join(d, "c")
+        line = rj["rerun_exact"].replace("corral ", shlex_quote(corral) + " ", 1) + \
+            " --domain %d -q --out %s" % (domain, shlex_quote(c))
+        rc3 = subprocess.run(line, shell=True, cwd="/", stdout=subprocess.DEVNULL, stderr=subprocess.PIPE).returncode
+        if rc3 != rc or open(os.path.join(a, "trajectory.csv"), "rb").read() != \
+                open(os.path.join(c, "trajectory.csv"), "rb").read():
+            fail("the rerun_exact line %r: exit %d, or another trajectory" % (line, rc3))
+    print("ok: a launch's run.json holds the typed command and absolute paths; sim of it and its rerun_exact "
+          "line give its trajectory byte for byte")
+
+
+def _captured_figures(fn, *args):
+    """The matplotlib figures fn(*args) saves, drawn (so that extents are known), unwritten."""
+    import matplotlib.figure
+    got = []
+    real = matplotlib.figure.Figure.savefig
+
+    def keep(fig, *a, **k):
+        fig.canvas.draw()
+        got.append(fig)
+    matplotlib.figure.Figure.savefig = keep
+    try:
+        fn(*args)
+    finally:
+        matplotlib.figure.Figure.savefig = real
+    return got
+
+
+def test_figures(corral, src, *_):
+    """Figures at scale (issue 15 item 19): with 64 hunters the trajectories, xy and
+    distances figures name no hunter in the legend, keep the legend outside the axes, key
+    the hunters by a colour bar and give each a colour of its own; R_c has a colour no
+    hunter has and a legend entry (4 and 64 hunters); the sweep's collision axis starts at
+    0 and its legend holds the twin axis's lines."""
+    if not HAVE_MPL:
+        print("skip: no matplotlib")
+        sys.exit(77)
+    sys.path.insert(0, os.path.join(src, "tools", "plot"))
+    import corral_plot as cp
+    from matplotlib.colors import to_hex
+    with tempfile.TemporaryDirectory() as d:
+        big = os.path.join(d, "big.yaml")
+        run([corral, "scenario", "generate", "--hunters", "64", "--obstacles", "4", "--seed", "1", "--dt", "0.1",
+             "--out", big], 60)
+        runs = {}
+        for name, scen in (("64", [big]), ("4", [])):
+            rc, out = run([corral, "sim"] + scen + ["--out", os.path.join(d, name)], 300)
+            if rc not in (0, 1):
+                fail("sim %s: exit %d %s" % (name, rc, out[-500:]))
+            runs[name] = cp.load_run(os.path.join(d, name))
+        for fn in (cp.plot_trajectories, cp.plot_xy, cp.plot_distances):
+            figs = _captured_figures(fn, runs["64"], os.path.join(d, "x.png"))
+            for fig in figs:
+                main = [a for a in fig.axes if a.get_label() != "<colorbar>"]
+                bars = [a for a in fig.axes if a.get_label() == "<colorbar>"]
+                if not bars:
+                    fail("%s of 64 hunters: no colour bar keys the hunters" % fn.__name__)
+                for ax in main:
+                    leg = ax.get_legend()
+                    if leg is None:
+                        continue
+                    names = [t.get_text() for t in leg.get_texts()]
+                    if any(re.match(r"hunter \d+$", n) for n in names) or len(names) > 12:
+                        fail("%s of 64 hunters: the legend lists %d entries: %s" % (fn.__name__, len(names), names[:6]))
+                    lb, ab = leg.get_window_extent(), ax.get_window_extent()
+                    if lb.x0 < ab.x1 - 1 and lb.x1 > ab.x0 + 1 and lb.y0 < ab.y1 - 1 and lb.y1 > ab.y0 + 1:
+                        fail("%s of 64 hunters: the legend lies on the axes" % fn.__name__)
+                hunter_lines = [l for ax in main for l in ax.get_lines() if l.get_label().startswith("_child")
+                                and len(l.get_xdata()) > 20]
+                colours = {to_hex(l.get_color()) for l in hunter_lines}
+                if fn is cp.plot_distances and (len(hunter_lines) != 64 or len(colours) != 64):
+                    fail("distances of 64 hunters: %d lines in %d colours" % (len(hunter_lines), len(colours)))
+        for name in ("4", "64"):
+            fig = _captured_figures(cp.plot_distances, runs[name], os.path.join(d, "x.png"))[0]
+            ax = fig.axes[0]
+            rc_lines = [l for l in ax.get_lines() if l.get_label().startswith("R_c")]
+            hunters = {to_hex(l.get_color()) for l in ax.get_lines() if l.get_label().startswith(("hunter", "_child"))}
+            names = [t.get_text() for t in ax.get_legend().get_texts()]
+            if not rc_lines or not any(n.startswith("R_c =") for n in names) or \
+                    to_hex(rc_lines[0].get_color()) in hunters:
+                fail("distances of %s hunters: R_c line %s, legend %s, hunter colours %s" %
+                     (name, [to_hex(l.get_color()) for l in rc_lines], names, sorted(hunters)[:6]))
+        # The sweep's figures.
+        sw = os.path.join(d, "sweep")
+        rc, out = run([corral, "sweep", "--delay", "0:0.3:0.1", "--trials", "2", "--no-plot", "--out", sw], 300)
+        if rc != 0:
+            fail("sweep: exit %d %s" % (rc, out[-500:]))
+        import sweep_plot
+        argv = sys.argv
+        sys.argv = ["sweep_plot.py", sw]
+        try:
+            figs = _captured_figures(sweep_plot.main)
+        finally:
+            sys.argv = argv
+        by = {f.axes[0].get_ylabel(): f for f in figs}
+        col = next(f for k, f in by.items() if k.startswith("collision"))
+        if col.axes[0].get_ylim()[0] < 0:
+            fail("the sweep's collisions axis starts at %g" % col.axes[0].get_ylim()[0])
+        first = next(f for k, f in by.items() if k.startswith("success"))
+        names = [t.get_text() for t in first.axes[0].get_legend().get_texts()]
+        if len(first.axes) < 2 or not any("right axis" in n for n in names):
+            fail("the sweep's twin-axis lines are not in the legend: %s" % names)
+    print("ok: 64 hunters: colour bar, legend outside the axes without hunters, 64 colours; R_c its own colour and "
+          "entry (4 and 64); sweep collisions from 0, the twin axis in the legend")
+
+
+def test_launch_progress(corral, src, domain, *_):
+    """Launch shows its progress on a terminal (issue 15 item 16): with standard error on a
+    pseudo-terminal, a lockstep launch draws `[launch] tick K/N  t = ... s  STAGE` lines;
+    with -q (less on the terminal) the outcome line is still printed."""
+    with tempfile.TemporaryDirectory() as d:
+        for extra in ([], ["-q"]):
+            out = os.path.join(d, "run%d" % len(extra))
+            master, slave = pty.openpty()
+            p = subprocess.Popen([corral, "launch", "--clock", "lockstep", "--domain", str(domain), "--out", out]
+                                 + extra, stdout=subprocess.PIPE, stderr=slave, stdin=subprocess.DEVNULL)
+            os.close(slave)
+            err = b""
+            try:
+                end = time.time() + 240
+                while time.time() < end:
+                    r, _, _ = select.select([master], [], [], 1.0)
+                    if master in r:
+                        try:
+                            chunk = os.read(master, 65536)
+                        except OSError:
+                            chunk = b""
+                        if not chunk:
+                            break
+                        err += chunk
+                    elif p.poll() is not None:
+                        break
+                so = p.communicate(timeout=60)[0].decode()
+            finally:
+                if p.poll() is None:
+                    p.kill()
+                    p.wait()
+                os.close(master)
+            text = err.decode(errors="replace")
+            ticks = [int(k) for k in re.findall(r"\[launch\] tick (\d+)/\d+  t = [0-9.]+ s  (?:search|approach|hunt)",
+                                                 text)]
+            if p.returncode != 0 or (not extra and len(set(ticks)) < 2) or "CAPTURED" not in so:
+                fail("launch %s on a terminal: exit %d, progress ticks %s, stdout %r\n%s" %
+                     (extra, p.returncode, sorted(set(ticks))[:5], so[-300:], text[-800:]))
+    print("ok: launch on a terminal draws its progress (tick, sim time, stage); with -q the outcome is printed")
+
+
+def test_docs(corral, src, *_):
+    """The repository stands alone (issue 15 item 14): README.md, docs/ and the sources
+    point at nothing outside it (../shared, hunting-model.md, scenario-format.md), and every
+    relative link of README.md and docs/*.md resolves."""
+    bad = re.compile(r"\.\./shared|shared/docs|hunting-model\.md|scenario-format\.md")
+    found = []
+    for top in ("README.md", "docs", "common", "world", "agents", "decision", "bus", "tools", "scenario", "eval",
+                "deploy", "idl"):
+        path = os.path.join(src, top)
+        files = [path] if os.path.isfile(path) else [os.path.join(r, f) for r, _, fs in os.walk(path) for f in fs]
+        for f in files:
+            if not f.endswith((".md", ".h", ".cpp", ".py", ".yaml", ".txt", ".sh", ".idl", ".xml", ".js", ".html")):
+                continue
+            for n, line in enumerate(open(f, errors="replace"), 1):
+                if bad.search(line):
+                    found.append("%s:%d: %s" % (os.path.relpath(f, src), n, line.strip()[:120]))
+    if found:
+        fail("references outside the repository:\n" + "\n".join(found[:20]))
+    broken = []
+    docs = [os.path.join(src, "README.md")] + [os.path.join(src, "docs", f) for f in os.listdir(os.path.join(src, "docs"))
+                                               if f.endswith(".md")]
+    for f in docs:
+        for target in re.findall(r"\]\(([^)#\s]+)", open(f).read()):
+            if "://" in target or target.startswith("mailto:"):
+                continue
+            if not os.path.exists(os.path.join(os.path.dirname(f), target)):
+                broken.append("%s: %s" % (os.path.relpath(f, src), target))
+    if broken:
+        fail("broken links:\n" + "\n".join(broken))
+    print("ok: no reference outside the repository in README.md, docs/ or the sources; %d documents' links resolve"
+          % len(docs))
+
+
 def main():
     corral, test = sys.argv[1], sys.argv[2]
-    claim_domain(int(sys.argv[3]))
+    domain = claim_domain(int(sys.argv[3]))
     args = sys.argv[4:]
+    with_domain = {"busy_domain": test_busy_domain, "restart": test_restart, "degraded": test_degraded,
+                   "launch_rerun": test_launch_rerun, "launch_progress": test_launch_progress}
+    if test in with_domain:
+        return with_domain[test](corral, args[0], domain)
     {"interrupt": test_interrupt, "out_dir": test_out_dir, "json": test_json, "rerun": test_rerun,
-     "security_slash": test_security_slash, "install": test_install, "surface": test_surface}[test](corral, *args)
+     "security_slash": test_security_slash, "install": test_install, "surface": test_surface,
+     "figures": test_figures, "docs": test_docs}[test](corral, *args)
 
 
 if __name__ == "__main__":

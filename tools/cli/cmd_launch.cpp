@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -27,11 +28,13 @@
 
 #include "child.h"
 #include "common.h"
+#include "corral.h"
 #include "corral/bus/bus.h"
 #include "corral/bus/domain_lock.h"
 #include "corral/bus/supervisor.h"
 #include "corral/scenario/loader.h"
 #include "corral/sim/result.h"
+#include "corralPubSubTypes.h"
 #include "launch_plan.h"
 
 namespace corral::cli {
@@ -86,6 +89,76 @@ std::set<std::string> shm_entries() {
   return out;
 }
 
+/// How long a launch listens on its domain for another corral run before it starts its own
+/// (a run the lock file cannot see: on another host, or under another TMPDIR). A
+/// participant that discovers a new one answers it at once, so on a network a run's
+/// participants are seen within milliseconds; a discovery server needs its client's
+/// first round (about half a second).
+constexpr milliseconds kProbeListen{600};
+constexpr milliseconds kProbeListenServer{1500};
+/// Once a run's participant is seen, how long its world's scenario may take to arrive.
+constexpr milliseconds kProbeScenario{3000};
+
+/// A participant of a run: joining its domain would mix two runs' samples. Observers
+/// (`corral record`, `view`, `inject`, another launch's probe) are not.
+bool run_member(const std::string& name) {
+  for (const char* role :
+       {"corral world", "corral decision", "corral target", "corral vehicle ", "corral replay"})
+    if (name.rfind(role, 0) == 0) return true;
+  return false;
+}
+
+/// What a probe of a domain saw of another run: its world's scenario (the run id, the
+/// file) and the status of its processes (the world's host and pid).
+std::string describe_run(const std::vector<msg::ScenarioMsg>& scen,
+                         const std::vector<msg::StatusMsg>& status,
+                         const std::vector<std::string>& members) {
+  std::string d;
+  if (!scen.empty())
+    d = "run " + scen.back().run_id() + " (scenario " + scen.back().source_name() + ")";
+  for (const auto& st : status)
+    if (st.role() == "world") {
+      d += (d.empty() ? "a world" : ", its world") + std::string(" pid ") +
+           std::to_string(st.pid()) + " on host " + st.host();
+      break;
+    }
+  if (d.empty()) {
+    d = "corral processes waiting for a world (";
+    for (std::size_t i = 0; i < members.size() && i < 4; ++i) d += (i ? ", " : "") + members[i];
+    d += members.size() > 4 ? ", ...)" : ")";
+  }
+  return d;
+}
+
+/// Another corral run live on the domain of `o`, as a short participant of the launch's
+/// own sees it (readers only: it writes nothing the other run would take); "" : none.
+std::string other_run_on(bus::BusOptions o) {
+  o.name = "corral launch";
+  if (!o.security.empty()) o.security_identity = "observer";  // may read scenario and status
+  bus::Participant p(o);
+  auto scen =
+      p.reader<msg::ScenarioMsg, msg::ScenarioMsgPubSubType>(bus::kScenarioTopic, {true, 1});
+  auto stat = p.reader<msg::StatusMsg, msg::StatusMsgPubSubType>(bus::kStatusTopic, {true, 256});
+  bus::CloseGuard guard{p};
+  auto members = [&] {
+    std::vector<std::string> m;
+    for (const auto& [prefix, name] : p.monitor().names())
+      if (run_member(name)) m.push_back(name);
+    return m;
+  };
+  const auto listen = o.discovery_server.empty() ? kProbeListen : kProbeListenServer;
+  p.signal().wait_until(steady_clock::now() + listen, [&] { return !scen->empty(); });
+  if (scen->empty() && !members().empty())
+    p.signal().wait_until(steady_clock::now() + kProbeScenario, [&] { return !scen->empty(); });
+  std::vector<msg::ScenarioMsg> got;
+  std::vector<msg::StatusMsg> sts;
+  scen->drain(got);
+  stat->drain(sts);
+  const auto m = members();
+  if (got.empty() && m.empty()) return "";
+  return describe_run(got, sts, m);
+}
+
 /// The most processes one launch starts on this host: Fast DDS's port scheme allows ~120
 /// participants per domain and host (the compiled-in participant's maxInitialPeersRange).
 constexpr std::size_t kMaxProcesses = 116;
@@ -97,6 +170,8 @@ class Launcher {
 
  private:
   void check_input();
+  bus::BusOptions probe_options(int d) const;
+  void take_domain();
   void prepare();
   void start_all();
   void start(const ChildSpec& spec);
@@ -134,6 +209,19 @@ class Launcher {
   bool stopping_ = false;
   std::mutex out_mu_;
   bool progress_open_ = false;
+  // --on-failure restart: a hunter starts again once the world declared it lost (the
+  // world's "hunter K lost at tick" line), so that it rejoins at the revive the world
+  // declares; started at once, it would match before the world noticed the loss and wait
+  // for a revive that never comes. Losses are counted by the output thread (out_mu_).
+  struct Pending {
+    ChildSpec spec;
+    int loss;  // the world's loss of this hunter it waits for (1: the first)
+    steady_clock::time_point since;
+  };
+  std::vector<Pending> pending_;
+  std::map<int, int> losses_;  // hunter id -> the world's "lost" lines so far
+  std::map<int, int> deaths_;  // hunter id -> deaths seen by the launcher
+  void start_pending();
 };
 
 void Launcher::say(const std::string& text) {
@@ -153,6 +241,8 @@ void Launcher::check_input() {
   s_ = load_scenario(a_.scenario, a_.sets);
   if (!a_.clock.empty() && !clock_from_string(a_.clock))
     throw BadInput("--clock " + a_.clock + ": expected realtime or lockstep");
+  // The resolved scenario is the run's: run.json's `rerun_exact` runs it on the same clock.
+  if (!a_.clock.empty()) s_.clock = *clock_from_string(a_.clock);
   policy_ = *on_failure_from(a_.on_failure);
   if (s_.hunters.size() + 3 > kMaxProcesses)
     throw BadInput(std::to_string(s_.hunters.size()) + " hunters: a launch on one host starts " +
@@ -168,15 +258,65 @@ void Launcher::check_input() {
         "fastdds-tools)");
 }
 
-void Launcher::prepare() {
-  try {  // the domain: this run's alone (domain_lock.h), picked or as given
-    domain_ = a_.domain >= 0 ? bus::DomainLock::take(a_.domain, bus::DomainUse::run)
-                             : bus::DomainLock::pick(1, bus::max_domain_id());
-  } catch (const bus::BusError& e) {
-    throw BadInput(e.what());
+bus::BusOptions Launcher::probe_options(int d) const {
+  bus::BusOptions o;
+  o.domain = d;
+  o.profile = a_.profile;
+  o.security = a_.security;
+  // With `auto` the server is this run's own, not started yet: the probe looks with simple
+  // discovery (a client of a server that is not there yet delayed the run's own discovery).
+  o.discovery_server = a_.discovery_server == "auto" ? "" : a_.discovery_server;
+  return o;
+}
+
+// The domain: this run's alone. The lock file (domain_lock.h) keeps every other run on
+// this host off it; a probe of the domain finds a run the lock cannot see (on another
+// host, or under another TMPDIR) before any process of this run disturbs it. A --domain
+// in use is refused (exit 2, naming the run); a picked one gives way to the next.
+void Launcher::take_domain() {
+  const auto claim = [](int d) { ::setenv(bus::kDomainClaimEnv, std::to_string(d).c_str(), 1); };
+  if (a_.domain >= 0) {
+    const std::string name = "domain " + std::to_string(a_.domain);
+    try {
+      domain_ = bus::DomainLock::take(a_.domain, bus::DomainUse::run);
+    } catch (const bus::BusError& e) {  // the lock does not say who: the probe may
+      std::string who;
+      claim(a_.domain);  // the probe's participant takes no lock of its own
+      try {
+        who = other_run_on(probe_options(a_.domain));
+      } catch (const std::exception&) {
+      }
+      throw BadInput(std::string(e.what()) + (who.empty() ? "" : "; on " + name + ": " + who));
+    }
+    domain_id_ = a_.domain;
+    claim(domain_id_);  // for the probe and the children
+    const std::string who = other_run_on(probe_options(domain_id_));
+    if (!who.empty())
+      throw BadInput(name + " is in use by another corral run, one this host's lock file (" +
+                     bus::DomainLock::path() + ") does not see (on another host, or under " +
+                     "another TMPDIR): " + who +
+                     "; choose another --domain, or leave --domain out to get a free one");
+    return;
   }
-  domain_id_ = a_.domain >= 0 ? a_.domain : domain_.domain();
-  ::setenv(bus::kDomainClaimEnv, std::to_string(domain_id_).c_str(), 1);  // for the children
+  for (int first = 1;;) {
+    domain_ = bus::DomainLock::pick(first, bus::max_domain_id());  // throws when none is free
+    domain_id_ = domain_.domain();
+    claim(domain_id_);
+    const std::string who = other_run_on(probe_options(domain_id_));
+    if (who.empty()) return;
+    say("domain " + std::to_string(domain_id_) + " is in use by " + who +
+        " (not seen by this host's lock file): taking the next free one");
+    first = domain_id_ + 1;
+  }
+}
+
+void Launcher::prepare() {
+  try {
+    take_domain();
+  } catch (const bus::BusError& e) {
+    if (e.bad_input) throw BadInput(e.what());
+    throw;
+  }
   dir_ = prepare_out_dir(a_.out, s_.name, "launch", a_.force);
   fs::create_directories(fs::path(dir_) / "logs");
   // Trial K of a batch (its randomized starts, as `corral sim --trial K`), or a run's
@@ -229,6 +369,10 @@ void Launcher::on_line(const ChildSpec& c, const std::string& line) {
     }
     return;
   }
+  int lost = 0;
+  if (c.role == "world" &&
+      std::sscanf(line.c_str(), "corral world: hunter %d lost at tick", &lost) == 1)
+    ++losses_[lost];
   if (a_.quiet || !c.echo) return;
   if (progress_open_) std::fprintf(stderr, "\n");
   progress_open_ = false;
@@ -249,10 +393,16 @@ void Launcher::start_all() {
   ::fcntl(sup_[0], F_SETFL, O_NONBLOCK);
   say(s_.name + ", " + std::to_string(plan_.children.size()) + " processes on domain " +
       std::to_string(domain_id_) + ", output " + dir_);
-  if (plan_.server)
-    server_ = std::make_unique<Child>(*plan_.server, exe_,
-                                      (fs::path(dir_) / "logs" / plan_.server->log).string(),
-                                      nullptr, -1, 0);
+  if (plan_.server) {
+    const std::string log = (fs::path(dir_) / "logs" / plan_.server->log).string();
+    {  // the server's own output does not say which profile it runs with
+      std::ofstream f(log, std::ios::app);
+      f << "corral launch:";
+      for (const auto& x : plan_.server->argv) f << ' ' << x;
+      f << '\n';
+    }
+    server_ = std::make_unique<Child>(*plan_.server, exe_, log, nullptr, -1, 0);
+  }
   for (const ChildSpec& c : plan_.children) start(c);
   ::close(sup_[1]);  // the world holds the write end now
   sup_[1] = -1;
@@ -304,7 +454,6 @@ void Launcher::reap() {
 
 // The children that ended since the last look, by the policy. False: the run stops.
 bool Launcher::supervise() {
-  std::vector<ChildSpec> again;
   for (auto& c : kids_) {
     if (c.get() == world_ || !c->exited() || expected_.count(c->pid())) continue;
     expected_.insert(c->pid());  // looked at once
@@ -313,10 +462,13 @@ bool Launcher::supervise() {
     switch (on_child_exit(c->spec(), c->status(), false, stopping_, policy_)) {
       case Verdict::done: break;
       case Verdict::go_on: say(what + "; the run goes on without it"); break;
-      case Verdict::restart:
-        say(what + "; starting it again (--on-failure restart)");
-        again.push_back(restarted(c->spec(), kAfterLoss));
+      case Verdict::restart: {
+        say(what + "; starting it again once the world declares it lost (--on-failure restart)");
+        std::lock_guard<std::mutex> l(out_mu_);
+        pending_.push_back(
+            {restarted(c->spec(), kAfterLoss), ++deaths_[c->spec().id], steady_clock::now()});
         break;
+      }
       case Verdict::fault:
         failure_ = what;
         const int st = c->status();
@@ -324,8 +476,38 @@ bool Launcher::supervise() {
         return false;
     }
   }
-  for (const ChildSpec& c : again) start(c);
+  start_pending();
   return true;
+}
+
+void Launcher::start_pending() {
+  // Not declared lost within this long (a world that stopped watching): started anyway.
+  constexpr seconds kLossWait{10};
+  std::vector<std::pair<Pending, bool>> now;  // and whether the world declared the loss
+  {
+    std::lock_guard<std::mutex> l(out_mu_);
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      const bool declared = losses_[it->spec.id] >= it->loss;
+      if (declared || steady_clock::now() - it->since > kLossWait) {
+        now.emplace_back(*it, declared);
+        it = pending_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+  for (const auto& [p, declared] : now) {
+    // Its log says where one process ends and the next begins (the log is appended to).
+    std::ofstream(fs::path(dir_) / "logs" / p.spec.log, std::ios::app)
+        << "corral launch: the process above died; restart " << p.spec.restarts
+        << " (--on-failure restart)" << (declared ? ", after the world declared it lost" : "")
+        << "\n";
+    start(p.spec);
+    say(p.spec.name + " started again" +
+        (declared ? std::string(" (the world declared it lost)")
+                  : " (the world has not declared it lost within " +
+                        std::to_string(kLossWait.count()) + " s)"));
+  }
 }
 
 bool Launcher::wait_exit(seconds limit) {
@@ -513,7 +695,7 @@ void add_launch(CLI::App& app) {
       ->check(CLI::Range(0.01, 1000.0));
   cmd->add_option("--domain", a->domain,
                   "DDS domain id, 0..231 (default: a free one); refused when another corral run\n"
-                  "on this host uses it")
+                  "uses it (on this host: its lock file; on another host: seen on the domain)")
       ->check(CLI::Range(0, 231));
   cmd->add_option("--out", a->out, "output folder (default: a new folder under runs/)");
   cmd->add_flag("--force", a->force, "clear --out when it holds another corral run");
