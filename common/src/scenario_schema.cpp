@@ -300,6 +300,10 @@ const Section<EventSpec>& event() {
           code<EventSpec>("restore", "hunter id",
                           "undoes a cut: the edges get back the parameters they had")
               .also(kOfHunters),
+          code<EventSpec>("miss", "hunter id",
+                          "the hunter misses this tick: it does not step, its wheels stop for "
+                          "the tick and it sends nothing")
+              .also(std::string(kOfHunters) + "; its kill follows at the next tick"),
       }};
   return s;
 }

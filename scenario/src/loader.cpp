@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -44,6 +45,7 @@ struct Marks {
   std::optional<Ref> arena_max;    ///< a given arena's max
   std::vector<Ref> obstacles;      ///< per obstacle
   std::vector<Ref> event_at;       ///< per event
+  std::vector<Ref> event_action;   ///< per event: the action's value
   std::optional<Ref> noise_position, noise_sighting;
 };
 
@@ -67,8 +69,8 @@ class Loader : public Reader {
   void load_capture(const Ref& r, Scenario& s) const;
   void load_noise(const Ref& r, Scenario& s);
   void load_events(const Ref& r, Scenario& s);
-  /// Reads one event into ev; returns its `at`.
-  Ref load_event(const Ref& e, EventSpec& ev) const;
+  /// Reads one event into ev; returns its `at` and its action's value.
+  std::pair<Ref, Ref> load_event(const Ref& e, EventSpec& ev) const;
   void load_decision(const Ref& r, Scenario& s) const;
   EdgeSpec edge(const Ref& r, const schema::Section<EdgeSpec>& sec) const;
   void load_rules(const Map* decision, Scenario& s) const;
@@ -308,12 +310,14 @@ void Loader::load_events(const Ref& r, Scenario& s) {
   check_count(r, schema::top().at("events").range, "events");
   for (const Ref& e : sequence(r, "events {at: T, ACTION: ...}")) {
     EventSpec ev;
-    marks_.event_at.push_back(load_event(e, ev));
+    auto [at, action] = load_event(e, ev);
+    marks_.event_at.push_back(std::move(at));
+    marks_.event_action.push_back(std::move(action));
     s.events.push_back(ev);
   }
 }
 
-Ref Loader::load_event(const Ref& e, EventSpec& ev) const {
+std::pair<Ref, Ref> Loader::load_event(const Ref& e, EventSpec& ev) const {
   const auto& sec = schema::event();
   const Map m(*this, e, sec);
   read_fields(m, sec, ev);
@@ -346,10 +350,11 @@ Ref Loader::load_event(const Ref& e, EventSpec& ev) const {
     ev.kind = action->key == "kill"     ? EventKind::kill
               : action->key == "revive" ? EventKind::revive
               : action->key == "cut"    ? EventKind::cut
+              : action->key == "miss"   ? EventKind::miss
                                         : EventKind::restore;
     ev.hunter = hunter_ref(v);
   }
-  return m.require("at");
+  return {m.require("at"), v};
 }
 
 void Loader::load_decision(const Ref& r, Scenario& s) const {
@@ -548,12 +553,25 @@ void Loader::check_obstacles(const Scenario& s) const {
   }
 }
 
+// A `miss` is the record of a hunter lost while a tick was computed (docs/FAULTS.md): its
+// kill follows at the next tick. Alone, every process that expects the hunter's samples of
+// that tick would wait for them, so a scenario may hold a miss only with that kill.
 void Loader::check_events(const Scenario& s) const {
+  std::set<std::pair<int, std::int64_t>> kills;  // (hunter, tick)
+  for (const EventSpec& e : s.events)
+    if (e.kind == EventKind::kill) kills.insert({e.hunter, ticks(e.at_s, s.dt_s)});
   for (std::size_t i = 0; i < s.events.size(); ++i) {
-    if (s.events[i].at_s > s.duration_s) {
-      warn(marks_.event_at[i], number_text(s.events[i].at_s) +
-                                   " s is after the run's end (duration " +
+    const EventSpec& e = s.events[i];
+    if (e.at_s > s.duration_s) {
+      warn(marks_.event_at[i], number_text(e.at_s) + " s is after the run's end (duration " +
                                    number_text(s.duration_s) + " s): it never happens");
+    }
+    const std::int64_t k = ticks(e.at_s, s.dt_s);
+    if (e.kind == EventKind::miss && !kills.count({e.hunter, k + 1})) {
+      bad(marks_.event_action[i],
+          "hunter " + std::to_string(e.hunter) + " misses tick " + std::to_string(k) +
+              ", so a kill of it must follow at tick " + std::to_string(k + 1) +
+              " (a miss records a hunter lost during a tick; it is never alone)");
     }
   }
 }

@@ -76,6 +76,7 @@ events:
   - {at: 6.0, all_edges: {delay: 0.15}}
   - {at: 8.0, cut: 3}
   - {at: 9.0, restore: 3}
+  - {at: 9.95, miss: 4}
   - {at: 10.0, kill: 4}
   - {at: 12.0, revive: 4}
 

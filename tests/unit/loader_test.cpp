@@ -314,19 +314,50 @@ TEST(Load, FullScenarioReadsEveryKey) {
   EXPECT_EQ(s.topology.edges[0].params.loss, 0.1);
   EXPECT_FALSE(s.topology.edges[1].params.delay_s.has_value());
   EXPECT_EQ(s.topology.edges[1].params.jitter_s, 0.02);
-  ASSERT_EQ(s.events.size(), 6u);
-  const std::vector<EventKind> kinds = {EventKind::edge, EventKind::all_edges,
-                                        EventKind::cut,  EventKind::restore,
-                                        EventKind::kill, EventKind::revive};
+  ASSERT_EQ(s.events.size(), 7u);
+  const std::vector<EventKind> kinds = {EventKind::edge,    EventKind::all_edges, EventKind::cut,
+                                        EventKind::restore, EventKind::miss,      EventKind::kill,
+                                        EventKind::revive};
   for (std::size_t i = 0; i < kinds.size(); ++i) EXPECT_EQ(s.events[i].kind, kinds[i]) << i;
   EXPECT_EQ(s.events[0].edge.from, 1);
   EXPECT_EQ(s.events[0].edge.to, 2);
   EXPECT_EQ(s.events[1].edge.params.delay_s, 0.15);
   EXPECT_FALSE(s.events[1].edge.params.loss.has_value());
   EXPECT_EQ(s.events[4].hunter, 4);
+  EXPECT_EQ(s.events[5].hunter, 4);
   EXPECT_EQ(s.noise.sighting_m, 0.02);
   EXPECT_FALSE(s.randomize.heading);
   EXPECT_EQ(s.decision.L.d, kInf);
+}
+
+TEST(Load, AMissNeedsItsKillAtTheNextTick) {
+  // Given a miss (the record of a hunter lost during a tick, docs/FAULTS.md) followed by
+  // the kill of the same hunter at the next tick, in either order in the file: it loads.
+  const std::string ok =
+      std::string(kMinimal) + "events:\n  - {at: 5.1, kill: 2}\n  - {at: 5.0, miss: 2}\n";
+  const Scenario s = load_string(ok, "ok.yaml");
+  ASSERT_EQ(s.events.size(), 2u);
+  EXPECT_EQ(s.events[1].kind, EventKind::miss);
+  EXPECT_EQ(s.events[1].hunter, 2);
+  expect_round_trip(s);
+  // A miss alone, one whose kill is another hunter's or two ticks later: refused at the
+  // miss's value, naming the tick the kill must have.
+  const std::string alone = std::string(kMinimal) + "events:\n  - {at: 5.0, miss: 2}\n";
+  EXPECT_EQ(error_of([&] { load_string(alone, "alone.yaml"); }),
+            "alone.yaml:12:21: events[0].miss: hunter 2 misses tick 50, so a kill of it must "
+            "follow at tick 51 (a miss records a hunter lost during a tick; it is never alone)");
+  for (const char* kill : {"{at: 5.1, kill: 3}", "{at: 5.2, kill: 2}", "{at: 5.0, kill: 2}"}) {
+    const std::string t =
+        std::string(kMinimal) + "events:\n  - {at: 5.0, miss: 2}\n  - " + kill + "\n";
+    EXPECT_NE(error_of([&] { load_string(t, "t.yaml"); }).find("must follow at tick 51"),
+              std::string::npos)
+        << kill;
+  }
+  // A miss of a hunter the scenario lacks is refused like a kill of one.
+  const std::string unknown =
+      std::string(kMinimal) + "events:\n  - {at: 5.0, miss: 9}\n  - {at: 5.1, kill: 9}\n";
+  EXPECT_EQ(error_of([&] { load_string(unknown, "u.yaml"); }),
+            "u.yaml:12:21: events[0].miss: unknown hunter 9 (hunters: 1, 2, 3)");
 }
 
 TEST(Load, HeadingIsWrapped) {
@@ -807,7 +838,9 @@ Scenario every_key_off_default() {
               ev(3, EventKind::edge, 0, EdgeSpec{7, 8, {0.4, 0.2, 0.05}}),
               ev(4, EventKind::all_edges, 0, EdgeSpec{0, 0, {0.15, 0.01, 0.01}}),
               ev(5, EventKind::cut, 9),
-              ev(6, EventKind::restore, 9)};
+              ev(6, EventKind::restore, 9),
+              ev(7, EventKind::miss, 8),
+              ev(7.02, EventKind::kill, 8)};
   s.vehicle = VehicleSpec{0.3, 0.2, 0.9, 2.5, 7.5, true};
   ControllerSpec& c = s.controller;
   c.w_p = 0.9, c.w_c = 3.5, c.kappa = 3.0, c.phi = 0.6, c.d_goal_m = 1.5, c.mu = 0.6;

@@ -238,10 +238,15 @@ void WorldNode::take_requests(std::int64_t next) {  // `next`: the first tick no
 void WorldNode::apply_events(std::int64_t k) {
   const auto& evs = events_.at(k);
   const std::size_t scenario_events = events_.scenario_count(k);
+  std::fill(misses_.begin(), misses_.end(), 0);
   for (std::size_t n = 0; n < evs.size(); ++n) {
     const EventSpec& e = *evs[n];
     ref_.apply(e, k);
     supervise(e, k);
+    // A scenario's miss (a loss recorded by an earlier run): its command is not waited
+    // for, and its wheels stop for the tick, as when the world declares the loss itself.
+    if (e.kind == EventKind::miss && ref_.world().index_of(e.hunter) > 0)
+      misses_[static_cast<std::size_t>(ref_.world().index_of(e.hunter))] = 1;
     const bool injected = n >= scenario_events && e.kind != EventKind::kill &&
                           e.kind != EventKind::revive && e.kind != EventKind::miss;
     if (!injected) continue;
@@ -251,7 +256,6 @@ void WorldNode::apply_events(std::int64_t k) {
                                 {"event", describe(e)},
                                 {"kind", to_string(e.kind)}});
   }
-  std::fill(misses_.begin(), misses_.end(), 0);
 }
 
 // Scenario kill / revive in a run under `corral launch`: the launcher kills the process at

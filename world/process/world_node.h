@@ -100,7 +100,7 @@ class WorldNode {
   std::int64_t seq_ = 0;
   world::CommandInbox cmds_;
   std::vector<const WheelCommand*> cmd_ptr_;
-  std::vector<char> misses_;  // lockstep: hunters declared lost during the tick
+  std::vector<char> misses_;  // hunters that miss the tick: lost during it, or a `miss` event
   std::map<std::int64_t, decision::DecisionOutput> decisions_;
   decision::DecisionOutput steering_;
   world::FleetMonitor fleet_;

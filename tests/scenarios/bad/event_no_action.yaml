@@ -1,4 +1,4 @@
-# expect: 13:5: events[0]: needs exactly one action (kill, revive, edge, all_edges, cut, restore)
+# expect: 13:5: events[0]: needs exactly one action (kill, revive, edge, all_edges, cut, restore, miss)
 name: bad
 seed: 1
 duration: 30.0
