@@ -148,6 +148,24 @@ corral_it(fault_kill_revive_lockstep_equals_oracle kill_revive ${CMAKE_CURRENT_S
 corral_it(fault_hostile_publisher_changes_nothing hostile $<TARGET_FILE:corral_hostile>
   ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml)
 
+# The fault matrix (issue 16, tests/integration/fault_matrix.py): clock mode x fault, under
+# --on-failure continue. Lockstep cells equal `corral sim` of the events the world recorded
+# (byte for byte); realtime cells check the capture and run.lost / rejoined / fault.
+set(CORRAL_FAULT_MATRIX ${CMAKE_CURRENT_SOURCE_DIR}/integration/fault_matrix.py)
+foreach(clock lockstep realtime)
+  foreach(fault sigkill_vehicle sigstop_vehicle sigkill_decision bad_input)
+    math(EXPR CORRAL_IT_DOMAIN "${CORRAL_IT_DOMAIN} + 1")
+    add_test(NAME fault_matrix.${clock}.${fault}
+      COMMAND /usr/bin/python3 ${CORRAL_FAULT_MATRIX} $<TARGET_FILE:corral> ${clock} ${fault} ${CORRAL_IT_DOMAIN}
+              ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml
+              ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/bad/pose_huge.yaml)
+    set_tests_properties(fault_matrix.${clock}.${fault} PROPERTIES TIMEOUT 300 LABELS "integration;fault")
+    if(clock STREQUAL realtime AND NOT fault STREQUAL bad_input)
+      set_tests_properties(fault_matrix.${clock}.${fault} PROPERTIES RESOURCE_LOCK realtime)
+    endif()
+  endforeach()
+endforeach()
+
 # Fuzzing: a separate clang build (fuzz/, ASan + UBSan), then a bounded run of each target
 # on its seed corpus. CORRAL_FUZZ_SECONDS per target; 0 turns the fuzz tests off.
 set(CORRAL_FUZZ_SECONDS 20 CACHE STRING "seconds each fuzz target runs in the suite (0: none)")
@@ -274,4 +292,21 @@ foreach(check format functions)
   add_test(NAME code_${check} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/code_checks.py
            ${PROJECT_SOURCE_DIR} ${check})
   set_tests_properties(code_${check} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS code)
+endforeach()
+
+# No test leaves a process, a /dev/shm entry or a corral-* temporary entry behind (issue
+# 16): every test above carries CORRAL_SUITE (inherited by whatever it starts) and needs
+# the fixture, whose cleanup runs after all of them (also under ctest -j) and names what
+# is left (tests/suite_leftovers.py). Last in this file, so that it sees every test.
+set(CORRAL_SUITE_STAMP ${CMAKE_CURRENT_BINARY_DIR}/suite-start.json)
+get_property(corral_suite_tests DIRECTORY PROPERTY TESTS)
+add_test(NAME suite_start COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/suite_leftovers.py start
+         ${CORRAL_SUITE_STAMP})
+add_test(NAME suite_leaves_nothing_behind COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/suite_leftovers.py
+         check ${CORRAL_SUITE_STAMP} ${CMAKE_BINARY_DIR})
+set_tests_properties(suite_start PROPERTIES FIXTURES_SETUP corral_suite TIMEOUT 60)
+set_tests_properties(suite_leaves_nothing_behind PROPERTIES FIXTURES_CLEANUP corral_suite TIMEOUT 120)
+foreach(t IN LISTS corral_suite_tests)
+  set_property(TEST ${t} APPEND PROPERTY FIXTURES_REQUIRED corral_suite)
+  set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "CORRAL_SUITE=${CMAKE_BINARY_DIR}")
 endforeach()

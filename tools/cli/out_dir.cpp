@@ -3,6 +3,8 @@
 // writes a folder (prepare_out_dir), one lookup for installed files (share_file).
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -120,7 +122,13 @@ std::string prepare_out_dir(const std::string& out, const std::string& name,
     dir = fresh_default(name);
   } else {
     if (check_out_dir(out, tool, force, source)) clear(out);
-    fs::create_directories(out);
+    // A folder that cannot be made or written is bad input (exit 2), found before anything
+    // starts (issue 16), not a fault of the run.
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (ec) throw BadInput(out + ": cannot make the output folder: " + ec.message());
+    if (::access(out.c_str(), W_OK | X_OK) != 0)
+      throw BadInput(out + ": cannot write in the output folder: " + std::strerror(errno));
   }
   const json marker = {{"tool", tool}, {"source", source}, {"command", command_line()}};
   sim::write_atomic(fs::path(dir) / kMarker, marker.dump(2) + "\n");
