@@ -165,6 +165,12 @@ foreach(clock lockstep realtime)
     endif()
   endforeach()
 endforeach()
+math(EXPR CORRAL_IT_DOMAIN "${CORRAL_IT_DOMAIN} + 1")
+add_test(NAME fault_matrix.lockstep.sigkill_vehicle_restart
+  COMMAND /usr/bin/python3 ${CORRAL_FAULT_MATRIX} $<TARGET_FILE:corral> lockstep sigkill_vehicle_restart
+          ${CORRAL_IT_DOMAIN} ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml
+          ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/bad/pose_huge.yaml)
+set_tests_properties(fault_matrix.lockstep.sigkill_vehicle_restart PROPERTIES TIMEOUT 300 LABELS "integration;fault")
 
 # Fuzzing: a separate clang build (fuzz/, ASan + UBSan), then a bounded run of each target
 # on its seed corpus. CORRAL_FUZZ_SECONDS per target; 0 turns the fuzz tests off.

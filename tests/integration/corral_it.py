@@ -438,7 +438,7 @@ def test_bad_input(corral, domain, bad_dir):
     files = sorted(f for f in os.listdir(bad_dir) if f.endswith(".yaml"))
     if len(files) < 60:
         fail("only %d bad scenarios in %s (the corpus holds at least 60)" % (len(files), bad_dir))
-    worst_cpu, worst_rss = 0.0, 0.0
+    worst_cpu, worst_rss, worst_wall = 0.0, 0.0, 0.0
     with tempfile.TemporaryDirectory() as d:
         cases = [(os.path.join(bad_dir, f),) + expectation(os.path.join(bad_dir, f)) for f in files]
         for path, exact in special_inputs(d):
@@ -448,7 +448,9 @@ def test_bad_input(corral, domain, bad_dir):
             for cmd in ("sim", "check"):
                 out_dir = os.path.join(d, "out-" + name)
                 args = [corral, cmd, path] + (["--out", out_dir] if cmd == "sim" else ["-q"])
+                t0 = time.time()
                 rc, out, cpu, rss = run_measured(args, 60)
+                worst_wall = max(worst_wall, time.time() - t0)  # reported, not asserted
                 if rc != 2:
                     fail("%s %s: exit %d, expected 2: %s" % (cmd, name, rc, out[-500:]))
                 if os.path.exists(out_dir):
@@ -475,8 +477,8 @@ def test_bad_input(corral, domain, bad_dir):
         if rc != 2 or warning + " (an error with --strict)" not in out:
             fail("check --strict of a late event: exit %d, expected 2: %s" % (rc, out))
     print("ok: %d bad inputs (%d files, %d made here): exit 2, their message, nothing written; "
-          "at most %.2f s of CPU and %.0f MB each" % (len(cases), len(files), len(cases) - len(files),
-                                                      worst_cpu, worst_rss))
+          "at most %.2f s of CPU and %.0f MB each (wall time at most %.2f s, on this machine's load)" %
+          (len(cases), len(files), len(cases) - len(files), worst_cpu, worst_rss, worst_wall))
 
 
 class Lines:

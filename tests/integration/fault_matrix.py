@@ -4,9 +4,10 @@
 
 Usage: fault_matrix.py CORRAL_BIN CLOCK FAULT DOMAIN SCENARIO BAD_SCENARIO
   CLOCK  lockstep | realtime
-  FAULT  sigkill_vehicle | sigstop_vehicle | sigkill_decision | bad_input
+  FAULT  sigkill_vehicle | sigstop_vehicle | sigkill_decision | bad_input, and for lockstep
+         sigkill_vehicle_restart (--on-failure restart)
 
-Every run is `corral launch --on-failure continue`. Lockstep cells are compared with the
+Every run is `corral launch --on-failure continue` unless said. Lockstep cells are compared with the
 oracle byte for byte: the run's trajectory.csv and outcome equal those of `corral sim` of
 the scenario the launch ran (run.json) with the run-time events the world announced
 (result.json run.runtime_events: a loss found while a tick was computed is `miss` at k and
@@ -33,9 +34,9 @@ REJOIN_AFTER_RESUME_S = 1.0
 PAUSE_S = 2.0
 
 
-def launch(corral, clock, domain, scenario, out, extra=()):
-    cmd = [corral, "launch", scenario, "--clock", clock, "--on-failure", "continue", "--domain", str(domain),
-           "--out", out] + list(extra)
+def launch(corral, clock, domain, scenario, out, policy="continue"):
+    cmd = [corral, "launch", scenario, "--clock", clock, "--on-failure", policy, "--domain", str(domain),
+           "--out", out]
     return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
@@ -119,11 +120,13 @@ def rows_ticks(run_dir):
 # ---------------------------------------------------------------------------------------
 # Lockstep cells
 
-def lockstep_sigkill_vehicle(corral, domain, scenario, d):
+def lockstep_sigkill_vehicle(corral, domain, scenario, d, policy="continue"):
     """SIGKILL of vehicle 3 mid-run: the world declares it lost (miss k + kill k + 1, or a
-    kill between ticks), the hunt goes on, and the run is the oracle's run of those events."""
+    kill between ticks), the hunt goes on, and the run is the oracle's run of those events;
+    with `restart`, the fresh process rejoins (a revive at the start of a tick) and the run
+    is still the oracle's of the events recorded."""
     b = os.path.join(d, "launch")
-    p = launch(corral, "lockstep", domain, scenario, b)
+    p = launch(corral, "lockstep", domain, scenario, b, policy)
     out = Lines(p)
     try:
         started(out)  # a lockstep hunt takes about a second: at once, some ticks in
@@ -140,8 +143,16 @@ def lockstep_sigkill_vehicle(corral, domain, scenario, d):
     lost = rb["run"].get("lost", [])
     if [x["id"] for x in lost] != [3]:
         fail("run.lost %s, expected hunter 3 alone" % json.dumps(lost))
-    if kinds not in ([("miss", 3), ("kill", 3)], [("kill", 3)]):
-        fail("run-time events %s, expected miss + kill of 3, or a kill" % json.dumps(events))
+    want = [[("miss", 3), ("kill", 3)], [("kill", 3)]]
+    if policy == "restart":
+        want = [w + [("revive", 3)] for w in want]
+    if kinds not in want:
+        fail("run-time events %s, expected %s" % (json.dumps(events), " or ".join(map(str, want))))
+    if policy == "restart":
+        rej = rb["run"].get("rejoined", [])
+        if [x["id"] for x in rej] != [3] or rej[0]["tick"] != events[-1]["tick"] or ob["lost"]:
+            fail("run.rejoined %s, outcome lost %s: expected hunter 3 back at the revive's tick" %
+                 (json.dumps(rej), ob["lost"]))
     if len(kinds) == 2 and events[1]["tick"] != events[0]["tick"] + 1:
         fail("the kill is not at the tick after the miss: %s" % json.dumps(events))
     if rb["run"].get("fault"):
@@ -334,6 +345,8 @@ def main():
     scenario, bad = sys.argv[5], sys.argv[6]
     shm0 = shm_entries()
     cells = {("lockstep", "sigkill_vehicle"): lambda d: lockstep_sigkill_vehicle(corral, domain, scenario, d),
+             ("lockstep", "sigkill_vehicle_restart"):
+                 lambda d: lockstep_sigkill_vehicle(corral, domain, scenario, d, "restart"),
              ("lockstep", "sigstop_vehicle"): lambda d: lockstep_sigstop_vehicle(corral, domain, scenario, d),
              ("realtime", "sigkill_vehicle"): lambda d: realtime_sigkill_vehicle(corral, domain, scenario, d),
              ("realtime", "sigstop_vehicle"): lambda d: realtime_sigstop_vehicle(corral, domain, scenario, d),
