@@ -221,8 +221,10 @@ Participant::Participant(const BusOptions& opt) {
             (opt.profile.empty() ? std::string("the compiled-in participant") : opt.profile) +
             " (0.." + std::to_string(top) + ": higher ids put its ports above 65535)",
         true);
-  claim_ = std::make_unique<DomainLock>(
-      DomainLock::take(opt.domain, opt.world ? DomainUse::world : DomainUse::participant));
+  claim_ = std::make_unique<DomainLock>(DomainLock::take(opt.domain, opt.world ? DomainUse::world
+                                                                     : opt.observer
+                                                                         ? DomainUse::observer
+                                                                         : DomainUse::participant));
   // No status in the mask: a participant listener must not take on_data_available from
   // the readers (discovery and authentication callbacks come regardless).
   participant_ = factory->create_participant(static_cast<dds::DomainId_t>(opt.domain), q,

@@ -47,7 +47,7 @@ bool DomainLock::claimed_by_run(int d) {
 
 DomainLock DomainLock::take(int d, DomainUse use) {
   DomainLock l;
-  if (claimed_by_run(d)) return l;
+  if (use == DomainUse::observer || claimed_by_run(d)) return l;
   l.fd_ = open_lock_file();
   l.domain_ = d;
   const std::string name = "domain " + std::to_string(d);

@@ -68,6 +68,7 @@ int run_inject(const InjectArgs& a) {
   const EventSpec e = event_of(a);  // the form first; the ids once the scenario is known
   bus::BusOptions bo = a.bus;
   bo.name = "corral inject";
+  bo.observer = true;
   bus::Session ses(bo, "inject", -1);
   const auto timeout = std::chrono::seconds(a.timeout_s);
   const bus::RunSettings rs = ses.await_settings("", timeout, g_stop);

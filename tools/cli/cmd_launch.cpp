@@ -134,6 +134,7 @@ std::string describe_run(const std::vector<msg::ScenarioMsg>& scen,
 /// own sees it (readers only: it writes nothing the other run would take); "" : none.
 std::string other_run_on(bus::BusOptions o) {
   o.name = "corral launch";
+  o.observer = true;
   if (!o.security.empty()) o.security_identity = "observer";  // may read scenario and status
   bus::Participant p(o);
   auto scen =

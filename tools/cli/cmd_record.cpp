@@ -177,6 +177,7 @@ void add_record_command(CLI::App& app) {
     r.nice = a->nice;
     r.bus = a->b;
     r.bus.name = "corral recorder";
+    r.bus.observer = true;  // started before the run it records (domain_lock.h)
     // A folder as every command's --out (OUT/run.db); a .db or .mcap name is the file
     // itself (the form `corral launch --record` passes, and older scripts use).
     record_paths(a->out, a->format, a->force, r);

@@ -54,6 +54,7 @@ struct FoxgloveBridge::Impl {
 
   static bus::BusOptions named(bus::BusOptions b) {
     b.name = "corral view foxglove";
+    b.observer = true;  // it takes no domain lock (domain_lock.h)
     return b;
   }
   explicit Impl(const FoxgloveBridgeArgs& args) : a(args), server(args.server), p(named(args.bus)) {

@@ -386,6 +386,7 @@ int run_view(const ViewArgs& a) {
 
   bus::BusOptions bo = a.bus;
   bo.name = "corral view";
+  bo.observer = true;
   bus::Participant p(bo);
   using namespace msg;
   auto scen_r = p.reader<ScenarioMsg, ScenarioMsgPubSubType>(bus::kScenarioTopic, {true, 1});

@@ -58,6 +58,8 @@ struct BusOptions {
   double announce_s = 0.15;
   /// What this process is on its domain (domain_lock.h): a world or replay is the only one.
   bool world = false;
+  /// An observer (record, view, inject): it takes no domain lock (domain_lock.h).
+  bool observer = false;
 };
 
 /// Writer history of the per-tick topics (observations, commands, states, decisions,

@@ -10,7 +10,9 @@
 /// - any other participant holds it shared: no launcher takes the domain, and none of them
 ///   starts on a domain a run holds;
 /// - a world or a replay also holds the domain's world byte exclusively: a second one on the
-///   same domain is refused.
+///   same domain is refused;
+/// - an observer (`corral record`, `view`, `inject`, a launch's probe) takes no lock: it
+///   is started before a run it watches, and must not keep the run off its domain.
 /// A run on another host is not seen here; `corral launch` probes its domain for one
 /// (a world's scenario, a run's participants) before it starts (docs/CLI.md).
 #pragma once
@@ -21,7 +23,7 @@
 
 namespace corral::bus {
 
-enum class DomainUse { participant, world, run };
+enum class DomainUse { participant, world, run, observer };
 
 /// The environment entry a run sets for the processes it starts.
 inline constexpr const char* kDomainClaimEnv = "CORRAL_DOMAIN_CLAIMED";
