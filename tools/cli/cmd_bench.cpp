@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -175,6 +176,189 @@ void draw_bench_plot(const std::string& dir) {
   }
 }
 
+/// A cell through `corral launch --clock lockstep`, jobs trials at a time; only the
+/// trials finished from trial 0 on count, as in an oracle batch. True when interrupted.
+bool run_distributed_cell(const BenchArgs& a, const Scenario& base, const std::string& dir,
+                          int jobs, const std::function<void(int, int)>& progress, Cell& c) {
+  c.outcomes.resize(static_cast<std::size_t>(a.trials));
+  for (auto& o : c.outcomes) o.interrupted = true;  // until its launch has finished
+  std::atomic<int> next{0}, done{0};
+  std::mutex mu;
+  std::string error;
+  auto worker = [&] {
+    for (;;) {
+      const int k = next.fetch_add(1);
+      if (k >= a.trials || g_stop.load()) return;
+      try {
+        c.outcomes[static_cast<std::size_t>(k)] = launch_trial(
+            randomized_trial(base, k),
+            fs::path(dir) / "distributed" /
+                (base.name + "-" + to_string(base.strategy) + "-" + std::to_string(k)));
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> l(mu);
+        if (error.empty()) error = e.what();
+        g_stop.store(true);
+      }
+      std::lock_guard<std::mutex> l(mu);
+      progress(++done, a.trials);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < jobs; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (!error.empty()) throw std::runtime_error(error);
+  // Only the trials finished from trial 0 on count, as in an oracle batch.
+  c.outcomes.resize(static_cast<std::size_t>(
+      sim::finished_prefix(c.outcomes, [](const world::Outcome& o) { return o.interrupted; })));
+  return g_stop.load() || static_cast<int>(c.outcomes.size()) < a.trials;
+}
+
+/// Each trial's success time into c, and its line into trials_json (bench.json).
+void add_trials(const Scenario& base, Cell& c, json& trials_json) {
+  for (std::size_t k = 0; k < c.outcomes.size(); ++k) {
+    const auto& o = c.outcomes[k];
+    const bool ok = sim::succeeded(o);
+    c.success_time.push_back(ok ? static_cast<double>(*o.capture_tick) * base.dt_s : NAN);
+    trials_json.push_back(
+        {{"scenario", base.name},
+         {"strategy", to_string(c.strategy)},
+         {"trial", k},
+         {"captured", o.captured},
+         {"collisions", o.collisions},
+         {"success", ok},
+         {"capture_time",
+          o.capture_tick ? json(static_cast<double>(*o.capture_tick) * base.dt_s) : json(nullptr)},
+         {"cycles", o.capture_tick ? json(*o.capture_tick) : json(nullptr)},
+         {"control_effort", o.control_effort}});
+  }
+}
+
+/// One cell's line of bench.csv, bench.md and bench.json's summary.
+void table_row(const Cell& c, const std::vector<Cell>& cells, std::ostringstream& csv,
+               std::ostringstream& md, json& summary) {
+  const long n = static_cast<long>(c.outcomes.size());
+  long succ = 0, coll = 0;
+  double effort = 0, sum_t = 0;
+  std::vector<double> times;
+  for (std::size_t k = 0; k < c.outcomes.size(); ++k) {
+    coll += c.outcomes[k].collisions;
+    effort += c.outcomes[k].control_effort;
+    if (!std::isnan(c.success_time[k])) {
+      ++succ;
+      sum_t += c.success_time[k];
+      times.push_back(c.success_time[k]);
+    }
+  }
+  const auto [lo, hi] = sim::wilson_interval(succ, n);
+  const double mean_t = succ ? sum_t / static_cast<double>(succ) : NAN;
+  const double q1 = quantile(times, 0.25), q3 = quantile(times, 0.75), med = quantile(times, 0.5);
+  const double mean_effort = n ? effort / static_cast<double>(n) : NAN;
+  Paired p;
+  const Cell* ref = nullptr;
+  for (const Cell& r : cells)
+    if (r.scenario == c.scenario && r.strategy == StrategyKind::improved_apf) ref = &r;
+  if (ref && c.strategy != StrategyKind::improved_apf)
+    p = paired_difference(c.success_time, ref->success_time);
+  const std::string st = to_string(c.strategy);
+  const bool partial = n < c.requested;
+  csv << c.scenario << "," << st << "," << n << "," << c.requested << "," << succ << ","
+      << fmt(n ? double(succ) / n : NAN, "%.4f") << "," << fmt(lo, "%.4f") << "," << fmt(hi, "%.4f")
+      << "," << coll << "," << fmt(mean_t / c.dt_s) << "," << fmt(mean_t, "%.3f") << ","
+      << fmt(med, "%.3f") << "," << fmt(q3 - q1, "%.3f") << "," << fmt(q1, "%.3f") << ","
+      << fmt(q3, "%.3f") << "," << fmt(mean_effort, "%.4f") << "," << p.n << ","
+      << fmt(p.mean, "%.3f") << "," << fmt(p.lo, "%.3f") << "," << fmt(p.hi, "%.3f") << ","
+      << fmt(c.wall_s, "%.2f") << "," << (partial ? "true" : "false") << "\n";
+  std::string diff =
+      ref && c.strategy != StrategyKind::improved_apf
+          ? (std::isnan(p.mean) ? "-"
+                                : (p.mean >= 0 ? "+" : "") + fmt(p.mean) + " [" + fmt(p.lo) + ", " +
+                                      fmt(p.hi) + "], " + std::to_string(p.n))
+          : "(reference)";
+  if (!ref) diff = "-";
+  md << "| " << c.scenario << " | " << st << " | " << succ << "/" << n
+     << (partial ? " (interrupted, of " + std::to_string(c.requested) + ")" : std::string())
+     << " | " << fmt(100 * lo, "%.1f") << "-" << fmt(100 * hi, "%.1f") << " % | " << coll << " | "
+     << fmt(mean_t / c.dt_s) << " | " << fmt(mean_t) << " | " << fmt(med) << " | " << fmt(q3 - q1)
+     << " | " << fmt(mean_effort, "%.3f") << " | " << diff << " |\n";
+  summary.push_back(
+      {{"scenario", c.scenario},
+       {"strategy", st},
+       {"trials", n},
+       {"trials_requested", c.requested},
+       {"interrupted", partial},
+       {"successes", succ},
+       {"wilson95", {lo, hi}},
+       {"collisions", coll},
+       {"mean_capture_time", std::isnan(mean_t) ? json(nullptr) : json(mean_t)},
+       {"median_capture_time", std::isnan(med) ? json(nullptr) : json(med)},
+       {"iqr_capture_time", std::isnan(q1) ? json(nullptr) : json(q3 - q1)},
+       {"mean_control_effort", mean_effort},
+       {"paired_n", p.n},
+       {"diff_vs_improved", std::isnan(p.mean) ? json(nullptr) : json({p.mean, p.lo, p.hi})}});
+}
+
+/// The line that says how far an interrupted bench got, put above the table in md.
+std::string stopped_note(const std::vector<Cell>& cells, std::size_t planned, int trials,
+                         std::ostringstream& md) {
+  const Cell* last = cells.empty() ? nullptr : &cells.back();
+  const int got = last ? static_cast<int>(last->outcomes.size()) : 0;
+  const std::string stopped =
+      "Interrupted: " + std::to_string(cells.size()) + " of " + std::to_string(planned) +
+      " cells run" +
+      (last && got < trials ? ", the last (" + last->scenario + ", " + to_string(last->strategy) +
+                                  ") " + interrupted_note(got, trials)
+                            : std::string()) +
+      "; only finished trials are counted.";
+  const std::string table = md.str();
+  md.str("");
+  md << "**" << stopped << "**\n\n" << table;
+  return stopped;
+}
+
+/// bench.csv and bench.md (their header, a line per cell, the note under the table),
+/// and bench.json's summary.
+void bench_tables(const std::vector<Cell>& cells, std::ostringstream& csv, std::ostringstream& md,
+                  json& summary) {
+  csv << "scenario,strategy,trials,trials_requested,successes,success_rate,wilson95_lo,wilson95_hi,"
+         "collisions,mean_"
+         "cycles,"
+         "mean_time_s,median_time_s,iqr_time_s,q1_time_s,q3_time_s,mean_control_effort,paired_n,"
+         "diff_vs_improved_s,diff_ci95_lo_s,diff_ci95_hi_s,wall_s,interrupted\n";
+  md << "| scenario | strategy | successful hunts | Wilson 95 % | collisions | mean cycles | mean "
+        "time (s) | median time (s) | IQR (s) | control effort | time vs improved_apf (s) [95 % "
+        "CI], pairs |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Cell& c : cells) table_row(c, cells, csv, md, summary);
+  const std::string note =
+      "Success = captured with no collision event. Times and cycles (ticks) are over the "
+      "successful trials; "
+      "IQR = Q3 - Q1 of the capture time. Control effort = mean over all trials of the sum over "
+      "hunters and "
+      "ticks of |u|^2 dt (result.json `control_effort`, m^2/s). The last column is the mean paired "
+      "difference "
+      "of capture time against improved_apf over the trials both succeed in (negative: faster), "
+      "with a 95 % "
+      "percentile bootstrap interval (" +
+      std::to_string(kBootstrap) + " resamples, fixed seed).\n";
+  md << "\n" << note;
+}
+
+/// bench.json: the command, the summary and every trial.
+void write_bench_json(const std::string& dir, const BenchArgs& a, const json& summary,
+                      const json& trials_json, bool interrupted, const std::string& stopped) {
+  json bj = {{"corral_version", CORRAL_VERSION},
+             {"command", command_line()},
+             {"trials_per_cell", a.trials},
+             {"mode", a.distributed ? "distributed (corral launch --clock lockstep)" : "oracle"},
+             {"summary", summary},
+             {"trials", trials_json},
+             {"interrupted", interrupted},
+             {"interrupted_note", stopped},
+             {"git_commit", sim::git_commit()}};
+  sim::write_atomic(fs::path(dir) / "bench.json", bj.dump(1) + "\n");
+}
+
 int run_bench(const BenchArgs& a) {
   const auto strategies = parse_strategies(a.strategies);
   // Every scenario loads before anything runs or is written.
@@ -218,57 +402,10 @@ int run_bench(const BenchArgs& a) {
         c.outcomes = std::move(b.outcomes);
         interrupted = interrupted || b.interrupted;
       } else {
-        c.outcomes.resize(static_cast<std::size_t>(a.trials));
-        for (auto& o : c.outcomes) o.interrupted = true;  // until its launch has finished
-        std::atomic<int> next{0}, done{0};
-        std::mutex mu;
-        std::string error;
-        auto worker = [&] {
-          for (;;) {
-            const int k = next.fetch_add(1);
-            if (k >= a.trials || g_stop.load()) return;
-            try {
-              c.outcomes[static_cast<std::size_t>(k)] =
-                  launch_trial(randomized_trial(base, k),
-                               fs::path(dir) / "distributed" /
-                                   (base.name + "-" + to_string(st) + "-" + std::to_string(k)));
-            } catch (const std::exception& e) {
-              std::lock_guard<std::mutex> l(mu);
-              if (error.empty()) error = e.what();
-              g_stop.store(true);
-            }
-            std::lock_guard<std::mutex> l(mu);
-            progress(++done, a.trials);
-          }
-        };
-        std::vector<std::thread> pool;
-        for (int t = 1; t < jobs; ++t) pool.emplace_back(worker);
-        worker();
-        for (auto& t : pool) t.join();
-        if (!error.empty()) throw std::runtime_error(error);
-        // Only the trials finished from trial 0 on count, as in an oracle batch.
-        c.outcomes.resize(static_cast<std::size_t>(sim::finished_prefix(
-            c.outcomes, [](const world::Outcome& o) { return o.interrupted; })));
-        if (g_stop.load() || static_cast<int>(c.outcomes.size()) < a.trials) interrupted = true;
+        if (run_distributed_cell(a, base, dir, jobs, progress, c)) interrupted = true;
       }
       c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
-      for (std::size_t k = 0; k < c.outcomes.size(); ++k) {
-        const auto& o = c.outcomes[k];
-        const bool ok = sim::succeeded(o);
-        c.success_time.push_back(ok ? static_cast<double>(*o.capture_tick) * base.dt_s : NAN);
-        trials_json.push_back(
-            {{"scenario", base.name},
-             {"strategy", to_string(st)},
-             {"trial", k},
-             {"captured", o.captured},
-             {"collisions", o.collisions},
-             {"success", ok},
-             {"capture_time", o.capture_tick
-                                  ? json(static_cast<double>(*o.capture_tick) * base.dt_s)
-                                  : json(nullptr)},
-             {"cycles", o.capture_tick ? json(*o.capture_tick) : json(nullptr)},
-             {"control_effort", o.control_effort}});
-      }
+      add_trials(base, c, trials_json);
       if (!c.outcomes.empty()) cells.push_back(std::move(c));  // a cell never started: none
       if (interrupted) break;
     }
@@ -280,115 +417,11 @@ int run_bench(const BenchArgs& a) {
   // The table.
   json summary = json::array();
   std::ostringstream csv, md;
-  csv << "scenario,strategy,trials,trials_requested,successes,success_rate,wilson95_lo,wilson95_hi,"
-         "collisions,mean_"
-         "cycles,"
-         "mean_time_s,median_time_s,iqr_time_s,q1_time_s,q3_time_s,mean_control_effort,paired_n,"
-         "diff_vs_improved_s,diff_ci95_lo_s,diff_ci95_hi_s,wall_s,interrupted\n";
-  md << "| scenario | strategy | successful hunts | Wilson 95 % | collisions | mean cycles | mean "
-        "time (s) | median time (s) | IQR (s) | control effort | time vs improved_apf (s) [95 % "
-        "CI], pairs |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const Cell& c : cells) {
-    const long n = static_cast<long>(c.outcomes.size());
-    long succ = 0, coll = 0;
-    double effort = 0, sum_t = 0;
-    std::vector<double> times;
-    for (std::size_t k = 0; k < c.outcomes.size(); ++k) {
-      coll += c.outcomes[k].collisions;
-      effort += c.outcomes[k].control_effort;
-      if (!std::isnan(c.success_time[k])) {
-        ++succ;
-        sum_t += c.success_time[k];
-        times.push_back(c.success_time[k]);
-      }
-    }
-    const auto [lo, hi] = sim::wilson_interval(succ, n);
-    const double mean_t = succ ? sum_t / static_cast<double>(succ) : NAN;
-    const double q1 = quantile(times, 0.25), q3 = quantile(times, 0.75), med = quantile(times, 0.5);
-    const double mean_effort = n ? effort / static_cast<double>(n) : NAN;
-    Paired p;
-    const Cell* ref = nullptr;
-    for (const Cell& r : cells)
-      if (r.scenario == c.scenario && r.strategy == StrategyKind::improved_apf) ref = &r;
-    if (ref && c.strategy != StrategyKind::improved_apf)
-      p = paired_difference(c.success_time, ref->success_time);
-    const std::string st = to_string(c.strategy);
-    const bool partial = n < c.requested;
-    csv << c.scenario << "," << st << "," << n << "," << c.requested << "," << succ << ","
-        << fmt(n ? double(succ) / n : NAN, "%.4f") << "," << fmt(lo, "%.4f") << ","
-        << fmt(hi, "%.4f") << "," << coll << "," << fmt(mean_t / c.dt_s) << ","
-        << fmt(mean_t, "%.3f") << "," << fmt(med, "%.3f") << "," << fmt(q3 - q1, "%.3f") << ","
-        << fmt(q1, "%.3f") << "," << fmt(q3, "%.3f") << "," << fmt(mean_effort, "%.4f") << ","
-        << p.n << "," << fmt(p.mean, "%.3f") << "," << fmt(p.lo, "%.3f") << "," << fmt(p.hi, "%.3f")
-        << "," << fmt(c.wall_s, "%.2f") << "," << (partial ? "true" : "false") << "\n";
-    std::string diff =
-        ref && c.strategy != StrategyKind::improved_apf
-            ? (std::isnan(p.mean) ? "-"
-                                  : (p.mean >= 0 ? "+" : "") + fmt(p.mean) + " [" + fmt(p.lo) +
-                                        ", " + fmt(p.hi) + "], " + std::to_string(p.n))
-            : "(reference)";
-    if (!ref) diff = "-";
-    md << "| " << c.scenario << " | " << st << " | " << succ << "/" << n
-       << (partial ? " (interrupted, of " + std::to_string(c.requested) + ")" : std::string())
-       << " | " << fmt(100 * lo, "%.1f") << "-" << fmt(100 * hi, "%.1f") << " % | " << coll << " | "
-       << fmt(mean_t / c.dt_s) << " | " << fmt(mean_t) << " | " << fmt(med) << " | " << fmt(q3 - q1)
-       << " | " << fmt(mean_effort, "%.3f") << " | " << diff << " |\n";
-    summary.push_back(
-        {{"scenario", c.scenario},
-         {"strategy", st},
-         {"trials", n},
-         {"trials_requested", c.requested},
-         {"interrupted", partial},
-         {"successes", succ},
-         {"wilson95", {lo, hi}},
-         {"collisions", coll},
-         {"mean_capture_time", std::isnan(mean_t) ? json(nullptr) : json(mean_t)},
-         {"median_capture_time", std::isnan(med) ? json(nullptr) : json(med)},
-         {"iqr_capture_time", std::isnan(q1) ? json(nullptr) : json(q3 - q1)},
-         {"mean_control_effort", mean_effort},
-         {"paired_n", p.n},
-         {"diff_vs_improved", std::isnan(p.mean) ? json(nullptr) : json({p.mean, p.lo, p.hi})}});
-  }
-  const std::string note =
-      "Success = captured with no collision event. Times and cycles (ticks) are over the "
-      "successful trials; "
-      "IQR = Q3 - Q1 of the capture time. Control effort = mean over all trials of the sum over "
-      "hunters and "
-      "ticks of |u|^2 dt (result.json `control_effort`, m^2/s). The last column is the mean paired "
-      "difference "
-      "of capture time against improved_apf over the trials both succeed in (negative: faster), "
-      "with a 95 % "
-      "percentile bootstrap interval (" +
-      std::to_string(kBootstrap) + " resamples, fixed seed).\n";
-  md << "\n" << note;
-  std::string stopped;
-  if (interrupted) {
-    const Cell* last = cells.empty() ? nullptr : &cells.back();
-    const int got = last ? static_cast<int>(last->outcomes.size()) : 0;
-    stopped = "Interrupted: " + std::to_string(cells.size()) + " of " + std::to_string(planned) +
-              " cells run" +
-              (last && got < a.trials
-                   ? ", the last (" + last->scenario + ", " + to_string(last->strategy) + ") " +
-                         interrupted_note(got, a.trials)
-                   : std::string()) +
-              "; only finished trials are counted.";
-    const std::string table = md.str();
-    md.str("");
-    md << "**" << stopped << "**\n\n" << table;
-  }
+  bench_tables(cells, csv, md, summary);
+  const std::string stopped = interrupted ? stopped_note(cells, planned, a.trials, md) : "";
   sim::write_atomic(fs::path(dir) / "bench.csv", csv.str());
   sim::write_atomic(fs::path(dir) / "bench.md", md.str());
-  json bj = {{"corral_version", CORRAL_VERSION},
-             {"command", command_line()},
-             {"trials_per_cell", a.trials},
-             {"mode", a.distributed ? "distributed (corral launch --clock lockstep)" : "oracle"},
-             {"summary", summary},
-             {"trials", trials_json},
-             {"interrupted", interrupted},
-             {"interrupted_note", stopped},
-             {"git_commit", sim::git_commit()}};
-  sim::write_atomic(fs::path(dir) / "bench.json", bj.dump(1) + "\n");
+  write_bench_json(dir, a, summary, trials_json, interrupted, stopped);
 
   std::printf("corral bench: %d randomized trials per strategy (%s), %zu scenario%s, %.1f s\n\n",
               a.trials, a.distributed ? "distributed, lockstep" : "oracle", bases.size(),

@@ -127,7 +127,8 @@ Scenario load_point(const SweepArgs& a, const std::vector<std::string>& point) {
   }
 }
 
-int run_sweep(const SweepArgs& a) {
+/// The parameters to sweep (--delay first, then every --param), each once.
+std::vector<sim::SweepParam> sweep_params(const SweepArgs& a) {
   std::vector<sim::SweepParam> params;
   try {
     if (!a.delay.empty()) params.push_back(sim::parse_sweep_param("topology.delay=" + a.delay));
@@ -141,27 +142,52 @@ int run_sweep(const SweepArgs& a) {
     for (std::size_t j = i + 1; j < params.size(); ++j)
       if (params[i].key == params[j].key)
         throw BadInput("--param " + params[i].key + " given twice");
-  const auto grid = sim::sweep_grid(params);
-  // Every point is loaded (and so validated) before anything runs or is written.
-  std::vector<Scenario> points;
-  for (const auto& g : grid) points.push_back(load_point(a, g));
-  const bool delay_sweep = std::any_of(params.begin(), params.end(),
-                                       [](const auto& p) { return p.key == "topology.delay"; });
-  const std::string dir = prepare_out_dir(a.out, points.front().name + "-sweep", "sweep", a.force);
-  const int jobs = a.jobs > 0 ? a.jobs
-                   : a.distributed
-                       ? 1
-                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int total = static_cast<int>(points.size()) * a.trials;
-  Progress progress(stderr_is_tty());
-  std::fprintf(stderr, "corral sweep: %zu point%s x %d trials on the %s, %d job%s, output %s\n",
-               points.size(), points.size() == 1 ? "" : "s", a.trials,
-               a.distributed ? "distributed lockstep system" : "oracle", jobs, jobs == 1 ? "" : "s",
-               dir.c_str());
+  return params;
+}
 
-  std::vector<std::vector<json>> outcomes(points.size());
+/// Point i's trials through `corral launch --clock lockstep`, jobs at a time.
+void run_distributed_point(const SweepArgs& a, const Scenario& point, std::size_t i,
+                           const std::string& dir, int jobs,
+                           const std::function<void(int)>& on_done, std::vector<json>& out,
+                           bool& interrupted, std::string& fault) {
+  std::atomic<int> next{0};
+  std::mutex mu;
+  int local = 0;
+  auto worker = [&] {
+    for (;;) {
+      const int k = next.fetch_add(1);
+      if (k >= a.trials || g_stop.load()) return;
+      {
+        std::lock_guard<std::mutex> l(mu);
+        if (!fault.empty()) return;
+      }
+      char name[64];
+      std::snprintf(name, sizeof name, "p%03zu-t%03d", i, k);
+      try {
+        json r = run_distributed_trial(randomized_trial(point, k),
+                                       fs::path(dir) / "distributed" / name, a.profile);
+        std::lock_guard<std::mutex> l(mu);
+        out[static_cast<std::size_t>(k)] = r;
+        if (r.value("interrupted", false)) interrupted = true;
+        on_done(++local);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> l(mu);
+        fault = std::string(name) + ": " + e.what();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < jobs && t < a.trials; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+}
+
+/// Every point's trials, on the oracle or (--distributed) through corral launch, until
+/// the end, Ctrl-C or a distributed trial's fault (returned: "" when none).
+std::string run_points(const SweepArgs& a, const std::vector<Scenario>& points,
+                       const std::string& dir, int jobs, int total, Progress& progress,
+                       std::vector<std::vector<json>>& outcomes, bool& interrupted) {
   int done = 0;
-  bool interrupted = false;
   std::string fault;
   for (std::size_t i = 0; i < points.size() && !interrupted && fault.empty(); ++i) {
     auto& out = outcomes[i];
@@ -177,140 +203,144 @@ int run_sweep(const SweepArgs& a) {
             sim::outcome_json(randomized_trial(points[i], k), r.outcome);
       }
     } else {
-      std::atomic<int> next{0};
-      std::mutex mu;
-      int local = 0;
-      auto worker = [&] {
-        for (;;) {
-          const int k = next.fetch_add(1);
-          if (k >= a.trials || g_stop.load()) return;
-          {
-            std::lock_guard<std::mutex> l(mu);
-            if (!fault.empty()) return;
-          }
-          char name[64];
-          std::snprintf(name, sizeof name, "p%03zu-t%03d", i, k);
-          try {
-            json r = run_distributed_trial(randomized_trial(points[i], k),
-                                           fs::path(dir) / "distributed" / name, a.profile);
-            std::lock_guard<std::mutex> l(mu);
-            out[static_cast<std::size_t>(k)] = r;
-            if (r.value("interrupted", false)) interrupted = true;
-            progress.update(done + ++local, total, "runs");
-          } catch (const std::exception& e) {
-            std::lock_guard<std::mutex> l(mu);
-            fault = std::string(name) + ": " + e.what();
-          }
-        }
-      };
-      std::vector<std::thread> pool;
-      for (int t = 1; t < jobs && t < a.trials; ++t) pool.emplace_back(worker);
-      worker();
-      for (auto& t : pool) t.join();
+      run_distributed_point(
+          a, points[i], i, dir, jobs, [&](int n) { progress.update(done + n, total, "runs"); }, out,
+          interrupted, fault);
     }
     if (g_stop.load()) interrupted = true;
     done += a.trials;
   }
-  progress.finish();
-  if (!fault.empty()) {
-    std::fprintf(stderr, "\ncorral sweep: a distributed trial failed: %s\n", fault.c_str());
-    return kFault;
-  }
+  return fault;
+}
 
-  // Tables: per trial and per point (only complete points when interrupted).
+/// The sweep's tables as text: trials.csv, sweep.csv, sweep.md (its table), and
+/// sweep.json's points; only the points whose every trial finished.
+struct SweepTables {
   std::string trials_csv, sweep_csv, md;
-  std::string head;
-  for (const auto& p : params) head += p.key + ",";
-  trials_csv = head + "trial,seed,captured,capture_time,collisions,success\n";
-  sweep_csv = head +
-              "trials,successes,success_rate,wilson_lo,wilson_hi,captured,mean_capture_time_s,sd_"
-              "capture_time_s,"
-              "min_capture_time_s,max_capture_time_s,collisions,trials_with_collision";
-  if (delay_sweep)
-    sweep_csv += ",realised_delay_s,critical_delay_full_s,lag_neighbour_m,tolerance_m";
-  sweep_csv += "\n";
-  md = "|";
-  for (const auto& p : params) md += " " + p.key + " |";
-  md += " success [95 % Wilson] | capture time (s), mean +- sd [min, max] | collisions (trials) |";
-  if (delay_sweep) md += " realised delay (s) | v_T tau (m) |";
-  md += "\n|";
-  for (std::size_t c = 0; c < params.size() + 3 + (delay_sweep ? 2 : 0); ++c) md += "---|";
-  md += "\n";
-  json jpoints = json::array();
+  json points = json::array();
   std::size_t points_done = 0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const auto& out = outcomes[i];
-    // Only finished points: every trial run to its end (a point never started has none).
-    if (!point_finished(out, a.trials)) continue;
-    ++points_done;
-    std::string vals, mdvals;
-    json jv = json::object();
-    for (const auto& kv : grid[i]) {
-      const auto eq = kv.find('=');
-      vals += kv.substr(eq + 1) + ",";
-      mdvals += " " + kv.substr(eq + 1) + " |";
-      jv[kv.substr(0, eq)] = kv.substr(eq + 1);
-    }
-    for (int k = 0; k < a.trials; ++k) {
-      const json& o = out[static_cast<std::size_t>(k)];
-      const bool cap = o.value("captured", false);
-      const long col = o.value("collisions", 0L);
-      trials_csv +=
-          vals + std::to_string(k) + "," +
-          std::to_string(points[i].seed + static_cast<unsigned>(k)) + "," +
-          (cap ? "true" : "false") + "," +
-          (o["capture_time"].is_number() ? num(o["capture_time"].get<double>()) : std::string()) +
-          "," + std::to_string(col) + "," + (cap && col == 0 ? "true" : "false") + "\n";
-    }
-    const sim::PointStats st = sim::point_stats(out);
-    sweep_csv += vals + std::to_string(st.trials) + "," + std::to_string(st.successes) + "," +
+};
+
+/// trials.csv's lines of one point.
+void add_trial_rows(const std::string& vals, const Scenario& point, const std::vector<json>& out,
+                    int trials, std::string& trials_csv) {
+  for (int k = 0; k < trials; ++k) {
+    const json& o = out[static_cast<std::size_t>(k)];
+    const bool cap = o.value("captured", false);
+    const long col = o.value("collisions", 0L);
+    trials_csv +=
+        vals + std::to_string(k) + "," + std::to_string(point.seed + static_cast<unsigned>(k)) +
+        "," + (cap ? "true" : "false") + "," +
+        (o["capture_time"].is_number() ? num(o["capture_time"].get<double>()) : std::string()) +
+        "," + std::to_string(col) + "," + (cap && col == 0 ? "true" : "false") + "\n";
+  }
+}
+
+/// One finished point's lines: trials.csv, sweep.csv, the sweep.md row, sweep.json's entry.
+void add_point(const std::vector<std::string>& values, const Scenario& point,
+               const std::vector<json>& out, int trials, bool delay_sweep, SweepTables& t) {
+  std::string vals, mdvals;
+  json jv = json::object();
+  for (const auto& kv : values) {
+    const auto eq = kv.find('=');
+    vals += kv.substr(eq + 1) + ",";
+    mdvals += " " + kv.substr(eq + 1) + " |";
+    jv[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  add_trial_rows(vals, point, out, trials, t.trials_csv);
+  const sim::PointStats st = sim::point_stats(out);
+  t.sweep_csv += vals + std::to_string(st.trials) + "," + std::to_string(st.successes) + "," +
                  num(st.success_rate) + "," + num(st.wilson_lo) + "," + num(st.wilson_hi) + "," +
                  std::to_string(st.captured) + "," + opt_num(st.mean_capture_time_s) + "," +
                  opt_num(st.sd_capture_time_s) + "," + opt_num(st.min_capture_time_s) + "," +
                  opt_num(st.max_capture_time_s) + "," + std::to_string(st.collisions) + "," +
                  std::to_string(st.trials_with_collision);
-    char cell[256];
-    std::snprintf(cell, sizeof cell, " %ld/%ld = %.0f %% [%.0f-%.0f %%] |", st.successes, st.trials,
-                  100 * st.success_rate, 100 * st.wilson_lo, 100 * st.wilson_hi);
-    std::string row = "|" + mdvals + cell;
-    if (st.mean_capture_time_s)
-      std::snprintf(cell, sizeof cell, " %.2f +- %.2f [%.2f, %.2f] |", *st.mean_capture_time_s,
-                    *st.sd_capture_time_s, *st.min_capture_time_s, *st.max_capture_time_s);
-    else
-      std::snprintf(cell, sizeof cell, " - |");
-    row += cell;
-    std::snprintf(cell, sizeof cell, " %ld (%ld) |", st.collisions, st.trials_with_collision);
-    row += cell;
-    json jp = {
-        {"values", jv},
-        {"delay_model", to_string(points[i].controller.delay_model)},
-        {"trials", st.trials},
-        {"successes", st.successes},
-        {"success_rate", st.success_rate},
-        {"wilson95", {st.wilson_lo, st.wilson_hi}},
-        {"captured", st.captured},
-        {"mean_capture_time_s",
-         st.mean_capture_time_s ? json(*st.mean_capture_time_s) : json(nullptr)},
-        {"sd_capture_time_s", st.sd_capture_time_s ? json(*st.sd_capture_time_s) : json(nullptr)},
-        {"collisions", st.collisions},
-        {"trials_with_collision", st.trials_with_collision}};
-    if (delay_sweep) {
-      const sim::DelayPrediction pr = sim::delay_prediction(points[i]);
-      sweep_csv += "," + num(pr.realised_delay_s) + "," + num(pr.critical_delay_s) + "," +
+  char cell[256];
+  std::snprintf(cell, sizeof cell, " %ld/%ld = %.0f %% [%.0f-%.0f %%] |", st.successes, st.trials,
+                100 * st.success_rate, 100 * st.wilson_lo, 100 * st.wilson_hi);
+  std::string row = "|" + mdvals + cell;
+  if (st.mean_capture_time_s)
+    std::snprintf(cell, sizeof cell, " %.2f +- %.2f [%.2f, %.2f] |", *st.mean_capture_time_s,
+                  *st.sd_capture_time_s, *st.min_capture_time_s, *st.max_capture_time_s);
+  else
+    std::snprintf(cell, sizeof cell, " - |");
+  row += cell;
+  std::snprintf(cell, sizeof cell, " %ld (%ld) |", st.collisions, st.trials_with_collision);
+  row += cell;
+  json jp = {
+      {"values", jv},
+      {"delay_model", to_string(point.controller.delay_model)},
+      {"trials", st.trials},
+      {"successes", st.successes},
+      {"success_rate", st.success_rate},
+      {"wilson95", {st.wilson_lo, st.wilson_hi}},
+      {"captured", st.captured},
+      {"mean_capture_time_s",
+       st.mean_capture_time_s ? json(*st.mean_capture_time_s) : json(nullptr)},
+      {"sd_capture_time_s", st.sd_capture_time_s ? json(*st.sd_capture_time_s) : json(nullptr)},
+      {"collisions", st.collisions},
+      {"trials_with_collision", st.trials_with_collision}};
+  if (delay_sweep) {
+    const sim::DelayPrediction pr = sim::delay_prediction(point);
+    t.sweep_csv += "," + num(pr.realised_delay_s) + "," + num(pr.critical_delay_s) + "," +
                    num(pr.lag_m) + "," + num(pr.tolerance_m);
-      std::snprintf(cell, sizeof cell, " %.2f | %.3f |", pr.realised_delay_s, pr.lag_m);
-      row += cell;
-      jp["prediction"] = {{"realised_delay_s", pr.realised_delay_s},
-                          {"lambda_max", pr.lambda_max},
-                          {"critical_delay_full_s", pr.critical_delay_s},
-                          {"target_speed_mps", pr.target_speed_mps},
-                          {"lag_neighbour_m", pr.lag_m},
-                          {"tolerance_m", pr.tolerance_m}};
-    }
-    sweep_csv += "\n";
-    md += row + "\n";
-    jpoints.push_back(jp);
+    std::snprintf(cell, sizeof cell, " %.2f | %.3f |", pr.realised_delay_s, pr.lag_m);
+    row += cell;
+    jp["prediction"] = {{"realised_delay_s", pr.realised_delay_s},
+                        {"lambda_max", pr.lambda_max},
+                        {"critical_delay_full_s", pr.critical_delay_s},
+                        {"target_speed_mps", pr.target_speed_mps},
+                        {"lag_neighbour_m", pr.lag_m},
+                        {"tolerance_m", pr.tolerance_m}};
   }
+  t.sweep_csv += "\n";
+  t.md += row + "\n";
+  t.points.push_back(jp);
+}
+
+SweepTables sweep_tables(const std::vector<sim::SweepParam>& params,
+                         const std::vector<std::vector<std::string>>& grid,
+                         const std::vector<Scenario>& points,
+                         const std::vector<std::vector<json>>& outcomes, int trials,
+                         bool delay_sweep) {
+  SweepTables t;
+  // Tables: per trial and per point (only complete points when interrupted).
+  std::string head;
+  for (const auto& p : params) head += p.key + ",";
+  t.trials_csv = head + "trial,seed,captured,capture_time,collisions,success\n";
+  t.sweep_csv = head +
+                "trials,successes,success_rate,wilson_lo,wilson_hi,captured,mean_capture_time_s,sd_"
+                "capture_time_s,"
+                "min_capture_time_s,max_capture_time_s,collisions,trials_with_collision";
+  if (delay_sweep)
+    t.sweep_csv += ",realised_delay_s,critical_delay_full_s,lag_neighbour_m,tolerance_m";
+  t.sweep_csv += "\n";
+  t.md = "|";
+  for (const auto& p : params) t.md += " " + p.key + " |";
+  t.md +=
+      " success [95 % Wilson] | capture time (s), mean +- sd [min, max] | collisions (trials) |";
+  if (delay_sweep) t.md += " realised delay (s) | v_T tau (m) |";
+  t.md += "\n|";
+  for (std::size_t c = 0; c < params.size() + 3 + (delay_sweep ? 2 : 0); ++c) t.md += "---|";
+  t.md += "\n";
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    // Only finished points: every trial run to its end (a point never started has none).
+    if (!point_finished(outcomes[i], trials)) continue;
+    ++t.points_done;
+    add_point(grid[i], points[i], outcomes[i], trials, delay_sweep, t);
+  }
+  return t;
+}
+
+/// sweep.md's notes and header, sweep.json, the files and the plots; the exit status.
+int write_sweep(const SweepArgs& a, const std::vector<sim::SweepParam>& params,
+                const std::vector<Scenario>& points, const std::string& dir, bool delay_sweep,
+                bool interrupted, SweepTables& t) {
+  std::string& trials_csv = t.trials_csv;
+  std::string& sweep_csv = t.sweep_csv;
+  std::string& md = t.md;
+  json& jpoints = t.points;
+  const std::size_t points_done = t.points_done;
   std::string notes;
   if (delay_sweep) {
     const sim::DelayPrediction pr = sim::delay_prediction(points.front());
@@ -379,6 +409,40 @@ int run_sweep(const SweepArgs& a) {
               a.no_plot || points_done == 0 ? "" : ", *.png");
   std::fflush(stdout);
   return interrupted ? kInterrupted : kOk;
+}
+
+int run_sweep(const SweepArgs& a) {
+  const std::vector<sim::SweepParam> params = sweep_params(a);
+  const auto grid = sim::sweep_grid(params);
+  // Every point is loaded (and so validated) before anything runs or is written.
+  std::vector<Scenario> points;
+  for (const auto& g : grid) points.push_back(load_point(a, g));
+  const bool delay_sweep = std::any_of(params.begin(), params.end(),
+                                       [](const auto& p) { return p.key == "topology.delay"; });
+  const std::string dir = prepare_out_dir(a.out, points.front().name + "-sweep", "sweep", a.force);
+  const int jobs = a.jobs > 0 ? a.jobs
+                   : a.distributed
+                       ? 1
+                       : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int total = static_cast<int>(points.size()) * a.trials;
+  Progress progress(stderr_is_tty());
+  std::fprintf(stderr, "corral sweep: %zu point%s x %d trials on the %s, %d job%s, output %s\n",
+               points.size(), points.size() == 1 ? "" : "s", a.trials,
+               a.distributed ? "distributed lockstep system" : "oracle", jobs, jobs == 1 ? "" : "s",
+               dir.c_str());
+
+  std::vector<std::vector<json>> outcomes(points.size());
+  bool interrupted = false;
+  const std::string fault =
+      run_points(a, points, dir, jobs, total, progress, outcomes, interrupted);
+  progress.finish();
+  if (!fault.empty()) {
+    std::fprintf(stderr, "\ncorral sweep: a distributed trial failed: %s\n", fault.c_str());
+    return kFault;
+  }
+
+  SweepTables t = sweep_tables(params, grid, points, outcomes, a.trials, delay_sweep);
+  return write_sweep(a, params, points, dir, delay_sweep, interrupted, t);
 }
 
 }  // namespace
