@@ -28,6 +28,7 @@ corral_unit_test(slots_test corral_decision_core)
 corral_unit_test(outcome_test corral_world_core)
 corral_unit_test(world_test corral_world_core)
 corral_unit_test(hunter_test corral_agents_core)
+corral_unit_test(search_safety_test corral_agents_core corral_world_core)
 corral_unit_test(contract_test corral_agents_core)
 corral_unit_test(receiver_test corral_agents_core)
 corral_unit_test(link_test corral_decision_core)
@@ -56,7 +57,7 @@ corral_it(sim_determinism determinism ${PROJECT_SOURCE_DIR}/deploy/scenarios/pap
 corral_it(sim_bad_input_exit_2 bad_input ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/bad)
 
 # Every shipped scenario and every valid scenario in tests/: lockstep == oracle.
-foreach(f paper-5.1 paper-5.2 evasive directed-lossy cluttered-six target-by-obstacle events)
+foreach(f paper-5.1 paper-5.2 evasive directed-lossy cluttered-six target-by-obstacle events search-far)
   corral_it(lockstep_equals_oracle.${f} equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/${f}.yaml)
 endforeach()
 foreach(f full chain delay-change sixteen)
@@ -68,6 +69,13 @@ endforeach()
 foreach(st classic_apf parallel_guidance contract_net)
   corral_it(lockstep_equals_oracle.paper-5.2-${st} equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml --strategy ${st})
 endforeach()
+# The search of section 4.1 (coverage bitmaps over a lossy ring) per strategy, and the
+# paper scenario under the defaults its file turns off (cooperative search, ring transit,
+# safety filter).
+foreach(st classic_apf parallel_guidance contract_net)
+  corral_it(lockstep_equals_oracle.search-far-${st} equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/search-far.yaml --strategy ${st})
+endforeach()
+corral_it(lockstep_equals_oracle.paper-5.2-defaults equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2.yaml --set controller.search=cooperative --set controller.ring_transit=true --set controller.safety=cbf)
 foreach(f events directed-lossy)
   corral_it(lockstep_equals_oracle.${f}-contract_net equal ${PROJECT_SOURCE_DIR}/deploy/scenarios/${f}.yaml --strategy contract_net)
 endforeach()

@@ -70,6 +70,8 @@ Hunter::Hunter(const Scenario& s, int id)
                  s.strategy == StrategyKind::classic_apf),
       grid_(s.arena.min, s.arena.max) {
   vortex_.side.assign(s.obstacles.size(), 0);
+  if (s.controller.search == SearchKind::cooperative) cover_.emplace(s, id);
+  if (s.controller.safety == SafetyKind::cbf) safety_ = SafetyParams::of(s, id);
 }
 
 Steering Steering::of(const decision::DecisionOutput& d, int id) {
@@ -93,6 +95,7 @@ void Hunter::receive(const SharedState& st) {
     reindex_neighbours();
   }
   if (st.estimate && (!estimate_ || newer(*st.estimate, *estimate_))) estimate_ = st.estimate;
+  if (cover_) cover_->merge(st.cover);
 }
 
 void Hunter::forget(int neighbour) {
@@ -174,6 +177,30 @@ void Hunter::remember_xhat(std::int64_t k, const std::optional<Vec2>& xhat, cons
   out.shared.pose = obs.pose;
   out.shared.estimate = estimate_;
   out.shared.xhat = xhat;
+  if (cover_) out.shared.cover = cover_->map();
+}
+
+// Section 4.3, ring transit: a slot on the far side of the target is reached round the
+// ring, not through it (straight at it, the target's body stops the hunter: a stall).
+// Entered when the slot lies more than 60 degrees round from the hunter's bearing, left
+// below 45; the goal is then the point 45 degrees further round, on a circle R_c + 0.5 m
+// about the estimate, the shorter way (a tie: counter-clockwise).
+bool Hunter::ring_transit(const Vec2& p, const Vec2& target, const Vec2& slot_dir,
+                          StrategyInput& in) {
+  const Vec2 rel = p - target;
+  const double d = rel.norm();
+  if (!(d > 0.0)) return transit_ = false;
+  const Vec2 u = rel / d;                              // the hunter's bearing, as a unit vector
+  const double cos_off = u.dot(slot_dir);              // cos of the slot's angle round from it
+  if (cos_off < 0.5) transit_ = true;                  // > 60 degrees
+  if (cos_off > 0.7071067811865476) transit_ = false;  // < 45 degrees
+  if (!transit_) return false;
+  // 45 degrees further round, the shorter way: cos 45 = sin 45 = sqrt(1/2).
+  const double c = 0.7071067811865476, sn = cross2(u, slot_dir) >= 0.0 ? c : -c;
+  const Vec2 w(c * u.x() - sn * u.y(), sn * u.x() + c * u.y());
+  in.transit = true;
+  in.goal_point = target + (s_.capture.radius_m + 0.5) * w;
+  return true;
 }
 
 HunterStep Hunter::step(const Observation& obs, const Steering& steer, const Topology& topo) {
@@ -216,8 +243,13 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
   in.xi = xi;
   in.mode = mode_for(steer.stage, estimate_.has_value(), has_slot);
 
-  // The search memory follows the hunter whatever its mode.
-  grid_.mark(p);
+  // own_cells: the search memory follows the hunter whatever its mode. cooperative: the
+  // coverage grows while it searches (it is what the team shares).
+  if (!cover_) {
+    grid_.mark(p);
+  } else if (in.mode == Mode::search) {
+    cover_->sense(p, k);
+  }
 
   Vec2 target_pos(0, 0);
   if (estimate_) {
@@ -237,9 +269,12 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
   if (c.delay_model == DelayModel::full) remember_xhat(k, xhat, topo);
 
   switch (in.mode) {
-    case Mode::search: in.goal_point = grid_.centre(grid_.next_goal(p)); break;
+    case Mode::search:
+      in.goal_point = cover_ ? cover_->goal(p) : grid_.centre(grid_.next_goal(p));
+      break;
     case Mode::approach: in.goal_point = target_pos; break;
     case Mode::hunt: {
+      if (c.ring_transit && ring_transit(p, target_pos, *slot_dir, in)) break;
       if (!consensus_) {  // the baselines fly to the slot point itself
         in.goal_point = target_pos + s_.capture.radius_m * *slot_dir;
         break;
@@ -250,7 +285,8 @@ void Hunter::step(const Observation& obs, const Steering& steer, const Topology&
   }
 
   out.mode = in.mode;
-  const Vec2 u = strategy_->command(in, vortex_);
+  Vec2 u = strategy_->command(in, vortex_);
+  if (safety_) u = safety_filter(obs, u, *safety_);  // section 4.6, every strategy
   write_output(obs, u, xhat, out);
 }
 

@@ -62,7 +62,7 @@ class ApfStrategy final : public Strategy {
       goal = goal_baseline(in);
       goal_max = kInf;
       goal_max_sq = goal_max_sq_;
-    } else if (in.mode == Mode::hunt) {
+    } else if (in.mode == Mode::hunt && !in.transit) {
       // Eq 15 with the target as the consensus leader.
       goal = -c_.kappa * (c_.w_p / c_.w_c) * in.consensus + in.target_velocity;
       goal_max = v_max_;

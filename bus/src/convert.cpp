@@ -97,6 +97,8 @@ void to_msg(const SharedState& s, msg::SharedStateMsg& m) {
   }
   m.has_xhat(s.xhat.has_value());
   if (s.xhat) m.xhat(vec(*s.xhat));
+  m.cover_epoch(s.cover.epoch);
+  m.covered().assign(s.cover.words.begin(), s.cover.words.end());
 }
 
 SharedState from_msg(const msg::SharedStateMsg& m) {
@@ -108,6 +110,8 @@ SharedState from_msg(const msg::SharedStateMsg& m) {
     s.estimate = TargetEstimate{vec(m.est_position()), vec(m.est_velocity()), m.est_source_tick(),
                                 m.est_origin()};
   if (m.has_xhat()) s.xhat = vec(m.xhat());
+  s.cover.epoch = m.cover_epoch();
+  s.cover.words.assign(m.covered().begin(), m.covered().end());
   return s;
 }
 

@@ -150,6 +150,10 @@ Drop SampleRules::state(const SharedState& st, int topic_id) const {
     if (!finite(*st.xhat)) return Drop::non_finite;
     if (!vec_ok(*st.xhat, 2.0 * max_coord_ + 100.0)) return Drop::out_of_range;
   }
+  // The coverage map: at most 64 words (a 64 x 64 grid), an epoch a run can reach (one
+  // per tick at most).
+  if (st.cover.words.size() > 64) return Drop::malformed;
+  if (st.cover.epoch < 0 || st.cover.epoch > max_tick_ + 1) return Drop::out_of_range;
   return Drop::ok;
 }
 

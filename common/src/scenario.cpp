@@ -35,6 +35,14 @@ const char* to_string(DelayModel d) {
   return d == DelayModel::full ? "full" : "neighbour";
 }
 
+const char* to_string(SearchKind k) {
+  return k == SearchKind::cooperative ? "cooperative" : "own_cells";
+}
+
+const char* to_string(SafetyKind k) {
+  return k == SafetyKind::cbf ? "cbf" : "none";
+}
+
 const char* to_string(EventKind k) {
   switch (k) {
     case EventKind::kill: return "kill";

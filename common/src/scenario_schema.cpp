@@ -381,6 +381,20 @@ const Section<ControllerSpec>& controller() {
               "neighbour: own error state now; full: every term of one age (section 4.3)"),
           key<&ControllerSpec::predict_target>("predict_target", kAny, "",
                                                "extrapolate a shared target estimate to now"),
+          key<&ControllerSpec::search>(
+              "search", kAny, "",
+              "cooperative: coverage shared over the topology, strips; own_cells: each its own "
+              "cells entered (section 4.1)"),
+          key<&ControllerSpec::safety>(
+              "safety", kAny, "",
+              "cbf: barrier filter on the final command, no collision (section 4.6); none"),
+          key<&ControllerSpec::ring_transit>(
+              "ring_transit", kAny, "",
+              "a slot more than 60 degrees round is reached round the ring (section 4.3)"),
+          key<&ControllerSpec::cbf_gamma>("cbf_gamma", open_closed(0, 1), "",
+                                          "barrier rate: h(k+1) >= (1 - gamma) h(k)"),
+          key<&ControllerSpec::cbf_margin_m>("cbf_margin", closed(0, 1), "m",
+                                             "clearance the barrier filter keeps"),
       }};
   return s;
 }

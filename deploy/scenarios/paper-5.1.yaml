@@ -35,9 +35,16 @@ topology:
 
 strategy: improved_apf
 
+# The paper's reproduction (docs/RESULTS.md, Tables 1-2) keeps the search, the hunt and the
+# commands of the paper's reading: each hunter's own cells, no ring transit, no safety
+# filter (docs/MODEL.md sections 4.1, 4.3, 4.6). The defaults change Tables 1-2; RESULTS.md
+# shows both.
 controller:
   w_p: 0.8
   w_c: 4.0
+  search: own_cells
+  ring_transit: false
+  safety: none
 
 capture:
   radius: 0.8

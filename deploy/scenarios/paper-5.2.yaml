@@ -31,6 +31,15 @@ topology:
   delay: 0.1
   decision_delay: 0.05
 
+# The paper's reproduction (docs/RESULTS.md, Tables 1-2) keeps the search, the hunt and the
+# commands of the paper's reading: each hunter's own cells, no ring transit, no safety
+# filter (docs/MODEL.md sections 4.1, 4.3, 4.6). The defaults change Tables 1-2; RESULTS.md
+# shows both.
+controller:
+  search: own_cells
+  ring_transit: false
+  safety: none
+
 strategy: improved_apf
 
 capture:

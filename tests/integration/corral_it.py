@@ -98,8 +98,17 @@ def test_equal(corral, domain, scenario, extra=()):
             first = next((i for i in range(min(len(la), len(lb))) if la[i] != lb[i]), min(len(la), len(lb)))
             fail("trajectory CSVs differ first at line %d:\n sim:    %s\n launch: %s" %
                  (first + 1, la[first] if first < len(la) else b"(end)", lb[first] if first < len(lb) else b"(end)"))
-        if extra and ob.get("strategy") not in extra:
+        if "--strategy" in extra and ob.get("strategy") != extra[extra.index("--strategy") + 1]:
             fail("the run used strategy %s, not the one asked for (%s)" % (ob.get("strategy"), extra))
+        for i, a_ in enumerate(extra):  # --set KEY=VALUE: the resolved scenario carries it
+            if a_ == "--set" and i + 1 < len(extra):
+                key, value = extra[i + 1].split("=", 1)
+                got = json.load(open(os.path.join(b, "run.json")))
+                node = got.get("scenario", {})
+                for part in key.split("."):
+                    node = node.get(part, {}) if isinstance(node, dict) else {}
+                if str(node).lower() != value.lower():
+                    fail("the run's %s is %r, not the %s asked for" % (key, node, value))
         print("ok: %s %s: %d ticks, captured=%s, CSV %d bytes identical, %.0f ticks/s" %
               (os.path.basename(scenario), " ".join(extra), ob["ticks"], ob["captured"], len(ca),
                rb["run"].get("ticks_per_s", 0)))

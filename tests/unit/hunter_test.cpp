@@ -356,8 +356,9 @@ TEST(SearchGrid, NearestUnvisitedTiesByLowerIndexStartsOverWhenAllVisited) {
 }
 
 TEST(SearchGrid, HunterSearchHeadsForTheNearestUnvisitedCell) {
-  // Given hunter 1 with no estimate in the 3 x 2 arena.
-  const Scenario s = scenario();
+  // Given hunter 1 with no estimate in the 3 x 2 arena, searching its own cells.
+  Scenario s = scenario();
+  s.controller.search = SearchKind::own_cells;
   const Topology topo(s);
   Hunter h(s, 1);
   // At cell 0's centre (1.5, 1.5) heading 0 (xi = (1.55, 1.5)): goal cell 1 (4.5, 1.5),

@@ -66,6 +66,8 @@ bool OutcomeTracker::evaluate(const World& w) {
         contact_sq_[i * nv + j] = sq_at_least(vs[i].radius_m + vs[j].radius_m);
   }
 
+  if (!out_.first_sighting_tick && w.target_sighted()) out_.first_sighting_tick = k;
+
   // Path length: distance moved from the tick before.
   if (k > 0)
     for (std::size_t i = 1; i < nv; ++i)

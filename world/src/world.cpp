@@ -113,6 +113,18 @@ void World::observe_self(int id, Observation& out) const {
   out.obstacles.clear();
 }
 
+bool World::target_sighted() const {
+  const Vec2 q = vehicles_[index_of(kTargetId)].pose.position();
+  for (const Vehicle& v : vehicles_) {
+    if (v.id == kTargetId || !v.live) continue;
+    const Vec2 p = v.pose.position();
+    if ((q - p).squaredNorm() > range_sq_) continue;
+    if (s_.vehicle.line_of_sight && !line_of_sight(p, q)) continue;
+    return true;
+  }
+  return false;
+}
+
 void World::observe(int id, Observation& out) const {
   const int self = index_of(id);
   const Vehicle& me = vehicles_[self];

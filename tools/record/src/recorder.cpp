@@ -46,6 +46,17 @@ const char* stage_name(int stage) {
 
 namespace {
 
+/// The coverage bitmap as text: 16 hex digits a word, word 0 first ("" when empty).
+template <class Words>
+std::string cover_hex(const Words& words) {
+  static const char* const digits = "0123456789abcdef";
+  std::string s;
+  s.reserve(words.size() * 16);
+  for (const std::uint64_t w : words)
+    for (int shift = 60; shift >= 0; shift -= 4) s += digits[(w >> shift) & 0xf];
+  return s;
+}
+
 /// Every reader of the recorder, one per topic (and vehicle).
 struct Readers {
   std::unique_ptr<Reader<TruthMsg>> truth;
@@ -368,6 +379,7 @@ int run_record(const RecordArgs& a) {
         q.d(m.xhat().x()).d(m.xhat().y());
       else
         q.null().null();
+      q.i(m.cover_epoch()).t(cover_hex(m.covered()));
       q.i(m.sent_wall_ns()).i(rx).exec();
       ++rows;
     }

@@ -25,6 +25,9 @@ json outcome_json(const Scenario& s, const world::Outcome& o) {
   j["capture_time"] =
       o.capture_tick ? json(static_cast<double>(*o.capture_tick) * s.dt_s) : json(nullptr);
   j["cycles"] = o.capture_tick ? json(*o.capture_tick) : json(nullptr);
+  j["first_sighting_time"] = o.first_sighting_tick
+                                 ? json(static_cast<double>(*o.first_sighting_tick) * s.dt_s)
+                                 : json(nullptr);
   j["ticks"] = o.ticks();
   j["collisions"] = o.collisions;
   j["min_clearance"] = o.min_clearance_m ? json(*o.min_clearance_m) : json(nullptr);

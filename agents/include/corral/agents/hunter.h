@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "corral/agents/contract.h"
+#include "corral/agents/coverage.h"
+#include "corral/agents/safety.h"
 #include "corral/agents/strategy.h"
 #include "corral/common/id_index.h"
 #include "corral/common/messages.h"
@@ -85,6 +87,8 @@ class Hunter {
   void step(const Observation& obs, const Steering& steer, const Topology& topo, HunterStep& out);
 
   const std::optional<TargetEstimate>& estimate() const { return estimate_; }
+  /// The team's coverage as it knows it (controller.search cooperative), else null.
+  const Coverage* coverage() const { return cover_ ? &*cover_ : nullptr; }
 
  private:
   std::optional<Vec2> own_xhat_at(std::int64_t tick) const;
@@ -97,6 +101,7 @@ class Hunter {
   /// are dense, a search otherwise (id_index.h), never a table sized by the largest id.
   int neighbour_index(int id) const { return neighbour_index_.find(id); }
   void reindex_neighbours();
+  bool ring_transit(const Vec2& p, const Vec2& target, const Vec2& slot_dir, StrategyInput& in);
 
   Scenario s_;
   int id_;
@@ -106,8 +111,11 @@ class Hunter {
   std::optional<TargetEstimate> estimate_;
   std::vector<SharedState> neighbours_;  // newest delivered sample per neighbour, id order
   IdIndex neighbour_index_;              // neighbour id -> index in neighbours_, -1 when none
-  SearchGrid grid_;
+  SearchGrid grid_;                      // search own_cells
+  std::optional<Coverage> cover_;        // search cooperative
+  std::optional<SafetyParams> safety_;   // safety cbf
   VortexMemory vortex_;
+  bool transit_ = false;  // ring transit (section 4.3) under way
   // Own error state by tick, for delay_model full (oldest first).
   std::deque<std::pair<std::int64_t, std::optional<Vec2>>> xhat_history_;
 };

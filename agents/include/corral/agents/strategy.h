@@ -37,6 +37,9 @@ struct StrategyInput {
   /// hunt: the consensus bracket sum_j a_ij (xhat_i - xhat_j) + b_i xhat_i (Eq 15)
   Vec2 consensus{0, 0};
   Vec2 target_velocity{0, 0};  ///< v_T of the estimate
+  /// hunt, ring transit (section 4.3): goal_point is the transit point, reached by the
+  /// attraction of 4.2 instead of the consensus.
+  bool transit = false;
 };
 
 class Strategy {

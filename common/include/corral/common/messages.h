@@ -74,6 +74,15 @@ inline bool newer(const TargetEstimate& a, const TargetEstimate& b) {
   return a.origin_id < b.origin_id;
 }
 
+/// The team's search coverage as one hunter knows it (docs/MODEL.md §4.1): bit c of the
+/// words is set when some hunter has sensed grid cell c whole during `epoch`. Merged by
+/// epoch, then OR: a join, so any delay, loss, duplicate or order gives the same merge.
+/// Empty with `controller.search: own_cells`.
+struct CoverMap {
+  std::int32_t epoch = 0;
+  std::vector<std::uint64_t> words;
+};
+
 /// The state hunter `id` shares at tick `tick` with its out-neighbours and the decision.
 struct SharedState {
   std::int64_t tick = 0;
@@ -81,6 +90,7 @@ struct SharedState {
   Pose pose;
   std::optional<TargetEstimate> estimate;
   std::optional<Vec2> xhat;  ///< error state (Eq 9); absent without estimate or slot
+  CoverMap cover;            ///< cooperative search: the coverage it knows (section 4.1)
 };
 
 /// A vehicle's command for tick `tick`: wheel speeds and the planar command behind them.

@@ -21,11 +21,18 @@ enum class ClockMode { realtime, lockstep };
 enum class TargetBehavior { static_target, constant_velocity, waypoints, evasive };
 enum class StrategyKind { improved_apf, classic_apf, parallel_guidance, contract_net };
 enum class DelayModel { neighbour, full };
+/// How hunters search (docs/MODEL.md §4.1): own_cells, each its own memory of cells entered
+/// (the reading of the paper); cooperative, the team's coverage shared over the topology.
+enum class SearchKind { own_cells, cooperative };
+/// The safety filter on each hunter's final command (docs/MODEL.md §4.6).
+enum class SafetyKind { none, cbf };
 
 const char* to_string(ClockMode m);
 const char* to_string(TargetBehavior b);
 const char* to_string(StrategyKind s);
 const char* to_string(DelayModel d);
+const char* to_string(SearchKind k);
+const char* to_string(SafetyKind k);
 std::optional<ClockMode> clock_from_string(const std::string& s);
 std::optional<TargetBehavior> behavior_from_string(const std::string& s);
 std::optional<StrategyKind> strategy_from_string(const std::string& s);
@@ -133,6 +140,11 @@ struct ControllerSpec {
   double lookahead_m = 0.05;  ///< b, control point ahead of the axle centre
   DelayModel delay_model = DelayModel::neighbour;
   bool predict_target = false;
+  SearchKind search = SearchKind::cooperative;
+  SafetyKind safety = SafetyKind::cbf;
+  bool ring_transit = true;    ///< a far slot is reached round the ring (section 4.3)
+  double cbf_gamma = 0.2;      ///< discrete-time barrier rate: h(k+1) >= (1 - gamma) h(k)
+  double cbf_margin_m = 0.02;  ///< clearance the filter keeps
 };
 
 struct FuzzySet {

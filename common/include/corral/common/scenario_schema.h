@@ -130,6 +130,14 @@ template <>
 struct Choices<DelayModel> {
   static constexpr std::array<DelayModel, 2> values{DelayModel::neighbour, DelayModel::full};
 };
+template <>
+struct Choices<SearchKind> {
+  static constexpr std::array<SearchKind, 2> values{SearchKind::cooperative, SearchKind::own_cells};
+};
+template <>
+struct Choices<SafetyKind> {
+  static constexpr std::array<SafetyKind, 2> values{SafetyKind::cbf, SafetyKind::none};
+};
 
 /// The enum value spelled `word`, if any.
 template <class E>
@@ -161,10 +169,11 @@ struct Acc {
 };
 
 template <class R>
-using Access = std::variant<Code, Acc<R, double>, Acc<R, std::optional<double>>, Acc<R, int>,
-                            Acc<R, std::uint64_t>, Acc<R, bool>, Acc<R, std::string>, Acc<R, Vec2>,
-                            Acc<R, Pose>, Acc<R, FuzzySet>, Acc<R, ClockMode>,
-                            Acc<R, TargetBehavior>, Acc<R, StrategyKind>, Acc<R, DelayModel>>;
+using Access =
+    std::variant<Code, Acc<R, double>, Acc<R, std::optional<double>>, Acc<R, int>,
+                 Acc<R, std::uint64_t>, Acc<R, bool>, Acc<R, std::string>, Acc<R, Vec2>,
+                 Acc<R, Pose>, Acc<R, FuzzySet>, Acc<R, ClockMode>, Acc<R, TargetBehavior>,
+                 Acc<R, StrategyKind>, Acc<R, DelayModel>, Acc<R, SearchKind>, Acc<R, SafetyKind>>;
 
 template <class R>
 struct Field {

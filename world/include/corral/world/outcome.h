@@ -36,7 +36,9 @@ struct CollisionEvent {
 struct Outcome {
   bool captured = false;
   std::optional<std::int64_t> capture_tick;  ///< k_c
-  std::int64_t end_tick = 0;                 ///< k_end
+  /// The first tick at which a live hunter sensed the target (section 5).
+  std::optional<std::int64_t> first_sighting_tick;
+  std::int64_t end_tick = 0;  ///< k_end
   std::int64_t collisions = 0;
   std::vector<CollisionEvent> collision_events;
   std::optional<double> min_clearance_m;

@@ -58,6 +58,10 @@ class World {
   /// then executed with wheel noise when set.
   void step(const std::vector<const WheelCommand*>& cmds);
 
+  /// True when some live hunter senses the target now, by the rule its observation uses
+  /// (range, and line of sight when on; noise does not hide a sighting).
+  bool target_sighted() const;
+
  private:
   bool line_of_sight(const Vec2& a, const Vec2& b) const;
   double noise(int observer, int subject, int component, double sigma) const;
