@@ -255,6 +255,18 @@ corral_cli_it(cli_figures_at_scale figures)
 corral_cli_it(cli_launch_progress_on_a_terminal launch_progress)
 corral_cli_it(cli_docs_stand_alone docs)
 
+# Output folders (issue 26 items 1-2) and a full disk (issue 25 item 4):
+# tests/integration/outdir_it.py. docs/CLI.md "Output folders", docs/FAULTS.md.
+set(CORRAL_OUTDIR_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration/outdir_it.py)
+macro(corral_outdir_it name test)
+  math(EXPR CORRAL_IT_DOMAIN "${CORRAL_IT_DOMAIN} + 1")
+  add_test(NAME ${name} COMMAND /usr/bin/python3 ${CORRAL_OUTDIR_IT} $<TARGET_FILE:corral> ${test}
+           ${CORRAL_IT_DOMAIN} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS integration SKIP_RETURN_CODE 77)
+endmacro()
+corral_outdir_it(outdir_force_keeps_user_files force)
+corral_outdir_it(outdir_two_commands_one_refused lock)
+
 # The layering check (cmake/layering.cmake): configuring with a deliberate bad link (the
 # world's core on the agents' and on Fast DDS) must fail, naming the link.
 add_test(NAME layering_check_fails_on_a_bad_link

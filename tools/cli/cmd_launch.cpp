@@ -356,6 +356,12 @@ void Launcher::prepare() {
   o.startup_s = a_.startup_s;
   o.progress = stderr_is_tty() && !a_.quiet;
   plan_ = make_plan(o, s_);
+  // The children's files, in the marker before they exist: a launch killed before its end
+  // still leaves a folder that --force clears.
+  std::vector<std::string> logs;
+  for (const ChildSpec& c : plan_.children) logs.push_back("logs/" + c.log);
+  if (plan_.server) logs.push_back("logs/" + plan_.server->log);
+  note_outputs(logs);
 }
 
 void Launcher::on_line(const ChildSpec& c, const std::string& line) {

@@ -45,17 +45,21 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 std::string make_out_dir(const std::string& out, const std::string& name);
 
 /// The output folder of a command, empty and marked as the command's (out_dir.cpp), so
-/// that no output of one run ever sits beside another's:
+/// that no output of one run ever sits beside another's and no file of the user's is ever
+/// removed (docs/CLI.md "Output folders"):
 /// - `out` empty: a new folder runs/NAME-YYYYmmdd-HHMMSS (-2, -3 ... when taken);
 /// - `out` missing or empty: created;
+/// - `out` held by another command running now: refused at once, naming it (pid, command);
+/// - `out` holding anything its `.corral` marker does not list (the user's files, a
+///   symbolic link), or files without a marker: refused, even with `force`;
 /// - `out` holding the output of the same `tool` made from the same `source` (plot and
-///   export of one RUN: drawing it again): cleared;
-/// - `out` holding another corral output (its `.corral` marker, or a run's files):
-///   refused unless `force`, which clears it;
-/// - `out` holding anything else: refused, even with `force` (it is not ours to clear).
-/// Writes OUT/.corral ({"tool", "source", "command"}). `tool` is the command (sim, sweep,
-/// bench, record, export, plot, launch); `source` what the output is made from (the RUN
-/// of plot and export), "" for a run.
+///   export of one RUN: drawing it again): corral's files cleared;
+/// - `out` holding another corral output: refused unless `force`, which removes the files
+///   its marker lists (never through a link, never `source`, the input being read).
+/// Then holds the folder (an advisory lock, until this process exits) and writes
+/// OUT/.corral ({"tool", "source", "command", "pid", "files"}). `tool` is the command
+/// (sim, sweep, bench, record, export, plot, launch); `source` what the output is made from
+/// (the RUN of plot and export), "" for a run.
 /// @throws BadInput naming the folder, what it holds and the way out (--force, --out).
 std::string prepare_out_dir(const std::string& out, const std::string& name,
                             const std::string& tool, bool force, const std::string& source = "");
@@ -64,6 +68,14 @@ std::string prepare_out_dir(const std::string& out, const std::string& name,
 /// the folder would be cleared. For a command that must read its input before it writes.
 bool check_out_dir(const std::string& out, const std::string& tool, bool force,
                    const std::string& source = "");
+
+/// Adds NAMES (paths relative to the folder) to the marker of the folder this process
+/// holds: the files a command's children will write there (launch's logs).
+void note_outputs(const std::vector<std::string>& names);
+
+/// Lists in the marker every file the held folder now holds (at the command's end, on
+/// every exit path: main.cpp), so that --force can clear them later.
+void seal_out_dir() noexcept;
 
 /// A data file of corral's: `<exe dir>/../share/corral/INSTALLED` (the installed layout,
 /// wherever it was copied), or, only for a binary of the build tree, SOURCE (a path in

@@ -134,6 +134,11 @@ int main(int argc, char** argv) {
   add_sweep(app);
   add_bench(app);
   add_scenario(app);
+  // Every file the command wrote into its --out is listed in the folder's marker, however
+  // the command ends (out_dir.cpp).
+  struct Seal {
+    ~Seal() { seal_out_dir(); }
+  } seal;
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
