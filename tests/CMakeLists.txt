@@ -16,6 +16,7 @@ corral_unit_test(loader_test corral_scenario)
 corral_unit_test(schema_test corral_scenario corral_bus)
 corral_unit_test(sparse_ids_test corral_sim corral_scenario)
 corral_unit_test(consensus_test corral_eval_core corral_scenario)
+corral_unit_test(atomic_file_test corral_io)
 # docs/SCENARIO.md is `corral scenario keys --markdown`: fails while they differ.
 add_test(NAME scenario_reference_current COMMAND ${CMAKE_COMMAND}
   -DCORRAL=$<TARGET_FILE:corral> -DDOC=${PROJECT_SOURCE_DIR}/docs/SCENARIO.md
@@ -266,6 +267,7 @@ macro(corral_outdir_it name test)
 endmacro()
 corral_outdir_it(outdir_force_keeps_user_files force)
 corral_outdir_it(outdir_two_commands_one_refused lock)
+corral_outdir_it(outdir_full_disk_leaves_no_partial_file full_disk)
 
 # The layering check (cmake/layering.cmake): configuring with a deliberate bad link (the
 # world's core on the agents' and on Fast DDS) must fail, naming the link.

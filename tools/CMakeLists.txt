@@ -1,3 +1,6 @@
+# The one writer of output files (io/): temporary name, then rename.
+add_subdirectory(io)
+
 # The in-process reference simulator (the oracle) and result writing.
 add_library(corral_sim
   sim/src/sim.cpp
@@ -8,7 +11,7 @@ add_library(corral_sim
 target_include_directories(corral_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/sim/include>)
 target_link_libraries(corral_sim PUBLIC corral_eval_core corral_world_core corral_agents_core
-  corral_decision_core corral_scenario nlohmann_json::nlohmann_json Threads::Threads)
+  corral_decision_core corral_scenario corral_io nlohmann_json::nlohmann_json Threads::Threads)
 # run.json records the commit the build was configured from ("unknown" outside a clone).
 find_package(Git QUIET)
 set(CORRAL_GIT_COMMIT "")

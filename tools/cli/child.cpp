@@ -10,6 +10,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <vector>
@@ -42,6 +43,13 @@ void pump(int fd, const ChildSpec& spec, std::string log_path, LineSink sink) {
     if (sink) sink(spec, buf);
   }
   ::close(fd);
+  log.close();
+  // A log that could not be written whole (a full disk) never passes for whole: it is
+  // kept under LOG.incomplete (the launcher lists it in result.json's missing outputs).
+  if (log.fail()) {
+    std::error_code ec;
+    std::filesystem::rename(log_path, log_path + ".incomplete", ec);
+  }
 }
 
 /// After fork(), in the child: only async-signal-safe calls (the parent's threads may hold

@@ -32,6 +32,7 @@
 #include "corral/bus/bus.h"
 #include "corral/bus/domain_lock.h"
 #include "corral/bus/supervisor.h"
+#include "corral/io/atomic_file.h"
 #include "corral/scenario/loader.h"
 #include "corral/sim/result.h"
 #include "corralPubSubTypes.h"
@@ -220,8 +221,11 @@ class Launcher {
     steady_clock::time_point since;
   };
   std::vector<Pending> pending_;
-  std::map<int, int> losses_;  // hunter id -> the world's "lost" lines so far
-  std::map<int, int> deaths_;  // hunter id -> deaths seen by the launcher
+  std::map<int, int> losses_;      // hunter id -> the world's "lost" lines so far
+  std::map<int, int> deaths_;      // hunter id -> deaths seen by the launcher
+  std::string world_write_error_;  // the world's first "cannot write" line (out_mu_)
+  void note_missing(int& rc);
+  void write_result(const fs::path& path, const json& r);
   void start_pending();
 };
 
@@ -326,7 +330,7 @@ void Launcher::prepare() {
   if (a_.trial || from_run_json) {
     if (a_.trial) s_ = randomized_trial(s_, *a_.trial);
     scenario_path_ = (fs::path(dir_) / "scenario.yaml").string();
-    std::ofstream(scenario_path_) << scenario::to_yaml(s_);
+    sim::write_atomic(scenario_path_, scenario::to_yaml(s_));
     a_.sets.clear();
   }
   exe_ = self_exe();
@@ -380,6 +384,11 @@ void Launcher::on_line(const ChildSpec& c, const std::string& line) {
   if (c.role == "world" &&
       std::sscanf(line.c_str(), "corral world: hunter %d lost at tick", &lost) == 1)
     ++losses_[lost];
+  // What the world says of a file it cannot write: said by the launcher too (also under
+  // -q), and in result.json, if the world could not write it.
+  if (c.role == "world" && line.find("cannot write") != std::string::npos &&
+      world_write_error_.empty())
+    world_write_error_ = line;
   if (a_.quiet || !c.echo) return;
   if (progress_open_) std::fprintf(stderr, "\n");
   progress_open_ = false;
@@ -606,9 +615,28 @@ void Launcher::amend_result() {
     fault = "world (pid " + std::to_string(world_->pid()) + ") " + describe_status(ws);
     say(fault + "; the others stopped");
   }
-  if (fault.empty()) return;
+  if (world_died) {  // its temporary files (trajectory.csv's): never left behind
+    const std::string tail = ".tmp." + std::to_string(world_->pid());
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir_, ec)) {
+      const std::string n = e.path().filename().string();
+      if (n.size() > tail.size() && n.compare(n.size() - tail.size(), tail.size(), tail) == 0)
+        fs::remove(e.path(), ec);
+    }
+  }
   json r = json::object();
   if (std::ifstream f(path); f) r = json::parse(f, nullptr, false);
+  std::string write_error;
+  {
+    std::lock_guard<std::mutex> l(out_mu_);
+    write_error = world_write_error_;
+  }
+  if (fault.empty() && !write_error.empty()) {  // a full disk: said whether -q or not
+    say(write_error);
+    if (!r.is_object() || !r.contains("run") || !r["run"].contains("fault"))
+      fault = write_error.substr(write_error.find(':') + 2);
+  }
+  if (fault.empty()) return;
   if (!r.is_object() || r.is_discarded()) {
     r = {{"scenario", s_.name}, {"strategy", to_string(s_.strategy)},
          {"seed", s_.seed},     {"captured", false},
@@ -617,9 +645,51 @@ void Launcher::amend_result() {
   }
   r["run"]["fault"] = fault;
   r["interrupted"] = true;
-  sim::write_atomic(path, r.dump(2) + "\n");
-  std::error_code ec;  // a partial trajectory is never presented as whole
-  fs::remove(fs::path(dir_) / "trajectory.csv.tmp", ec);
+  write_result(path, r);
+}
+
+void Launcher::write_result(const fs::path& path, const json& r) {
+  try {
+    sim::write_atomic(path, r.dump(2) + "\n");
+  } catch (const io::OutputError& e) {
+    say(e.what());
+  }
+}
+
+// The outputs this run lacks (a full disk): named in result.json's run.missing_outputs
+// when it could be written, and a fault (exit 3) whatever the outcome.
+void Launcher::note_missing(int& rc) {
+  const fs::path d(dir_);
+  std::vector<std::string> missing;
+  std::error_code ec;
+  for (const char* f : {"result.json", "run.json", "trajectory.csv"})
+    if (!fs::exists(d / f, ec)) missing.push_back(f);
+  if (a_.record && a_.record_format != "mcap" && !fs::exists(d / "run.db", ec))
+    missing.push_back("run.db");
+  if (a_.record && !a_.record_format.empty() && a_.record_format != "sqlite" &&
+      !fs::exists(d / "run.mcap", ec))
+    missing.push_back("run.mcap");
+  for (const auto& e : fs::directory_iterator(d / "logs", ec))
+    if (e.path().extension() == ".incomplete")
+      missing.push_back("logs/" + e.path().stem().string() + " (incomplete: kept as " +
+                        e.path().filename().string() + ")");
+  if (missing.empty() || rc == kBadInput) return;
+  std::string list;
+  for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+  say("outputs missing: " + list);
+  if (rc == kOk || rc == kNotCaptured) rc = kFault;
+  json r;
+  if (std::ifstream f(d / "result.json"); f) r = json::parse(f, nullptr, false);
+  if (!r.is_object()) return;
+  json& have = r["run"]["missing_outputs"];  // the world's, with their causes, first
+  if (!have.is_array()) have = json::array();
+  for (const auto& m : missing) {
+    bool said = false;
+    for (const auto& x : have)
+      said = said || (x.is_string() && x.get<std::string>().rfind(m, 0) == 0);
+    if (!said) have.push_back(m);
+  }
+  write_result(d / "result.json", r);
 }
 
 void Launcher::write_run_json() {
@@ -634,7 +704,7 @@ void Launcher::write_run_json() {
   json j = sim::run_json(s_, o);
   j["clock"] = a_.clock.empty() ? to_string(s_.clock) : a_.clock;
   j["domain"] = domain_id_;
-  sim::write_atomic(fs::path(dir_) / "run.json", j.dump(2) + "\n");
+  write_result(fs::path(dir_) / "run.json", j);
 }
 
 int Launcher::finish() {
@@ -662,6 +732,7 @@ int Launcher::finish() {
     rc = kInterrupted;
   else if (world_ && WIFEXITED(world_->status()))
     rc = WEXITSTATUS(world_->status());
+  if (world_) note_missing(rc);
   json r;
   if (std::ifstream f(fs::path(dir_) / "result.json"); f) r = json::parse(f, nullptr, false);
   if (r.is_object()) {

@@ -10,6 +10,7 @@
 
 #include "common.h"
 #include "corral/bus/bus.h"
+#include "corral/io/atomic_file.h"
 #include "corral/mcap/writer.h"
 #include "corral/record/db.h"
 #include "corral/record/mcap_export.h"
@@ -279,6 +280,9 @@ void add_export_command(CLI::App& app) {
       g_exit = kFault;
     } catch (const record::DbError& e) {
       throw BadInput(e.what());
+    } catch (const io::OutputError& e) {  // a full disk: a fault, the cause named
+      std::cerr << "corral: " << e.what() << "\n";
+      g_exit = kFault;
     } catch (const fs::filesystem_error& e) {
       std::cerr << "corral: " << e.what() << "\n";
       g_exit = kFault;

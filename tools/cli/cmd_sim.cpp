@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -15,6 +16,7 @@
 #include "batch.h"
 #include "common.h"
 #include "corral/agents/strategy.h"
+#include "corral/io/atomic_file.h"
 #include "corral/sim/batch.h"
 #include "corral/sim/result.h"
 #include "corral/sim/sim.h"
@@ -90,23 +92,37 @@ std::FILE* human(const SimArgs& a) {
   return a.json ? stderr : stdout;
 }
 
-/// A CSV written through a temporary name, renamed into place once complete.
-struct CsvFile {
-  fs::path path, tmp;
-  std::ofstream os;
-  void open(const fs::path& p) {
-    path = p;
-    tmp = p;
-    tmp += ".tmp";
-    os.open(tmp, std::ios::binary | std::ios::trunc);
-    if (!os) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  void commit() {
-    if (!os.is_open()) return;
-    os.close();
-    fs::rename(tmp, path);
+/// The CSV files of one run, written through temporary names (io::AtomicFile) and renamed
+/// into place once complete; one that cannot be written whole (a full disk) is left out,
+/// named in `missing` with its cause.
+struct CsvFiles {
+  std::unique_ptr<io::AtomicFile> traj, dec;
+  std::vector<std::string> missing;
+  void commit(std::unique_ptr<io::AtomicFile>& f) {
+    if (!f) return;
+    try {
+      f->commit();
+    } catch (const io::OutputError& e) {
+      missing.push_back(fs::path(e.path).filename().string() + ": " + e.cause);
+    }
+    f.reset();
   }
 };
+
+/// result.json's run section of the oracle.
+json oracle_run(const Scenario& s, const sim::SimResult& r, int trial) {
+  json run = {{"mode", "oracle"},
+              {"corral_version", CORRAL_VERSION},
+              {"seed", s.seed},
+              {"wall_time_s", r.stats.wall_s},
+              {"hunter_steps", r.stats.hunter_steps},
+              {"collision_events", json::array()}};
+  if (trial >= 0) run["trial"] = trial;
+  for (const auto& e : r.outcome.collision_events)
+    run["collision_events"].push_back(
+        {{"tick", e.tick}, {"hunter", e.hunter}, {e.obstacle ? "obstacle" : "vehicle", e.other}});
+  return run;
+}
 
 int run_single(const SimArgs& a) {
   const Scenario base = load(a);
@@ -114,13 +130,13 @@ int run_single(const SimArgs& a) {
   const std::string dir = prepare_out_dir(a.out, s.name, "sim", a.force);
   sim::SimOptions opt;
   opt.stop = &g_stop;
-  CsvFile csv, dec_csv;
+  CsvFiles csv;
   if (!a.no_csv) {
-    csv.open(fs::path(dir) / "trajectory.csv");
-    opt.csv = &csv.os;
+    csv.traj = std::make_unique<io::AtomicFile>(fs::path(dir) / "trajectory.csv");
+    opt.csv = &csv.traj->stream();
     // The decision's stage and fuzzy strengths per tick, for `corral plot` / `corral export`.
-    dec_csv.open(fs::path(dir) / "decision.csv");
-    opt.decision_csv = &dec_csv.os;
+    csv.dec = std::make_unique<io::AtomicFile>(fs::path(dir) / "decision.csv");
+    opt.decision_csv = &csv.dec->stream();
   }
   std::FILE* trace = human(a);
   if (a.trace_hash)
@@ -129,22 +145,16 @@ int run_single(const SimArgs& a) {
                    static_cast<unsigned long long>(h));
     };
   const sim::SimResult r = sim::run_oracle(s, opt);
-  csv.commit();
-  dec_csv.commit();
+  csv.commit(csv.traj);
+  csv.commit(csv.dec);
   json res = sim::outcome_json(s, r.outcome);
-  res["run"] = {{"mode", "oracle"},
-                {"corral_version", CORRAL_VERSION},
-                {"seed", s.seed},
-                {"wall_time_s", r.stats.wall_s},
-                {"hunter_steps", r.stats.hunter_steps},
-                {"collision_events", json::array()}};
-  if (a.trial >= 0) res["run"]["trial"] = a.trial;
-  for (const auto& e : r.outcome.collision_events)
-    res["run"]["collision_events"].push_back(
-        {{"tick", e.tick}, {"hunter", e.hunter}, {e.obstacle ? "obstacle" : "vehicle", e.other}});
+  res["run"] = oracle_run(s, r, a.trial);
+  if (!csv.missing.empty()) res["run"]["missing_outputs"] = csv.missing;
   sim::write_atomic(fs::path(dir) / "result.json", res.dump(2) + "\n");
   // The scenario that ran (the trial's, when --trial): run.json reruns it as a single run.
   sim::write_atomic(fs::path(dir) / "run.json", run_json(s, a, dir, a.trial, 0).dump(2) + "\n");
+  if (!csv.missing.empty())  // a fault of the run's output: exit 3, the cause named
+    throw std::runtime_error("cannot write " + csv.missing.front() + " (in " + dir + ")");
 
   const auto& o = r.outcome;
   sim::print_summary(human(a), s, o, dir,

@@ -2,7 +2,7 @@
 find_package(SQLite3 REQUIRED)
 add_library(corral_record src/db.cpp src/recorder.cpp src/export.cpp src/replay.cpp)
 target_include_directories(corral_record PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(corral_record PUBLIC corral_bus SQLite::SQLite3 nlohmann_json::nlohmann_json)
+target_link_libraries(corral_record PUBLIC corral_bus corral_io SQLite::SQLite3 nlohmann_json::nlohmann_json)
 
 target_sources(corral PRIVATE ${PROJECT_SOURCE_DIR}/tools/cli/cmd_record.cpp)
 target_link_libraries(corral PRIVATE corral_record)

@@ -67,12 +67,13 @@ std::string out_dir(const ProcessArgs& a, const Scenario& s) {
   return a.out.empty() ? std::string("runs/") + s.name + "-" + std::to_string(::getpid()) : a.out;
 }
 
-std::unique_ptr<std::ofstream> open_csv(const std::string& dir) {
+std::unique_ptr<io::AtomicFile> open_csv(const std::string& dir) {
   fs::create_directories(dir);
-  const fs::path tmp = fs::path(dir) / "trajectory.csv.tmp";
-  auto f = std::make_unique<std::ofstream>(tmp, std::ios::binary | std::ios::trunc);
-  if (!*f) throw BusError("cannot write " + tmp.string());
-  return f;
+  try {
+    return std::make_unique<io::AtomicFile>(fs::path(dir) / "trajectory.csv");
+  } catch (const io::OutputError& e) {
+    throw BusError(e.what());
+  }
 }
 
 std::string host_name() {
@@ -93,7 +94,7 @@ WorldNode::WorldNode(const ProcessArgs& a)
       ses_(world_bus(a, s_), "world", -1),  // a bad --profile is found here, before output
       p_(ses_.participant()),
       csv_file_(open_csv(dir_)),
-      ref_(s_, csv_file_.get()),
+      ref_(s_, &csv_file_->stream()),
       vs_(ref_.world().vehicles()),
       nv_(vs_.size()),
       guard_{p_},
@@ -586,13 +587,31 @@ int WorldNode::run() {
     if (lockstep_ && !wait_lockstep(k)) break;
     if (!lockstep_) wait_realtime(k);
     commit(k);
+    if (!csv_file_->ok()) {  // a full disk: the run's trajectory cannot be kept whole
+      fault_ = true;
+      report_.fault = "cannot write " + csv_file_->path().string() + ": " + csv_file_->cause();
+      break;
+    }
   }
   ref_.end(k, steering_of(k).stage, interrupted_ || fault_);
   publish_truth(k, true);
   return finish(k, duration<double>(steady_clock::now() - t_start).count());
 }
 
+// trajectory.csv in place when whole; else left out, named in result.json, a fault.
+void WorldNode::commit_csv() {
+  ref_.finish();  // its last rows
+  try {
+    csv_file_->commit();
+  } catch (const io::OutputError& e) {
+    missing_.push_back("trajectory.csv: " + e.cause);
+    if (!fault_) report_.fault = e.what();
+    fault_ = true;
+  }
+}
+
 int WorldNode::finish(std::int64_t k, double wall_s) {
+  commit_csv();
   const int code = fault_ ? kExitFault : interrupted_ ? kExitSignal : 0;
   ses_.send_finish(k, code, fault_ ? report_.fault : interrupted_ ? "interrupted" : "finished");
   // The status this process returns (the outcome is complete: finish() below only adds the
@@ -603,14 +622,10 @@ int WorldNode::finish(std::int64_t k, double wall_s) {
                                                          : kExitNotCaptured;
   mark_run_over(who_, exit_code);
   if (fault_) log_line(who_, report_.fault);
-  ref_.finish();
-  csv_file_->close();
-  fs::rename(fs::path(dir_) / "trajectory.csv.tmp", fs::path(dir_) / "trajectory.csv");
   report_.wall_s = wall_s;
   report_.ticks = ref_.outcome().ticks();
   json res = result_json(collect_reports());
-  write_outputs(res);
-  return exit_code;
+  return write_outputs(res) ? exit_code : kExitFault;
 }
 
 // Everyone's counters, for a moment.
@@ -655,8 +670,15 @@ json WorldNode::result_json(json reports) {
   return res;
 }
 
-void WorldNode::write_outputs(const json& res) {
-  sim::write_atomic(fs::path(dir_) / "result.json", res.dump(2) + "\n");
+bool WorldNode::write_outputs(json res) {
+  bool whole = true;
+  if (!missing_.empty()) res["run"]["missing_outputs"] = missing_;
+  try {
+    sim::write_atomic(fs::path(dir_) / "result.json", res.dump(2) + "\n");
+  } catch (const io::OutputError& e) {  // said; the run's exit is a fault
+    log_line(who_, e.what());
+    whole = false;
+  }
   ReportMsg rm;  // the result for recorders (role "result"); the world's reader ignores it now
   rm.role("result");
   rm.vid(-1);
@@ -669,7 +691,12 @@ void WorldNode::write_outputs(const json& res) {
       {"scenario_file", a_.scenario.empty() ? "(compiled-in default: paper-5.2)" : a_.scenario},
       {"clock", to_string(rs_.clock)},
       {"rerun", "corral launch " + a_.scenario + " --clock " + to_string(rs_.clock)}};
-  sim::write_atomic(fs::path(dir_) / "run.json", rj.dump(2) + "\n");
+  try {
+    sim::write_atomic(fs::path(dir_) / "run.json", rj.dump(2) + "\n");
+  } catch (const io::OutputError& e) {
+    log_line(who_, e.what());
+    whole = false;
+  }
   // Under `corral launch` the launcher prints the summary, from result.json.
   if (!a_.trace_hash && a_.supervisor_fd < 0) sim::print_summary(stdout, res, dir_);
   if (a_.json) std::printf("%s\n", res.dump().c_str());
@@ -683,6 +710,7 @@ void WorldNode::write_outputs(const json& res) {
     if (w && w->matched() > 0)
       w->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
   std::this_thread::sleep_for(milliseconds(200));  // the finish reaches everyone
+  return whole;
 }
 
 int run_world(const ProcessArgs& a) {

@@ -28,6 +28,7 @@
 #include "corral/bus/validate.h"
 #include "corral/common/events.h"
 #include "corral/eval/referee.h"
+#include "corral/io/atomic_file.h"
 #include "corral/sim/run_report.h"
 #include "corral/world/command_inbox.h"
 #include "corral/world/fleet_monitor.h"
@@ -72,7 +73,9 @@ class WorldNode {
   int finish(std::int64_t k, double wall_s);
   nlohmann::json collect_reports();
   nlohmann::json result_json(nlohmann::json reports);
-  void write_outputs(const nlohmann::json& res);
+  /// result.json and run.json; false when one could not be written (said in the log).
+  bool write_outputs(nlohmann::json res);
+  void commit_csv();
   std::string name_of(std::size_t i) const;
 
   const ProcessArgs& a_;
@@ -84,7 +87,8 @@ class WorldNode {
   std::string dir_;
   Session ses_;
   Participant& p_;
-  std::unique_ptr<std::ofstream> csv_file_;
+  std::unique_ptr<io::AtomicFile> csv_file_;  // trajectory.csv, renamed in place when whole
+  std::vector<std::string> missing_;          // outputs not written, with their causes
   eval::Referee ref_;
   const std::vector<world::Vehicle>& vs_;
   const std::size_t nv_;

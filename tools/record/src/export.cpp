@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "corral/bus/bus.h"
+#include "corral/io/atomic_file.h"
 #include "corral/record/db.h"
 #include "corral/record/record.h"
 #include "corral/world/trajectory.h"
@@ -55,14 +56,7 @@ void append_csv_field(std::string& out, const std::string& v) {
 
 /// Writes `text` to `path` through a temporary name (no half-written file).
 void write_atomic(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error(tmp.string() + ": cannot write");
-    f.write(text.data(), static_cast<std::streamsize>(text.size()));
-    if (!f) throw std::runtime_error(tmp.string() + ": write failed");
-  }
-  fs::rename(tmp, path);
+  io::write_atomic(path, text);
 }
 
 /// One CSV field per column, numbers in shortest round-trip form (as trajectory.csv).

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "corral/io/atomic_file.h"
 #include "corral/scenario/json.h"
 
 namespace corral::sim {
@@ -113,16 +114,7 @@ std::string batch_table(const Scenario& s, const std::vector<world::Outcome>& tr
 }
 
 void write_atomic(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
-    if (!os) throw std::runtime_error("cannot write " + tmp.string());
-    os.write(text.data(), static_cast<std::streamsize>(text.size()));
-    os.flush();
-    if (!os) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  std::filesystem::rename(tmp, path);
+  io::write_atomic(path, text);
 }
 
 std::string dump_line(const json& j) {
