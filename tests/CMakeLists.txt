@@ -32,6 +32,7 @@ corral_unit_test(contract_test corral_agents_core)
 corral_unit_test(receiver_test corral_agents_core)
 corral_unit_test(link_test corral_decision_core)
 corral_unit_test(launch_test corral_launch_plan corral_bus)
+corral_unit_test(generate_test corral_generate corral_scenario)
 if(CORRAL_SYSCALL_SHIM)
   corral_unit_test(syscall_shim_test corral_syscall_shim)
 endif()
@@ -254,6 +255,9 @@ corral_cli_it(cli_launch_run_json_reruns launch_rerun)
 corral_cli_it(cli_figures_at_scale figures)
 corral_cli_it(cli_launch_progress_on_a_terminal launch_progress)
 corral_cli_it(cli_docs_stand_alone docs)
+# Generated scenarios for studies and the generalisation study (issue 24 items 4-5).
+corral_cli_it(cli_generate_study_options generate_options)
+corral_cli_it(cli_study_generalisation study)
 
 # The layering check (cmake/layering.cmake): configuring with a deliberate bad link (the
 # world's core on the agents' and on Fast DDS) must fail, naming the link.

@@ -44,6 +44,11 @@ add_library(corral_launch_plan cli/launch_plan.cpp)
 target_include_directories(corral_launch_plan PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cli>)
 target_link_libraries(corral_launch_plan PUBLIC corral_common_core)
 
+# corral scenario generate's generator, pure (tests/unit/generate_test.cpp).
+add_library(corral_generate cli/generate.cpp)
+target_include_directories(corral_generate PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cli>)
+target_link_libraries(corral_generate PUBLIC corral_common_core)
+
 add_executable(corral
   cli/main.cpp
   cli/cmd_sim.cpp
@@ -57,10 +62,11 @@ add_executable(corral
   cli/batch.cpp
   cli/cmd_bench.cpp
   cli/cmd_scenario.cpp
+  cli/cmd_study.cpp
   cli/cmd_security.cpp
   cli/dds_options.cpp
   cli/out_dir.cpp)
-target_link_libraries(corral PRIVATE corral_launch_plan corral_sim corral_scenario)
+target_link_libraries(corral PRIVATE corral_launch_plan corral_generate corral_sim corral_scenario)
 if(CORRAL_SYSCALL_SHIM)
   target_link_libraries(corral PRIVATE corral_syscall_shim)
 endif()

@@ -15,6 +15,7 @@ import os
 import pty
 import re
 import select
+import shlex
 import shutil
 import signal
 import subprocess
@@ -797,6 +798,122 @@ def test_docs(corral, src, *_):
           % len(docs))
 
 
+def test_generate_options(corral, src, *_):
+    """corral scenario generate's study options (issue 24 item 4): a bad one exits 2 naming
+    the option and writes nothing; every combination of --density, --target,
+    --target-placement and --spread gives a file that corral check --strict accepts, the
+    same twice."""
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "g.yaml")
+        gen = [corral, "scenario", "generate", "--hunters", "4", "--out", out]
+        for bad, named in ((["--density", "11"], "--density"), (["--density", "-1"], "--density"),
+                           (["--target", "fast"], "--target"), (["--target-placement", "mid"], "--target-placement"),
+                           (["--spread", "line"], "--spread"), (["--arena", "5"], "--arena"),
+                           (["--target", "evasive", "--target-speed", "0.5"], "--target-speed"),
+                           (["--target", "static", "--target-speed", "0.2"], "--target-speed"),
+                           (["--density", "4", "--obstacles", "3"], "--obstacles"),
+                           (["--arena", "10", "--target-placement", "far"], "--target-placement far")):
+            rc, text = run(gen + bad, 60)
+            if rc != 2 or named not in text or os.path.exists(out):
+                fail("generate %s: exit %d, wrote %s, said %r (expected 2, naming %s)"
+                     % (" ".join(bad), rc, os.path.exists(out), text[-400:], named))
+        n = 0
+        for density in ("0", "4", "8", "10"):
+            for target in ("static", "random", "evasive"):
+                for placement in ("near", "far"):
+                    for spread in ("corners", "random", "cluster"):
+                        args = gen[:-2] + ["--density", density, "--target", target, "--target-placement", placement,
+                                           "--spread", spread, "--seed", str(n)]
+                        rc, a, err = run2(args, 60)
+                        rc2, b, _ = run2(args, 60)
+                        if rc != 0 or rc2 != 0 or a != b:
+                            fail("generate %s: exit %d/%d, same text %s: %s" % (" ".join(args[3:]), rc, rc2, a == b,
+                                                                                   err[-400:]))
+                        with open(out, "w") as f:
+                            f.write(a)
+                        rc, text = run([corral, "check", "--strict", "-q", out], 60)
+                        if rc != 0:
+                            fail("corral check --strict rejects generate %s: %s" % (" ".join(args[3:]), text[-400:]))
+                        n += 1
+    print("ok: generate's study options: bad ones exit 2 naming the option; %d combinations load strictly, "
+          "the same twice" % n)
+
+
+def rerun_trial(corral, cmd, trial, d):
+    """Runs a study row's rerun command (generate && sim) for one trial in d; its result."""
+    gen, sim = cmd.replace("corral ", corral + " ").replace(" K ", " %d " % trial).split(" && ")
+    rc, out, err = run2(shlex.split(gen), 60, cwd=d)
+    if rc != 0:
+        fail("rerun's generate: exit %d %s" % (rc, err[-400:]))
+    rc, out, err = run2(shlex.split(sim) + ["--json", "--no-csv", "--out", os.path.join(d, "run%d" % trial)], 600, cwd=d)
+    if rc not in (0, 1):
+        fail("rerun's sim: exit %d %s" % (rc, err[-400:]))
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def test_study(corral, src, *_):
+    """corral study generalisation (issue 24 item 5) with --trials 3 on 2 rows: study.md is a
+    table of 2 rows x 2 configurations with its 12 columns, study.json holds every trial, a
+    trial rerun alone by the command the study gives has the same outcome; a bad --rows
+    exits 2 writing nothing; Ctrl-C writes the finished rows only and says so."""
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "study")
+        rows = "d0-static-near,d4-evasive-far"
+        rc, so, se = run2([corral, "study", "generalisation", "--trials", "3", "--rows", rows, "-j", "2",
+                           "--out", out], 600)
+        if rc != 0:
+            fail("study: exit %d\n%s" % (rc, se[-1500:]))
+        md = open(os.path.join(out, "study.md")).read()
+        table = [l for l in md.splitlines() if l.startswith("|")]
+        cells = [[c.strip() for c in l.strip("|").split("|")] for l in table]
+        if len(table) != 6 or any(len(c) != 12 for c in cells) or cells[0][4] != "trials":
+            fail("study.md: not a 2 x 2 table of 12 columns:\n%s" % md)
+        want = [("0 %", "static", "near"), ("0 %", "static", "near"), ("4 %", "evasive", "far"),
+                ("4 %", "evasive", "far")]
+        if [tuple(c[:3]) for c in cells[2:]] != want or any(c[4] != "3" for c in cells[2:]) \
+                or [c[3].split()[0] for c in cells[2:]] != ["old", "new", "old", "new"]:
+            fail("study.md's rows: %s" % cells[2:])
+        sj = json.load(open(os.path.join(out, "study.json")))
+        if [r["name"] for r in sj["rows"]] != rows.split(",") or sj["interrupted"] \
+                or any(len(c["outcomes"]) != 3 for r in sj["rows"] for c in r["configs"]):
+            fail("study.json: %s" % json.dumps(sj)[:1500])
+        for c, row in zip(cells[2:], [r for r in sj["rows"] for _ in (0, 1)]):
+            conf = row["configs"][0 if c[3].startswith("old") else 1]
+            if int(c[5]) != conf["successes"] or int(c[5]) != sum(o["success"] for o in conf["outcomes"]):
+                fail("study.md's successes %s vs study.json %s" % (c, conf["successes"]))
+        row = sj["rows"][1]
+        for config, trial in (("new", 2), ("old", 1)):
+            got = rerun_trial(corral, row["rerun"][config], trial, d)
+            o = row["configs"][0 if config == "old" else 1]["outcomes"][trial]
+            keys = ("captured", "collisions", "capture_time", "ticks", "control_effort")
+            if any(got[k] != o[k] for k in keys):
+                fail("trial %d of %s (%s) rerun alone: %s, in the study: %s"
+                     % (trial, row["name"], config, {k: got[k] for k in keys}, o))
+        print("ok: study --trials 3 on 2 rows: a 2 x 2 table of 12 columns, study.json agrees, a trial rerun alone "
+              "gives the study's outcome")
+
+        bad = os.path.join(d, "bad")
+        rc, text = run([corral, "study", "generalisation", "--trials", "3", "--rows", "d5-static-near", "--out", bad],
+                       60)
+        if rc != 2 or "--rows" not in text or os.path.exists(bad):
+            fail("study --rows d5-static-near: exit %d, wrote %s, %r" % (rc, os.path.exists(bad), text[-400:]))
+
+        cut = os.path.join(d, "cut")
+        pat = re.compile(r"row 2/2 d0-static-far\] (\d+)/")
+        rc, so, se = interrupt_when([corral, "study", "generalisation", "--trials", "40", "-j", "1", "--rows",
+                                     "d0-static-near,d0-static-far", "--out", cut],
+                                    lambda t: any(int(m) >= 1 for m in pat.findall(t)), timeout=600)
+        if rc != 130:
+            fail("interrupted study: exit %d\n%s" % (rc, se[-1500:]))
+        sj = json.load(open(os.path.join(cut, "study.json")))
+        md = open(os.path.join(cut, "study.md")).read()
+        if not sj["interrupted"] or [r["name"] for r in sj["rows"]] != ["d0-static-near"] \
+                or "Interrupted: 1 of 2 rows" not in md or len([l for l in md.splitlines() if l.startswith("|")]) != 4:
+            fail("interrupted study: %s\n%s" % (json.dumps(sj)[:600], md[:800]))
+    print("ok: study: a bad --rows exits 2 writing nothing; interrupted in its second row, it writes the first only "
+          "and says so")
+
+
 def main():
     corral, test = sys.argv[1], sys.argv[2]
     domain = claim_domain(int(sys.argv[3]))
@@ -807,7 +924,8 @@ def main():
         return with_domain[test](corral, args[0], domain)
     {"interrupt": test_interrupt, "out_dir": test_out_dir, "json": test_json, "rerun": test_rerun,
      "security_slash": test_security_slash, "install": test_install, "surface": test_surface,
-     "figures": test_figures, "docs": test_docs}[test](corral, *args)
+     "figures": test_figures, "docs": test_docs, "generate_options": test_generate_options,
+     "study": test_study}[test](corral, *args)
 
 
 if __name__ == "__main__":

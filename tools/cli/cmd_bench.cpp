@@ -77,15 +77,6 @@ std::vector<StrategyKind> parse_strategies(const std::string& text) {
   return out;
 }
 
-double quantile(std::vector<double> v, double q) {  // linear interpolation (type 7)
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double h = (static_cast<double>(v.size()) - 1) * q;
-  const auto lo = static_cast<std::size_t>(std::floor(h));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
 /// Mean of the paired differences and its 95 % percentile bootstrap interval.
 struct Paired {
   int n = 0;
@@ -111,8 +102,8 @@ Paired paired_difference(const std::vector<double>& a, const std::vector<double>
     }
     means[static_cast<std::size_t>(b)] = sum / static_cast<double>(d.size());
   }
-  p.lo = quantile(means, 0.025);
-  p.hi = quantile(means, 0.975);
+  p.lo = sim::quantile(means, 0.025);
+  p.hi = sim::quantile(means, 0.975);
   return p;
 }
 
@@ -252,7 +243,8 @@ void table_row(const Cell& c, const std::vector<Cell>& cells, std::ostringstream
   }
   const auto [lo, hi] = sim::wilson_interval(succ, n);
   const double mean_t = succ ? sum_t / static_cast<double>(succ) : NAN;
-  const double q1 = quantile(times, 0.25), q3 = quantile(times, 0.75), med = quantile(times, 0.5);
+  const double q1 = sim::quantile(times, 0.25), q3 = sim::quantile(times, 0.75),
+               med = sim::quantile(times, 0.5);
   const double mean_effort = n ? effort / static_cast<double>(n) : NAN;
   Paired p;
   const Cell* ref = nullptr;

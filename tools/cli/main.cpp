@@ -108,6 +108,7 @@ void add_inject(CLI::App& app);
 void add_sweep(CLI::App& app);
 void add_bench(CLI::App& app);
 void add_scenario(CLI::App& app);
+void add_study(CLI::App& app);
 
 }  // namespace corral::cli
 
@@ -134,6 +135,7 @@ int main(int argc, char** argv) {
   add_sweep(app);
   add_bench(app);
   add_scenario(app);
+  add_study(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

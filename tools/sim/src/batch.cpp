@@ -1,27 +1,31 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "corral/sim/batch.h"
 
+#include <exception>
 #include <mutex>
 #include <thread>
 
 namespace corral::sim {
 
-std::vector<SimResult> run_batch(const Scenario& base, int n, int jobs,
-                                 const std::function<void(int, int)>& progress,
-                                 const std::atomic<bool>* stop) {
-  std::vector<SimResult> out(static_cast<std::size_t>(n));
-  // A trial never started is as interrupted as one cut short: neither counts.
-  for (auto& r : out) r.outcome.interrupted = true;
+void parallel_jobs(int n, int jobs, const std::function<void(int)>& job,
+                   const std::function<void(int, int)>& progress, const std::atomic<bool>* stop) {
   std::atomic<int> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
   std::mutex mu;
   int done = 0;
   auto worker = [&] {
     for (;;) {
       const int k = next.fetch_add(1);
-      if (k >= n || (stop && stop->load())) return;
-      SimOptions opt;
-      opt.stop = stop;
-      out[static_cast<std::size_t>(k)] = run_oracle(randomized_trial(base, k), opt);
+      if (k >= n || (stop && stop->load()) || failed.load()) return;
+      try {
+        job(k);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!error) error = std::current_exception();
+        failed.store(true);
+        return;
+      }
       std::lock_guard<std::mutex> lock(mu);
       ++done;
       if (progress) progress(done, n);
@@ -32,6 +36,23 @@ std::vector<SimResult> run_batch(const Scenario& base, int n, int jobs,
   for (int t = 1; t < jobs && t < n; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+std::vector<SimResult> run_batch(const Scenario& base, int n, int jobs,
+                                 const std::function<void(int, int)>& progress,
+                                 const std::atomic<bool>* stop) {
+  std::vector<SimResult> out(static_cast<std::size_t>(n));
+  // A trial never started is as interrupted as one cut short: neither counts.
+  for (auto& r : out) r.outcome.interrupted = true;
+  parallel_jobs(
+      n, jobs,
+      [&](int k) {
+        SimOptions opt;
+        opt.stop = stop;
+        out[static_cast<std::size_t>(k)] = run_oracle(randomized_trial(base, k), opt);
+      },
+      progress, stop);
   return out;
 }
 

@@ -40,6 +40,15 @@ json outcome_json(const Scenario& s, const world::Outcome& o) {
   return j;
 }
 
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double h = (static_cast<double>(v.size()) - 1) * q;
+  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
 std::pair<double, double> wilson_interval(long successes, long n, double z) {
   if (n <= 0) return {0.0, 1.0};
   const double p = static_cast<double>(successes) / static_cast<double>(n);

@@ -12,6 +12,14 @@
 
 namespace corral::sim {
 
+/// Calls job(k) for k = 0..n-1 on `jobs` threads (each k once, in no fixed order).
+/// `progress(done, total)` is called from worker threads under a lock. Once `stop` is set
+/// no job starts. The first exception a job throws stops the others from starting and is
+/// thrown again here once every thread has ended.
+void parallel_jobs(int n, int jobs, const std::function<void(int)>& job,
+                   const std::function<void(int, int)>& progress = {},
+                   const std::atomic<bool>* stop = nullptr);
+
 /// Runs trials 0..n-1 of `base` (randomized_trial) on `jobs` threads; results in trial
 /// order. `progress(done, total)` is called from worker threads under a lock. Once `stop`
 /// is set no trial starts: a trial cut short and a trial never started both come back

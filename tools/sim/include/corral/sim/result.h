@@ -28,6 +28,9 @@ inline bool succeeded(const world::Outcome& o) {
 /// 95 % Wilson score interval of a proportion.
 std::pair<double, double> wilson_interval(long successes, long n, double z = 1.959963984540054);
 
+/// The q-quantile of `v` by linear interpolation (type 7, R's default); NaN when empty.
+double quantile(std::vector<double> v, double q);
+
 /// The batch summary object: trials, successes, collisions, mean_capture_time and
 /// mean_cycles over the successful trials (null when none), plus the Wilson interval.
 nlohmann::json batch_summary(const std::vector<world::Outcome>& trials, double dt_s);
