@@ -5,17 +5,25 @@ project(corral VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+# Release by default. Release and RelWithDebInfo compile the same code (-O2, the FP flags
+# below) with debug info; what is installed or packaged is stripped and its debug info
+# kept apart, in lib/debug (cmake/split-debug.cmake, the corral-dbgsym package).
 if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 # Bit-reproducible floating point (docs/MODEL.md §8): no -ffast-math, no
 # -march=native, no fused multiply-add contraction. -O2 keeps IEEE semantics.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -g -DNDEBUG")
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-parameter)
 add_compile_definitions(CORRAL_VERSION_STRING="${PROJECT_VERSION}")
+
+# Anything installed without a COMPONENT belongs to the corral package (cmake/package.cmake).
+include(GNUInstallDirs)
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME corral)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -60,6 +68,9 @@ if(CORRAL_LTO AND corral_ipo_ok)
 elseif(CORRAL_LTO)
   message(STATUS "corral: no link-time optimisation (${corral_ipo_why})")
 endif()
+
+# Installing: stripped, the debug info apart.
+include(cmake/install.cmake)
 
 # The layering check (cmake/layering.cmake). CORRAL_LAYERING_SELFTEST adds a bad link on
 # purpose: the suite's layering_check_fails_on_a_bad_link configures with it and expects

@@ -13,6 +13,7 @@ packages=(
   libsqlite3-dev sqlite3 libboost-dev python3-matplotlib chromium iproute2
   libzstd-dev
   clang libclang-rt-14-dev clang-format universal-ctags
+  ccache debootstrap
 )
 # node and npm for the browser test of `corral view` (tests/browser), unless a node is
 # already installed some other way (e.g. nodesource, whose nodejs conflicts with Debian's npm).
@@ -30,8 +31,9 @@ if ((${#missing[@]})); then
 fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
+# ccache (installed above) keeps a rebuild after a checkout or a clean quick.
 launcher=(); if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
-cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo "${launcher[@]}" >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" >/dev/null
 cmake --build build -j "$jobs"
 
 # The JavaScript test tools, exactly as the committed package-lock.json files pin them

@@ -19,6 +19,18 @@ if(GIT_FOUND)
   if(NOT corral_git_rc EQUAL 0)
     set(CORRAL_GIT_COMMIT "")
   endif()
+  # Configured again when HEAD moves (a commit, a checkout), so that the commit named by
+  # run.json and `corral --version` is the one built; only result.cpp is recompiled.
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --absolute-git-dir
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE corral_git_dir
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE corral_git_rc)
+  if(corral_git_rc EQUAL 0)
+    foreach(f HEAD logs/HEAD)
+      if(EXISTS "${corral_git_dir}/${f}")
+        set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${corral_git_dir}/${f}")
+      endif()
+    endforeach()
+  endif()
 endif()
 set_property(SOURCE sim/src/result.cpp APPEND PROPERTY COMPILE_DEFINITIONS
   CORRAL_GIT_COMMIT="${CORRAL_GIT_COMMIT}")
@@ -68,7 +80,7 @@ endif()
 # source tree; an installed one only in <exe dir>/../share/corral (cli/out_dir.cpp).
 target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}"
   CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CORRAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-install(TARGETS corral RUNTIME DESTINATION bin)
+install(TARGETS corral RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT corral)
 
 # The process shells, each built by its component (world/, agents/, decision/).
 target_link_libraries(corral PRIVATE corral_world_node corral_vehicle_node corral_decision_node)

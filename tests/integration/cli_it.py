@@ -21,6 +21,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import zlib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from corral_it import claim_domain, fail, run  # noqa: E402
@@ -252,7 +253,8 @@ def same_run(a, b):
 
 
 def test_rerun(corral, src, *_):
-    """run.json reruns: the user's command, absolute paths, the commit; `corral sim
+    """run.json reruns: the user's command, absolute paths, the commit (the one `corral
+    --version` names); `corral sim
     OUT/run.json` (its resolved scenario, with the decision set's .inf) and the `rerun`
     line both give the same run byte for byte, for a plain run and a batch trial."""
     scen = os.path.join(src, "deploy/scenarios/evasive.yaml")
@@ -271,6 +273,9 @@ def test_rerun(corral, src, *_):
                 fail("run.json paths are not absolute: %s" % {k: rj.get(k) for k in ("scenario_file", "rerun", "cwd")})
             if not re.fullmatch(r"[0-9a-f]{40}|unknown", rj["git_commit"]):
                 fail("run.json git_commit %r" % rj["git_commit"])
+            rc_v, version, _ = run2([corral, "--version"])
+            if rc_v != 0 or version.strip() != "corral %s (commit %s)" % (rj["corral_version"], rj["git_commit"]):
+                fail("corral --version %r does not name run.json's version and commit" % version)
             if "inf" not in json.dumps(rj["scenario"]["decision"]["sets"]):
                 fail("the test needs a scenario with an infinite set end (decision.sets)")
             b = os.path.join(d, name + "-again")
@@ -316,15 +321,63 @@ def test_security_slash(corral, src, *_):
     print("ok: security init keys/ makes the store; again exit 2; --force replaces it; nothing left beside it")
 
 
+def elf_sections(path):
+    """{section name: (offset, size)} of an ELF file (readelf -SW)."""
+    rc, out, err = run2(["readelf", "-SW", path], 60)
+    if rc != 0:
+        fail("readelf -S %s: %s" % (path, err))
+    sections = {}
+    for m in re.finditer(r"\]\s+(\.\S+)\s+\S+\s+[0-9a-f]+\s+([0-9a-f]+)\s+([0-9a-f]+)", out):
+        sections[m.group(1)] = (int(m.group(2), 16), int(m.group(3), 16))
+    return sections
+
+
+def check_debug_split(built, exe, debug_dir):
+    """The installed binary is stripped, with a .gnu_debuglink whose CRC is that of the debug
+    file installed under lib/debug/.build-id, which has the debug info (and gdb, when there
+    is one, reads a source line from it)."""
+    mine = elf_sections(exe)
+    if os.path.getsize(exe) >= 20 * 1024 * 1024:
+        fail("the installed binary is %d bytes, not under 20 MB" % os.path.getsize(exe))
+    if ".debug_info" in mine or ".symtab" in mine or ".gnu_debuglink" not in mine:
+        fail("the installed binary is not stripped with a debuglink: %s" % sorted(mine))
+    rc, notes, _ = run2(["readelf", "-n", exe], 60)
+    m = re.search(r"Build ID: ([0-9a-f]{2})([0-9a-f]+)", notes)
+    if not m:
+        fail("the installed binary has no build id")
+    debug = os.path.join(debug_dir, ".build-id", m.group(1), m.group(2) + ".debug")
+    if not os.path.exists(debug):
+        fail("no debug file %s" % debug)
+    if ".debug_info" not in elf_sections(debug) or ".debug_info" not in elf_sections(built):
+        fail("the debug file %s has no .debug_info" % debug)
+    off, size = mine[".gnu_debuglink"]
+    with open(exe, "rb") as f:
+        f.seek(off)
+        link = f.read(size)
+    with open(debug, "rb") as f:
+        crc = zlib.crc32(f.read())
+    name = link.split(b"\0")[0]
+    if name != b"corral.debug" or int.from_bytes(link[-4:], "little") != crc:
+        fail("the debuglink %r (crc %s) does not name the debug file (crc %08x)" % (name, link[-4:].hex(), crc))
+    if shutil.which("gdb"):
+        rc, out, err = run2(["gdb", "-batch", "-nx", "-iex", "set debug-file-directory " + debug_dir,
+                             "-ex", "info line main", exe], 120)
+        if 'of "' not in out or "main.cpp" not in out:
+            fail("gdb finds no source line of main in the installed binary: %r %r" % (out, err[-500:]))
+    print("ok: the installed binary is stripped; its debug info in %s (debuglink crc %08x)" % (debug, crc))
+
+
 def test_install(corral, src, build, cmake):
-    """The installed layout (cmake --install into a temporary prefix): bench draws its plot
-    and plot its figures from share/corral/plot beside bin/, with no source tree."""
+    """The installed layout (cmake --install into a temporary prefix): bin/corral stripped
+    (under 20 MB) with its debug info in lib/debug; bench draws its plot and plot its figures
+    from share/corral/plot beside bin/, with no source tree."""
     with tempfile.TemporaryDirectory() as d:
         prefix = os.path.join(d, "prefix")
         rc, out = run([cmake, "--install", build, "--prefix", prefix], 300)
         if rc != 0:
             fail("cmake --install exited %d: %s" % (rc, out[-2000:]))
         exe = os.path.join(prefix, "bin", "corral")
+        check_debug_split(corral, exe, os.path.join(prefix, "lib", "debug"))
         for f in ("plot/corral_plot.py", "plot/bench_plot.py", "plot/sweep_plot.py", "dds/discovery-server-host.xml"):
             if not os.path.exists(os.path.join(prefix, "share", "corral", f)):
                 fail("%s is not installed" % f)

@@ -120,7 +120,9 @@ int main(int argc, char** argv) {
       "vehicles, after the fuzzy-rule improved-APF strategy of Zhang et al. 2022, over Fast DDS.\n"
       "Run `corral COMMAND --help` for a command's options."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("corral ") + CORRAL_VERSION);
+  // The version and the commit the build was configured from ("unknown" outside a clone).
+  app.set_version_flag("--version", std::string("corral ") + CORRAL_VERSION + " (commit " +
+                                        corral::sim::git_commit() + ")");
   add_sim(app);
   add_check(app);
   add_bench_sim(app);
