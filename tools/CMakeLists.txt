@@ -22,6 +22,18 @@ if(GIT_FOUND)
   if(NOT corral_git_rc EQUAL 0)
     set(CORRAL_GIT_COMMIT "")
   endif()
+  # Configured again when HEAD moves (a commit, a checkout), so that the commit named by
+  # run.json and `corral --version` is the one built; only result.cpp is recompiled.
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --absolute-git-dir
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE corral_git_dir
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE corral_git_rc)
+  if(corral_git_rc EQUAL 0)
+    foreach(f HEAD logs/HEAD)
+      if(EXISTS "${corral_git_dir}/${f}")
+        set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${corral_git_dir}/${f}")
+      endif()
+    endforeach()
+  endif()
 endif()
 set_property(SOURCE sim/src/result.cpp APPEND PROPERTY COMPILE_DEFINITIONS
   CORRAL_GIT_COMMIT="${CORRAL_GIT_COMMIT}")
@@ -47,6 +59,11 @@ add_library(corral_launch_plan cli/launch_plan.cpp)
 target_include_directories(corral_launch_plan PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cli>)
 target_link_libraries(corral_launch_plan PUBLIC corral_common_core)
 
+# corral scenario generate's generator, pure (tests/unit/generate_test.cpp).
+add_library(corral_generate cli/generate.cpp)
+target_include_directories(corral_generate PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cli>)
+target_link_libraries(corral_generate PUBLIC corral_common_core)
+
 add_executable(corral
   cli/main.cpp
   cli/cmd_sim.cpp
@@ -60,10 +77,11 @@ add_executable(corral
   cli/batch.cpp
   cli/cmd_bench.cpp
   cli/cmd_scenario.cpp
+  cli/cmd_study.cpp
   cli/cmd_security.cpp
   cli/dds_options.cpp
   cli/out_dir.cpp)
-target_link_libraries(corral PRIVATE corral_launch_plan corral_sim corral_scenario)
+target_link_libraries(corral PRIVATE corral_launch_plan corral_generate corral_sim corral_scenario)
 if(CORRAL_SYSCALL_SHIM)
   target_link_libraries(corral PRIVATE corral_syscall_shim)
 endif()
@@ -71,7 +89,7 @@ endif()
 # source tree; an installed one only in <exe dir>/../share/corral (cli/out_dir.cpp).
 target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}"
   CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CORRAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-install(TARGETS corral RUNTIME DESTINATION bin)
+install(TARGETS corral RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT corral)
 
 # The process shells, each built by its component (world/, agents/, decision/).
 target_link_libraries(corral PRIVATE corral_world_node corral_vehicle_node corral_decision_node)

@@ -15,12 +15,14 @@ import os
 import pty
 import re
 import select
+import shlex
 import shutil
 import signal
 import subprocess
 import sys
 import tempfile
 import time
+import zlib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from corral_it import claim_domain, fail, run  # noqa: E402
@@ -252,7 +254,8 @@ def same_run(a, b):
 
 
 def test_rerun(corral, src, *_):
-    """run.json reruns: the user's command, absolute paths, the commit; `corral sim
+    """run.json reruns: the user's command, absolute paths, the commit (the one `corral
+    --version` names); `corral sim
     OUT/run.json` (its resolved scenario, with the decision set's .inf) and the `rerun`
     line both give the same run byte for byte, for a plain run and a batch trial."""
     scen = os.path.join(src, "deploy/scenarios/evasive.yaml")
@@ -271,6 +274,9 @@ def test_rerun(corral, src, *_):
                 fail("run.json paths are not absolute: %s" % {k: rj.get(k) for k in ("scenario_file", "rerun", "cwd")})
             if not re.fullmatch(r"[0-9a-f]{40}|unknown", rj["git_commit"]):
                 fail("run.json git_commit %r" % rj["git_commit"])
+            rc_v, version, _ = run2([corral, "--version"])
+            if rc_v != 0 or version.strip() != "corral %s (commit %s)" % (rj["corral_version"], rj["git_commit"]):
+                fail("corral --version %r does not name run.json's version and commit" % version)
             if "inf" not in json.dumps(rj["scenario"]["decision"]["sets"]):
                 fail("the test needs a scenario with an infinite set end (decision.sets)")
             b = os.path.join(d, name + "-again")
@@ -316,15 +322,63 @@ def test_security_slash(corral, src, *_):
     print("ok: security init keys/ makes the store; again exit 2; --force replaces it; nothing left beside it")
 
 
+def elf_sections(path):
+    """{section name: (offset, size)} of an ELF file (readelf -SW)."""
+    rc, out, err = run2(["readelf", "-SW", path], 60)
+    if rc != 0:
+        fail("readelf -S %s: %s" % (path, err))
+    sections = {}
+    for m in re.finditer(r"\]\s+(\.\S+)\s+\S+\s+[0-9a-f]+\s+([0-9a-f]+)\s+([0-9a-f]+)", out):
+        sections[m.group(1)] = (int(m.group(2), 16), int(m.group(3), 16))
+    return sections
+
+
+def check_debug_split(built, exe, debug_dir):
+    """The installed binary is stripped, with a .gnu_debuglink whose CRC is that of the debug
+    file installed under lib/debug/.build-id, which has the debug info (and gdb, when there
+    is one, reads a source line from it)."""
+    mine = elf_sections(exe)
+    if os.path.getsize(exe) >= 20 * 1024 * 1024:
+        fail("the installed binary is %d bytes, not under 20 MB" % os.path.getsize(exe))
+    if ".debug_info" in mine or ".symtab" in mine or ".gnu_debuglink" not in mine:
+        fail("the installed binary is not stripped with a debuglink: %s" % sorted(mine))
+    rc, notes, _ = run2(["readelf", "-n", exe], 60)
+    m = re.search(r"Build ID: ([0-9a-f]{2})([0-9a-f]+)", notes)
+    if not m:
+        fail("the installed binary has no build id")
+    debug = os.path.join(debug_dir, ".build-id", m.group(1), m.group(2) + ".debug")
+    if not os.path.exists(debug):
+        fail("no debug file %s" % debug)
+    if ".debug_info" not in elf_sections(debug) or ".debug_info" not in elf_sections(built):
+        fail("the debug file %s has no .debug_info" % debug)
+    off, size = mine[".gnu_debuglink"]
+    with open(exe, "rb") as f:
+        f.seek(off)
+        link = f.read(size)
+    with open(debug, "rb") as f:
+        crc = zlib.crc32(f.read())
+    name = link.split(b"\0")[0]
+    if name != b"corral.debug" or int.from_bytes(link[-4:], "little") != crc:
+        fail("the debuglink %r (crc %s) does not name the debug file (crc %08x)" % (name, link[-4:].hex(), crc))
+    if shutil.which("gdb"):
+        rc, out, err = run2(["gdb", "-batch", "-nx", "-iex", "set debug-file-directory " + debug_dir,
+                             "-ex", "info line main", exe], 120)
+        if 'of "' not in out or "main.cpp" not in out:
+            fail("gdb finds no source line of main in the installed binary: %r %r" % (out, err[-500:]))
+    print("ok: the installed binary is stripped; its debug info in %s (debuglink crc %08x)" % (debug, crc))
+
+
 def test_install(corral, src, build, cmake):
-    """The installed layout (cmake --install into a temporary prefix): bench draws its plot
-    and plot its figures from share/corral/plot beside bin/, with no source tree."""
+    """The installed layout (cmake --install into a temporary prefix): bin/corral stripped
+    (under 20 MB) with its debug info in lib/debug; bench draws its plot and plot its figures
+    from share/corral/plot beside bin/, with no source tree."""
     with tempfile.TemporaryDirectory() as d:
         prefix = os.path.join(d, "prefix")
         rc, out = run([cmake, "--install", build, "--prefix", prefix], 300)
         if rc != 0:
             fail("cmake --install exited %d: %s" % (rc, out[-2000:]))
         exe = os.path.join(prefix, "bin", "corral")
+        check_debug_split(corral, exe, os.path.join(prefix, "lib", "debug"))
         for f in ("plot/corral_plot.py", "plot/bench_plot.py", "plot/sweep_plot.py", "dds/discovery-server-host.xml"):
             if not os.path.exists(os.path.join(prefix, "share", "corral", f)):
                 fail("%s is not installed" % f)
@@ -797,6 +851,122 @@ def test_docs(corral, src, *_):
           % len(docs))
 
 
+def test_generate_options(corral, src, *_):
+    """corral scenario generate's study options (issue 24 item 4): a bad one exits 2 naming
+    the option and writes nothing; every combination of --density, --target,
+    --target-placement and --spread gives a file that corral check --strict accepts, the
+    same twice."""
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "g.yaml")
+        gen = [corral, "scenario", "generate", "--hunters", "4", "--out", out]
+        for bad, named in ((["--density", "11"], "--density"), (["--density", "-1"], "--density"),
+                           (["--target", "fast"], "--target"), (["--target-placement", "mid"], "--target-placement"),
+                           (["--spread", "line"], "--spread"), (["--arena", "5"], "--arena"),
+                           (["--target", "evasive", "--target-speed", "0.5"], "--target-speed"),
+                           (["--target", "static", "--target-speed", "0.2"], "--target-speed"),
+                           (["--density", "4", "--obstacles", "3"], "--obstacles"),
+                           (["--arena", "10", "--target-placement", "far"], "--target-placement far")):
+            rc, text = run(gen + bad, 60)
+            if rc != 2 or named not in text or os.path.exists(out):
+                fail("generate %s: exit %d, wrote %s, said %r (expected 2, naming %s)"
+                     % (" ".join(bad), rc, os.path.exists(out), text[-400:], named))
+        n = 0
+        for density in ("0", "4", "8", "10"):
+            for target in ("static", "random", "evasive"):
+                for placement in ("near", "far"):
+                    for spread in ("corners", "random", "cluster"):
+                        args = gen[:-2] + ["--density", density, "--target", target, "--target-placement", placement,
+                                           "--spread", spread, "--seed", str(n)]
+                        rc, a, err = run2(args, 60)
+                        rc2, b, _ = run2(args, 60)
+                        if rc != 0 or rc2 != 0 or a != b:
+                            fail("generate %s: exit %d/%d, same text %s: %s" % (" ".join(args[3:]), rc, rc2, a == b,
+                                                                                   err[-400:]))
+                        with open(out, "w") as f:
+                            f.write(a)
+                        rc, text = run([corral, "check", "--strict", "-q", out], 60)
+                        if rc != 0:
+                            fail("corral check --strict rejects generate %s: %s" % (" ".join(args[3:]), text[-400:]))
+                        n += 1
+    print("ok: generate's study options: bad ones exit 2 naming the option; %d combinations load strictly, "
+          "the same twice" % n)
+
+
+def rerun_trial(corral, cmd, trial, d):
+    """Runs a study row's rerun command (generate && sim) for one trial in d; its result."""
+    gen, sim = cmd.replace("corral ", corral + " ").replace(" K ", " %d " % trial).split(" && ")
+    rc, out, err = run2(shlex.split(gen), 60, cwd=d)
+    if rc != 0:
+        fail("rerun's generate: exit %d %s" % (rc, err[-400:]))
+    rc, out, err = run2(shlex.split(sim) + ["--json", "--no-csv", "--out", os.path.join(d, "run%d" % trial)], 600, cwd=d)
+    if rc not in (0, 1):
+        fail("rerun's sim: exit %d %s" % (rc, err[-400:]))
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def test_study(corral, src, *_):
+    """corral study generalisation (issue 24 item 5) with --trials 3 on 2 rows: study.md is a
+    table of 2 rows x 2 configurations with its 12 columns, study.json holds every trial, a
+    trial rerun alone by the command the study gives has the same outcome; a bad --rows
+    exits 2 writing nothing; Ctrl-C writes the finished rows only and says so."""
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "study")
+        rows = "d0-static-near,d4-evasive-far"
+        rc, so, se = run2([corral, "study", "generalisation", "--trials", "3", "--rows", rows, "-j", "2",
+                           "--out", out], 600)
+        if rc != 0:
+            fail("study: exit %d\n%s" % (rc, se[-1500:]))
+        md = open(os.path.join(out, "study.md")).read()
+        table = [l for l in md.splitlines() if l.startswith("|")]
+        cells = [[c.strip() for c in l.strip("|").split("|")] for l in table]
+        if len(table) != 6 or any(len(c) != 12 for c in cells) or cells[0][4] != "trials":
+            fail("study.md: not a 2 x 2 table of 12 columns:\n%s" % md)
+        want = [("0 %", "static", "near"), ("0 %", "static", "near"), ("4 %", "evasive", "far"),
+                ("4 %", "evasive", "far")]
+        if [tuple(c[:3]) for c in cells[2:]] != want or any(c[4] != "3" for c in cells[2:]) \
+                or [c[3].split()[0] for c in cells[2:]] != ["old", "new", "old", "new"]:
+            fail("study.md's rows: %s" % cells[2:])
+        sj = json.load(open(os.path.join(out, "study.json")))
+        if [r["name"] for r in sj["rows"]] != rows.split(",") or sj["interrupted"] \
+                or any(len(c["outcomes"]) != 3 for r in sj["rows"] for c in r["configs"]):
+            fail("study.json: %s" % json.dumps(sj)[:1500])
+        for c, row in zip(cells[2:], [r for r in sj["rows"] for _ in (0, 1)]):
+            conf = row["configs"][0 if c[3].startswith("old") else 1]
+            if int(c[5]) != conf["successes"] or int(c[5]) != sum(o["success"] for o in conf["outcomes"]):
+                fail("study.md's successes %s vs study.json %s" % (c, conf["successes"]))
+        row = sj["rows"][1]
+        for config, trial in (("new", 2), ("old", 1)):
+            got = rerun_trial(corral, row["rerun"][config], trial, d)
+            o = row["configs"][0 if config == "old" else 1]["outcomes"][trial]
+            keys = ("captured", "collisions", "capture_time", "ticks", "control_effort")
+            if any(got[k] != o[k] for k in keys):
+                fail("trial %d of %s (%s) rerun alone: %s, in the study: %s"
+                     % (trial, row["name"], config, {k: got[k] for k in keys}, o))
+        print("ok: study --trials 3 on 2 rows: a 2 x 2 table of 12 columns, study.json agrees, a trial rerun alone "
+              "gives the study's outcome")
+
+        bad = os.path.join(d, "bad")
+        rc, text = run([corral, "study", "generalisation", "--trials", "3", "--rows", "d5-static-near", "--out", bad],
+                       60)
+        if rc != 2 or "--rows" not in text or os.path.exists(bad):
+            fail("study --rows d5-static-near: exit %d, wrote %s, %r" % (rc, os.path.exists(bad), text[-400:]))
+
+        cut = os.path.join(d, "cut")
+        pat = re.compile(r"row 2/2 d0-static-far\] (\d+)/")
+        rc, so, se = interrupt_when([corral, "study", "generalisation", "--trials", "40", "-j", "1", "--rows",
+                                     "d0-static-near,d0-static-far", "--out", cut],
+                                    lambda t: any(int(m) >= 1 for m in pat.findall(t)), timeout=600)
+        if rc != 130:
+            fail("interrupted study: exit %d\n%s" % (rc, se[-1500:]))
+        sj = json.load(open(os.path.join(cut, "study.json")))
+        md = open(os.path.join(cut, "study.md")).read()
+        if not sj["interrupted"] or [r["name"] for r in sj["rows"]] != ["d0-static-near"] \
+                or "Interrupted: 1 of 2 rows" not in md or len([l for l in md.splitlines() if l.startswith("|")]) != 4:
+            fail("interrupted study: %s\n%s" % (json.dumps(sj)[:600], md[:800]))
+    print("ok: study: a bad --rows exits 2 writing nothing; interrupted in its second row, it writes the first only "
+          "and says so")
+
+
 def main():
     corral, test = sys.argv[1], sys.argv[2]
     domain = claim_domain(int(sys.argv[3]))
@@ -807,7 +977,8 @@ def main():
         return with_domain[test](corral, args[0], domain)
     {"interrupt": test_interrupt, "out_dir": test_out_dir, "json": test_json, "rerun": test_rerun,
      "security_slash": test_security_slash, "install": test_install, "surface": test_surface,
-     "figures": test_figures, "docs": test_docs}[test](corral, *args)
+     "figures": test_figures, "docs": test_docs, "generate_options": test_generate_options,
+     "study": test_study}[test](corral, *args)
 
 
 if __name__ == "__main__":
