@@ -69,8 +69,9 @@ elseif(CORRAL_LTO)
   message(STATUS "corral: no link-time optimisation (${corral_ipo_why})")
 endif()
 
-# Installing: stripped, the debug info apart.
+# Installing: stripped, the debug info apart; the man page, the data; the Debian packages.
 include(cmake/install.cmake)
+include(cmake/package.cmake)
 
 # The layering check (cmake/layering.cmake). CORRAL_LAYERING_SELFTEST adds a bad link on
 # purpose: the suite's layering_check_fails_on_a_bad_link configures with it and expects

@@ -241,6 +241,13 @@ corral_cli_it(cli_json_stdout_is_json json)
 corral_cli_it(cli_run_json_reruns_byte_for_byte rerun)
 corral_cli_it(cli_security_init_trailing_slash security_slash)
 corral_cli_it(cli_installed_layout install)
+# The Debian package installed on a clean Debian 12 root (debootstrap) captures in lockstep
+# (deploy/test-deb.sh, docs/DEPLOY.md). Skipped (77, with the reason) without root,
+# debootstrap or Debian's mirror. The first run makes the root (about 2 min, kept in
+# /var/cache/corral-test-deb); label deb (ctest -L deb, or -LE deb to leave it out).
+add_test(NAME deb_installs_and_captures
+  COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/test-deb.sh --build ${CMAKE_BINARY_DIR})
+set_tests_properties(deb_installs_and_captures PROPERTIES TIMEOUT 1200 LABELS deb SKIP_RETURN_CODE 77)
 corral_cli_it(cli_one_surface surface)
 # Two runs on one domain: the second refused, through the lock file and from another one.
 corral_cli_it(cli_busy_domain_refused busy_domain)
