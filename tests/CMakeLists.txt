@@ -272,6 +272,11 @@ endmacro()
 corral_outdir_it(outdir_force_keeps_user_files force)
 corral_outdir_it(outdir_two_commands_one_refused lock)
 corral_outdir_it(outdir_full_disk_leaves_no_partial_file full_disk)
+# One recording replayed twice into a running viewer: both followed (issue 26 item 5).
+math(EXPR CORRAL_IT_DOMAIN "${CORRAL_IT_DOMAIN} + 1")
+add_test(NAME replay_twice_viewer_follows_both COMMAND /usr/bin/python3
+         ${CMAKE_CURRENT_SOURCE_DIR}/integration/replay_view_it.py $<TARGET_FILE:corral> ${CORRAL_IT_DOMAIN})
+set_tests_properties(replay_twice_viewer_follows_both PROPERTIES TIMEOUT 600 LABELS integration)
 
 # The layering check (cmake/layering.cmake): configuring with a deliberate bad link (the
 # world's core on the agents' and on Fast DDS) must fail, naming the link.

@@ -2,9 +2,12 @@
 // `corral replay`: a recording back onto DDS, same topics, types and QoS as the run,
 // paced by the recorded sim time divided by --rate. Tick by tick in section 8's order:
 // observations, commands, shared states, the decision, then the tick's ground truth.
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <random>
 #include <thread>
 
 #include "corral.h"
@@ -39,6 +42,18 @@ std::uint8_t stage_code(const std::string& s) {
   return s == "hunt" ? 2 : s == "approach" ? 1 : 0;
 }
 
+/// This replay's run id, its own (issue 26 item 5): `replay-RECORDED-XXXXXXXX`, so that a
+/// viewer that showed the last replay of the same recording takes this one for a new run.
+std::string fresh_run_id(const std::string& recorded) {
+  std::random_device rd;
+  const auto now = static_cast<std::uint64_t>(system_clock::now().time_since_epoch().count());
+  const std::uint64_t x = (static_cast<std::uint64_t>(rd()) << 16) ^ now ^
+                          (static_cast<std::uint64_t>(::getpid()) << 40);
+  char hex[16];
+  std::snprintf(hex, sizeof hex, "%08x", static_cast<unsigned>((x ^ (x >> 32)) & 0xffffffffu));
+  return "replay-" + recorded + "-" + hex;
+}
+
 }  // namespace
 
 int run_replay(const ReplayArgs& a) {
@@ -64,7 +79,7 @@ int run_replay(const ReplayArgs& a) {
         "SELECT run_id, source_name, source_digest, clock, rate, max_missed, dt, yaml FROM "
         "scenario LIMIT 1");
     if (!q.row() || q.is_null(7)) throw bus::BusError(a.db + ": no scenario YAML recorded", true);
-    sm.run_id("replay-" + q.col_t(0));
+    sm.run_id(fresh_run_id(q.col_t(0)));
     sm.source_name(q.col_t(1));
     sm.source_digest(q.col_t(2));
     sm.clock(q.col_t(3) == "lockstep" ? 1 : 0);
