@@ -16,6 +16,7 @@ corral_unit_test(loader_test corral_scenario)
 corral_unit_test(schema_test corral_scenario corral_bus)
 corral_unit_test(sparse_ids_test corral_sim corral_scenario)
 corral_unit_test(consensus_test corral_eval_core corral_scenario)
+corral_unit_test(atomic_file_test corral_io)
 # docs/SCENARIO.md is `corral scenario keys --markdown`: fails while they differ.
 add_test(NAME scenario_reference_current COMMAND ${CMAKE_COMMAND}
   -DCORRAL=$<TARGET_FILE:corral> -DDOC=${PROJECT_SOURCE_DIR}/docs/SCENARIO.md
@@ -33,6 +34,7 @@ corral_unit_test(contract_test corral_agents_core)
 corral_unit_test(receiver_test corral_agents_core)
 corral_unit_test(link_test corral_decision_core)
 corral_unit_test(launch_test corral_launch_plan corral_bus)
+corral_unit_test(generate_test corral_generate corral_scenario)
 if(CORRAL_SYSCALL_SHIM)
   corral_unit_test(syscall_shim_test corral_syscall_shim)
 endif()
@@ -249,6 +251,13 @@ corral_cli_it(cli_json_stdout_is_json json)
 corral_cli_it(cli_run_json_reruns_byte_for_byte rerun)
 corral_cli_it(cli_security_init_trailing_slash security_slash)
 corral_cli_it(cli_installed_layout install)
+# The Debian package installed on a clean Debian 12 root (debootstrap) captures in lockstep
+# (deploy/test-deb.sh, docs/DEPLOY.md). Skipped (77, with the reason) without root,
+# debootstrap or Debian's mirror. The first run makes the root (about 2 min, kept in
+# /var/cache/corral-test-deb); label deb (ctest -L deb, or -LE deb to leave it out).
+add_test(NAME deb_installs_and_captures
+  COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/test-deb.sh --build ${CMAKE_BINARY_DIR})
+set_tests_properties(deb_installs_and_captures PROPERTIES TIMEOUT 1200 LABELS deb SKIP_RETURN_CODE 77)
 corral_cli_it(cli_one_surface surface)
 # Two runs on one domain: the second refused, through the lock file and from another one.
 corral_cli_it(cli_busy_domain_refused busy_domain)
@@ -262,6 +271,27 @@ corral_cli_it(cli_launch_run_json_reruns launch_rerun)
 corral_cli_it(cli_figures_at_scale figures)
 corral_cli_it(cli_launch_progress_on_a_terminal launch_progress)
 corral_cli_it(cli_docs_stand_alone docs)
+# Generated scenarios for studies and the generalisation study (issue 24 items 4-5).
+corral_cli_it(cli_generate_study_options generate_options)
+corral_cli_it(cli_study_generalisation study)
+
+# Output folders (issue 26 items 1-2) and a full disk (issue 25 item 4):
+# tests/integration/outdir_it.py. docs/CLI.md "Output folders", docs/FAULTS.md.
+set(CORRAL_OUTDIR_IT ${CMAKE_CURRENT_SOURCE_DIR}/integration/outdir_it.py)
+macro(corral_outdir_it name test)
+  math(EXPR CORRAL_IT_DOMAIN "${CORRAL_IT_DOMAIN} + 1")
+  add_test(NAME ${name} COMMAND /usr/bin/python3 ${CORRAL_OUTDIR_IT} $<TARGET_FILE:corral> ${test}
+           ${CORRAL_IT_DOMAIN} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS integration SKIP_RETURN_CODE 77)
+endmacro()
+corral_outdir_it(outdir_force_keeps_user_files force)
+corral_outdir_it(outdir_two_commands_one_refused lock)
+corral_outdir_it(outdir_full_disk_leaves_no_partial_file full_disk)
+# One recording replayed twice into a running viewer: both followed (issue 26 item 5).
+math(EXPR CORRAL_IT_DOMAIN "${CORRAL_IT_DOMAIN} + 1")
+add_test(NAME replay_twice_viewer_follows_both COMMAND /usr/bin/python3
+         ${CMAKE_CURRENT_SOURCE_DIR}/integration/replay_view_it.py $<TARGET_FILE:corral> ${CORRAL_IT_DOMAIN})
+set_tests_properties(replay_twice_viewer_follows_both PROPERTIES TIMEOUT 600 LABELS integration)
 
 # The layering check (cmake/layering.cmake): configuring with a deliberate bad link (the
 # world's core on the agents' and on Fast DDS) must fail, naming the link.

@@ -1,3 +1,6 @@
+# The one writer of output files (io/): temporary name, then rename.
+add_subdirectory(io)
+
 # The in-process reference simulator (the oracle) and result writing.
 add_library(corral_sim
   sim/src/sim.cpp
@@ -8,7 +11,7 @@ add_library(corral_sim
 target_include_directories(corral_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/sim/include>)
 target_link_libraries(corral_sim PUBLIC corral_eval_core corral_world_core corral_agents_core
-  corral_decision_core corral_scenario nlohmann_json::nlohmann_json Threads::Threads)
+  corral_decision_core corral_scenario corral_io nlohmann_json::nlohmann_json Threads::Threads)
 # run.json records the commit the build was configured from ("unknown" outside a clone).
 find_package(Git QUIET)
 set(CORRAL_GIT_COMMIT "")
@@ -18,6 +21,18 @@ if(GIT_FOUND)
     RESULT_VARIABLE corral_git_rc)
   if(NOT corral_git_rc EQUAL 0)
     set(CORRAL_GIT_COMMIT "")
+  endif()
+  # Configured again when HEAD moves (a commit, a checkout), so that the commit named by
+  # run.json and `corral --version` is the one built; only result.cpp is recompiled.
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --absolute-git-dir
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE corral_git_dir
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE corral_git_rc)
+  if(corral_git_rc EQUAL 0)
+    foreach(f HEAD logs/HEAD)
+      if(EXISTS "${corral_git_dir}/${f}")
+        set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${corral_git_dir}/${f}")
+      endif()
+    endforeach()
   endif()
 endif()
 set_property(SOURCE sim/src/result.cpp APPEND PROPERTY COMPILE_DEFINITIONS
@@ -44,6 +59,11 @@ add_library(corral_launch_plan cli/launch_plan.cpp)
 target_include_directories(corral_launch_plan PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cli>)
 target_link_libraries(corral_launch_plan PUBLIC corral_common_core)
 
+# corral scenario generate's generator, pure (tests/unit/generate_test.cpp).
+add_library(corral_generate cli/generate.cpp)
+target_include_directories(corral_generate PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cli>)
+target_link_libraries(corral_generate PUBLIC corral_common_core)
+
 add_executable(corral
   cli/main.cpp
   cli/cmd_sim.cpp
@@ -57,10 +77,11 @@ add_executable(corral
   cli/batch.cpp
   cli/cmd_bench.cpp
   cli/cmd_scenario.cpp
+  cli/cmd_study.cpp
   cli/cmd_security.cpp
   cli/dds_options.cpp
   cli/out_dir.cpp)
-target_link_libraries(corral PRIVATE corral_launch_plan corral_sim corral_scenario)
+target_link_libraries(corral PRIVATE corral_launch_plan corral_generate corral_sim corral_scenario)
 if(CORRAL_SYSCALL_SHIM)
   target_link_libraries(corral PRIVATE corral_syscall_shim)
 endif()
@@ -68,7 +89,7 @@ endif()
 # source tree; an installed one only in <exe dir>/../share/corral (cli/out_dir.cpp).
 target_compile_definitions(corral PRIVATE CORRAL_VERSION="${PROJECT_VERSION}"
   CORRAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CORRAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-install(TARGETS corral RUNTIME DESTINATION bin)
+install(TARGETS corral RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT corral)
 
 # The process shells, each built by its component (world/, agents/, decision/).
 target_link_libraries(corral PRIVATE corral_world_node corral_vehicle_node corral_decision_node)

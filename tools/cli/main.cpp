@@ -108,6 +108,7 @@ void add_inject(CLI::App& app);
 void add_sweep(CLI::App& app);
 void add_bench(CLI::App& app);
 void add_scenario(CLI::App& app);
+void add_study(CLI::App& app);
 
 }  // namespace corral::cli
 
@@ -120,7 +121,9 @@ int main(int argc, char** argv) {
       "vehicles, after the fuzzy-rule improved-APF strategy of Zhang et al. 2022, over Fast DDS.\n"
       "Run `corral COMMAND --help` for a command's options."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("corral ") + CORRAL_VERSION);
+  // The version and the commit the build was configured from ("unknown" outside a clone).
+  app.set_version_flag("--version", std::string("corral ") + CORRAL_VERSION + " (commit " +
+                                        corral::sim::git_commit() + ")");
   add_sim(app);
   add_check(app);
   add_bench_sim(app);
@@ -134,6 +137,12 @@ int main(int argc, char** argv) {
   add_sweep(app);
   add_bench(app);
   add_scenario(app);
+  add_study(app);
+  // Every file the command wrote into its --out is listed in the folder's marker, however
+  // the command ends (out_dir.cpp).
+  struct Seal {
+    ~Seal() { seal_out_dir(); }
+  } seal;
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "corral/io/atomic_file.h"
 #include "corral/scenario/json.h"
 
 namespace corral::sim {
@@ -41,6 +42,15 @@ json outcome_json(const Scenario& s, const world::Outcome& o) {
   j["lost"] = o.lost;
   j["interrupted"] = o.interrupted;
   return j;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double h = (static_cast<double>(v.size()) - 1) * q;
+  const auto lo = static_cast<std::size_t>(std::floor(h));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (h - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
 std::pair<double, double> wilson_interval(long successes, long n, double z) {
@@ -116,16 +126,7 @@ std::string batch_table(const Scenario& s, const std::vector<world::Outcome>& tr
 }
 
 void write_atomic(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
-    if (!os) throw std::runtime_error("cannot write " + tmp.string());
-    os.write(text.data(), static_cast<std::streamsize>(text.size()));
-    os.flush();
-    if (!os) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  std::filesystem::rename(tmp, path);
+  io::write_atomic(path, text);
 }
 
 std::string dump_line(const json& j) {
