@@ -2,8 +2,10 @@
 # target static near its middle, more than 6 m (the sensing range) from every hunter, behind
 # scattered obstacles. The cooperative search (docs/MODEL.md section 4.1) sweeps one strip
 # per hunter and shares what each has seen over a lossy, jittery ring, so the coverage
-# bitmaps cross the delayed topology out of order; the safety filter (section 4.6) keeps
-# every clearance.
+# bitmaps cross the delayed topology out of order. Hunter 2, whose strip holds the target,
+# is lost at 1 s: the others take its strip over once theirs are swept, going where the
+# shared coverage says nobody has looked. The safety filter (section 4.6) keeps every
+# clearance.
 name: search-far
 seed: 5
 duration: 120.0
@@ -36,6 +38,9 @@ topology:
   loss: 0.2
   jitter: 0.1
   decision_delay: 0.05
+
+events:
+  - {at: 1.0, kill: 2}
 
 strategy: improved_apf
 

@@ -128,8 +128,9 @@ bool schema_has(const std::string& key) {
 /// schema does not know is left out (and said so in the output).
 std::vector<Config> configs() {
   std::vector<Config> c = {{"old",
-                            "old (search own_cells, safety none)",
-                            {"controller.search=own_cells", "controller.safety=none"},
+                            "old (search own_cells, no ring transit, safety none)",
+                            {"controller.search=own_cells", "controller.ring_transit=false",
+                             "controller.safety=none"},
                             {}},
                            {"new", "new (defaults)", {}, {}}};
   for (Config& k : c)
@@ -188,11 +189,17 @@ Rec to_rec(const Scenario& s, const sim::SimResult& r) {
   x.ticks = static_cast<long>(r.outcome.ticks());
   x.control_effort = r.outcome.control_effort;
   const json o = sim::outcome_json(s, r.outcome);
-  if (const json* f = metric(o, "first_sighting_s")) {
+  if (const json* f = metric(o, "first_sighting_time")) {
     x.sighting_known = f->is_null() || f->is_number();
     if (f->is_number()) x.first_sighting_s = f->get<double>();
   }
-  if (const json* st = metric(o, "stalls"); st && st->is_number()) x.stalls = st->get<long>();
+  if (const json* st = metric(o, "stalls"); st && st->is_number()) {
+    x.stalls = st->get<long>();
+  } else {
+    // A stall (docs/RESULTS.md, the study): a run that ends not captured after 20 s or
+    // more in hunt (the hunters held short of the ring).
+    x.stalls = !r.outcome.captured && r.outcome.stage_time_s[2] >= 20.0 ? 1 : 0;
+  }
   return x;
 }
 
