@@ -159,6 +159,11 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(ca.lookahead_m, cb.lookahead_m);
   EXPECT_EQ(ca.delay_model, cb.delay_model);
   EXPECT_EQ(ca.predict_target, cb.predict_target);
+  EXPECT_EQ(ca.search, cb.search);
+  EXPECT_EQ(ca.safety, cb.safety);
+  EXPECT_EQ(ca.ring_transit, cb.ring_transit);
+  EXPECT_EQ(ca.cbf_gamma, cb.cbf_gamma);
+  EXPECT_EQ(ca.cbf_margin_m, cb.cbf_margin_m);
   expect_same(a.decision.S, b.decision.S, "S");
   expect_same(a.decision.M, b.decision.M, "M");
   expect_same(a.decision.L, b.decision.L, "L");
@@ -783,6 +788,11 @@ std::set<std::string> differences(const Scenario& a, const Scenario& b) {
   check(ca.lookahead_m == cb.lookahead_m, "controller.lookahead");
   check(ca.delay_model == cb.delay_model, "controller.delay_model");
   check(ca.predict_target == cb.predict_target, "controller.predict_target");
+  check(ca.search == cb.search, "controller.search");
+  check(ca.safety == cb.safety, "controller.safety");
+  check(ca.ring_transit == cb.ring_transit, "controller.ring_transit");
+  check(ca.cbf_gamma == cb.cbf_gamma, "controller.cbf_gamma");
+  check(ca.cbf_margin_m == cb.cbf_margin_m, "controller.cbf_margin");
   auto set = [](const FuzzySet& p, const FuzzySet& q) {
     return p.a == q.a && p.b == q.b && p.c == q.c && p.d == q.d;
   };
@@ -847,6 +857,8 @@ Scenario every_key_off_default() {
   c.c_m = 0.4, c.delta_m = 0.12, c.k_v_s = 0.6, c.k_eta_m = 0.35, c.vortex = false;
   c.k_vehicle = 0.06, c.gap_safe_m = 0.25, c.lookahead_m = 0.06;
   c.delay_model = DelayModel::full, c.predict_target = true;
+  c.search = SearchKind::own_cells, c.safety = SafetyKind::none, c.ring_transit = false;
+  c.cbf_gamma = 0.35, c.cbf_margin_m = 0.03;
   DecisionSpec& d = s.decision;
   d.S = FuzzySet{0, 0.5, 2.5, 3.5};
   d.M = FuzzySet{2.5, 3.5, 8.5, 10.5};
