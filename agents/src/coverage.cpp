@@ -56,6 +56,7 @@ CoverGrid::CoverGrid(const Scenario& s) : min(s.arena.min), max(s.arena.max) {
       std::max(std::min(3.0, s.vehicle.sensing_range_m / 2.0), std::max(w, h) / kMaxCellsPerAxis);
   nx = cells_along(w, cell_m);
   ny = cells_along(h, cell_m);
+  lanes_along_y = h > w;
 }
 
 int CoverGrid::cell_of(const Vec2& p) const {
@@ -86,8 +87,7 @@ Coverage::Coverage(const Scenario& s, int id)
   if (s.vehicle.line_of_sight) obstacles_ = s.obstacles;
   map_.words.assign((static_cast<std::size_t>(grid_.size()) + 63) / 64, 0);
   left_ = grid_.size();
-  // Strips across the longer side: columns of x when the arena is wider than tall.
-  transpose_ = (grid_.max.y() - grid_.min.y()) > (grid_.max.x() - grid_.min.x());
+  transpose_ = grid_.lanes_along_y;
   const int lanes = transpose_ ? grid_.ny : grid_.nx;
   // Rank: by start coordinate across the strips, then id (every hunter computes the same).
   auto across = [&](const HunterSpec& h) { return transpose_ ? h.pose.y : h.pose.x; };
@@ -178,39 +178,31 @@ Vec2 Coverage::goal(const Vec2& p) const {
   };
   int best = -1;
   double best_d2 = kInf;
+  // Cells are offered in ascending index, so a tie keeps the lower one.
+  auto offer = [&](int c) {
+    if (is_covered(c)) return;
+    const double d2 = (grid_.centre(c) - p).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = c;
+    }
+  };
   // The strip's first lane with a cell left, from the end nearer its start; in it, the
-  // nearest uncovered cell (ties: the lower index).
+  // nearest uncovered cell.
   for (int l = 0; l < lanes && best < 0; ++l) {
     const int lane = reverse_ ? strip_hi_ - 1 - l : strip_lo_ + l;
-    for (int j = 0; j < along; ++j) {
-      const int c = cell_at(lane, j);
-      if (is_covered(c)) continue;
-      const double d2 = (grid_.centre(c) - p).squaredNorm();
-      if (d2 < best_d2 || (d2 == best_d2 && c < best)) {
-        best_d2 = d2;
-        best = c;
-      }
-    }
+    for (int j = 0; j < along; ++j) offer(cell_at(lane, j));
   }
   // Its strip done (or none): the nearest uncovered cell of the arena.
-  if (best < 0) {
-    for (int c = 0; c < grid_.size(); ++c) {
-      if (is_covered(c)) continue;
-      const double d2 = (grid_.centre(c) - p).squaredNorm();
-      if (d2 < best_d2) {
-        best_d2 = d2;
-        best = c;
-      }
-    }
-  }
+  if (best < 0)
+    for (int c = 0; c < grid_.size(); ++c) offer(c);
   return grid_.centre(best < 0 ? grid_.cell_of(p) : best);
 }
 
 double sweep_bound_s(const Scenario& s, int n) {
   const CoverGrid g(s);
-  const bool transpose = (g.max.y() - g.min.y()) > (g.max.x() - g.min.x());
-  const int lanes = transpose ? g.ny : g.nx;
-  const double lane_m = (transpose ? g.nx : g.ny) * g.cell_m;
+  const int lanes = g.lanes_along_y ? g.ny : g.nx;
+  const double lane_m = (g.lanes_along_y ? g.nx : g.ny) * g.cell_m;
   n = std::max(1, n);
   const int per_strip = (lanes + n - 1) / n;
   const double diag = (g.max - g.min).norm();

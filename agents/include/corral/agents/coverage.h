@@ -20,6 +20,9 @@ struct CoverGrid {
   Vec2 min{0, 0}, max{0, 0};
   double cell_m = 3.0;
   int nx = 1, ny = 1;
+  /// The sweep's lanes are rows (strips across y) when the arena is taller than wide,
+  /// else columns.
+  bool lanes_along_y = false;
 
   explicit CoverGrid(const Scenario& s);
   int size() const { return nx * ny; }
